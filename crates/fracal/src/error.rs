@@ -1,0 +1,80 @@
+//! The crate's error type.
+
+/// Everything that can go wrong when building or stepping a fractional operator.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FracalError {
+    /// An order, step or other real parameter is outside its valid range.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Name of the parameter as it appears in the constructor.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+    /// A count (channels, capacity) is zero or otherwise unusable.
+    #[error("invalid size `{name}` = {value}: {reason}")]
+    InvalidSize {
+        /// Name of the parameter.
+        name: &'static str,
+        /// The rejected value.
+        value: usize,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+    /// A sample slice does not have one entry per channel.
+    #[error("expected {expected} channels, got a slice of length {got}")]
+    ChannelMismatch {
+        /// Channels the operator was built with.
+        expected: usize,
+        /// Length of the slice that was passed.
+        got: usize,
+    },
+    /// The preallocated history is full; the operator was built for fewer samples.
+    #[error("history is full after {capacity} samples (build the operator with a larger capacity)")]
+    HistoryFull {
+        /// Number of samples the operator can hold.
+        capacity: usize,
+    },
+    /// A sample is NaN or infinite.
+    #[error("non-finite input {value} at sample {sample}, channel {channel}")]
+    NonFiniteInput {
+        /// Index of the sample in the stream (0 = first).
+        sample: usize,
+        /// Channel of the offending value.
+        channel: usize,
+        /// The offending value.
+        value: f64,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = core::result::Result<T, FracalError>;
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(FracalError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that a count is at least one.
+pub(crate) fn nonzero(name: &'static str, value: usize) -> Result<usize> {
+    if value == 0 {
+        Err(FracalError::InvalidSize {
+            name,
+            value,
+            reason: "must be at least 1",
+        })
+    } else {
+        Ok(value)
+    }
+}
