@@ -1,0 +1,44 @@
+//! The crate's error type.
+
+/// Everything that can go wrong in `robodyn`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RobodynError {
+    /// The inertia matrix is not positive definite at this configuration (Cholesky failed).
+    #[error("inertia matrix is not positive definite at q = {q:?}")]
+    NotPositiveDefinite {
+        /// The configuration (rad or m per joint).
+        q: Vec<f64>,
+    },
+    /// A state or torque entry is NaN or infinite.
+    #[error("non-finite {what}[{index}] = {value}")]
+    NonFinite {
+        /// Which argument (`"q"`, `"qd"`, `"tau"`…).
+        what: &'static str,
+        /// Joint index.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// No built-in model has this name.
+    #[error("unknown model `{name}` (known: {known})")]
+    UnknownModel {
+        /// The requested name.
+        name: String,
+        /// Comma-separated list of the known names.
+        known: String,
+    },
+    /// A vector has the wrong number of joints.
+    #[error("`{what}` has {got} entries, the model has {expected} joints")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Degrees of freedom of the model.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = core::result::Result<T, RobodynError>;

@@ -1,0 +1,34 @@
+//! # robodyn — dynamics of serial manipulators
+//!
+//! Joint-space rigid-body dynamics `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` behind one small trait,
+//! [`Manipulator`], with fixed-size (`const N`) vectors and matrices so that every call is
+//! allocation-free.
+//!
+//! * [`Manipulator`]: `M`, `C`, `C q̇`, `G`, inverse and forward dynamics.
+//! * [`models`]: built-in models, each named after its parameter set — the PUMA 560
+//!   Armstrong–Khatib–Burdick explicit closed form ([`models::Puma560AkbExplicit`]).
+//! * [`catalog`]: the built-in models by name, for run-time choice.
+//!
+//! ## Example
+//!
+//! ```
+//! use robodyn::{Manipulator, Vector, models::Puma560AkbExplicit};
+//!
+//! let arm = Puma560AkbExplicit::new();
+//! let q = Vector::<3>::new(0.0, 0.0, 0.0);
+//! let m = arm.mass_matrix(&q);
+//! assert!((m[(0, 0)] - 3.928).abs() < 1e-12);
+//! // Holding torque at rest, then forward dynamics of it: the arm does not move.
+//! let tau = arm.gravity(&q);
+//! let qdd = arm.forward_dynamics(&q, &Vector::zeros(), &tau)?;
+//! assert!(qdd.norm() < 1e-12);
+//! # Ok::<(), robodyn::RobodynError>(())
+//! ```
+
+pub mod catalog;
+mod error;
+mod manipulator;
+pub mod models;
+
+pub use error::{Result, RobodynError};
+pub use manipulator::{Manipulator, Matrix, Vector, check_finite, christoffel_coriolis, solve_spd};

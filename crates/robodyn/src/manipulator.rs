@@ -1,0 +1,100 @@
+//! The manipulator-model trait: the seam between dynamics and everything that uses it.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::error::{Result, RobodynError};
+
+/// Joint-space vector of an `N`-joint arm (rad, rad/s, rad/s², N·m per entry).
+pub type Vector<const N: usize> = SVector<f64, N>;
+/// Joint-space `N × N` matrix.
+pub type Matrix<const N: usize> = SMatrix<f64, N, N>;
+
+/// Rigid-body dynamics of an `N`-joint serial manipulator,
+///
+/// ```text
+/// M(q) q̈ + C(q, q̇) q̇ + G(q) = τ
+/// ```
+///
+/// Units are SI: `q` in rad, `q̇` in rad/s, `q̈` in rad/s², torques in N·m, `M` in kg·m².
+/// `C` is the Christoffel-symbol Coriolis matrix, for which `Ṁ − 2C` is skew-symmetric;
+/// `G` is the torque that holds the arm still against gravity. Friction and disturbances
+/// are not part of this trait: they belong to the plant that uses the model.
+///
+/// All methods take `&self` and return fixed-size values: they never allocate.
+pub trait Manipulator<const N: usize> {
+    /// Name of the model, including which parameter set it uses.
+    fn name(&self) -> &str;
+
+    /// Joint-space inertia matrix `M(q)`, symmetric positive definite (kg·m²).
+    fn mass_matrix(&self, q: &Vector<N>) -> Matrix<N>;
+
+    /// Coriolis/centripetal matrix `C(q, q̇)` (Christoffel form; N·m·s/rad).
+    fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N>;
+
+    /// Velocity-product torque `C(q, q̇) q̇` (N·m).
+    fn coriolis_times_qd(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        self.coriolis_matrix(q, qd) * qd
+    }
+
+    /// Gravity torque `G(q)` (N·m).
+    fn gravity(&self, q: &Vector<N>) -> Vector<N>;
+
+    /// Inverse dynamics `τ = M q̈ + C q̇ + G` (N·m).
+    fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
+        self.mass_matrix(q) * qdd + self.coriolis_times_qd(q, qd) + self.gravity(q)
+    }
+
+    /// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − G)` (rad/s²), by a Cholesky solve.
+    ///
+    /// # Errors
+    /// [`RobodynError::NonFinite`] if an entry of `q`, `q̇` or `τ` is NaN or infinite;
+    /// [`RobodynError::NotPositiveDefinite`] if `M(q)` cannot be factored.
+    fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+        check_finite("q", q)?;
+        check_finite("qd", qd)?;
+        check_finite("tau", tau)?;
+        let rhs = tau - self.coriolis_times_qd(q, qd) - self.gravity(q);
+        solve_spd(&self.mass_matrix(q), &rhs).ok_or_else(|| RobodynError::NotPositiveDefinite {
+            q: q.iter().copied().collect(),
+        })
+    }
+}
+
+/// Checks that every entry of `v` is finite.
+///
+/// # Errors
+/// [`RobodynError::NonFinite`] naming the first offending entry.
+pub fn check_finite<const N: usize>(what: &'static str, v: &Vector<N>) -> Result<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(RobodynError::NonFinite {
+            what,
+            index,
+            value: v[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Solves `A x = b` for a symmetric positive definite `A` by Cholesky; `None` if `A` is not SPD.
+pub fn solve_spd<const N: usize>(a: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
+    a.cholesky().map(|c| c.solve(b))
+}
+
+/// The Christoffel-symbol Coriolis matrix from the partial derivatives of `M`,
+/// `dm[k] = ∂M/∂q_k`:
+///
+/// ```text
+/// C_ij = ½ Σ_k (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k  =  ½ (Ṁ + P − Pᵀ),
+/// P[:, j] = (∂M/∂q_j) q̇,   Ṁ = Σ_k q̇_k ∂M/∂q_k
+/// ```
+///
+/// so that `Ṁ − 2C = Pᵀ − P` is skew-symmetric by construction.
+pub fn christoffel_coriolis<const N: usize>(dm: &[Matrix<N>; N], qd: &Vector<N>) -> Matrix<N> {
+    let mut m_dot = Matrix::<N>::zeros();
+    let mut p = Matrix::<N>::zeros();
+    for (j, dmj) in dm.iter().enumerate() {
+        m_dot += dmj * qd[j];
+        p.set_column(j, &(dmj * qd));
+    }
+    (m_dot + p - p.transpose()) * 0.5
+}

@@ -1,0 +1,172 @@
+//! PUMA 560, first three joints: the Armstrong–Khatib–Burdick (1986) explicit closed form.
+//!
+//! The closed form of AK&B's explicit dynamic model restricted to joints 1–3 with the wrist at
+//! zero, armature (reflected rotor) inertia included, gravity 9.81 m/s² along −z₀:
+//!
+//! ```text
+//! M11 = (Im1+I1) + I3 c2² + I7 s23² + 2 I5 c2 s23 + 2 I12 c2 c23 + I10 s23 c23 + I11 s2 c2
+//! M12 = I4 s2 + I8 c23 + I9 c2 + I13 s23          M13 = I8 c23 + I13 s23
+//! M22 = (Im2+I2+I6) + 2 I5 s3 + 2 I12 c3          M23 = I6 + I5 s3 + I12 c3
+//! M33 = Im3 + I6
+//! G1 = 0,  G2 = g1 c2 + g2 s23 + g3 s2 + g4 c23,  G3 = g2 s23 + g4 c23
+//! ```
+//!
+//! `C(q, q̇)` is the Christoffel matrix of this `M` (the analytic partial derivatives of `M`
+//! below); `C q̇` reproduces AK&B's `b(q, q̇)` vector.
+
+use crate::manipulator::{Manipulator, Matrix, Vector, christoffel_coriolis};
+
+/// The inertial and gravitational constants of the AK&B explicit model (kg·m², N·m).
+///
+/// [`Default`] gives AK&B's published values (the values papers of the FONFTSM-FTC family
+/// print); the fields are public so that a scenario can perturb them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(missing_docs)] // the fields are the paper's constant names
+pub struct AkbConstants {
+    /// `Im1 + I1`: joint-1 armature plus link inertia about axis 1.
+    pub im1_i1: f64,
+    /// `Im2 + I2 + I6`.
+    pub im2_i2_i6: f64,
+    /// `Im3 + I6`.
+    pub im3_i6: f64,
+    pub i3: f64,
+    pub i4: f64,
+    pub i5: f64,
+    pub i6: f64,
+    pub i7: f64,
+    pub i8: f64,
+    pub i9: f64,
+    pub i10: f64,
+    pub i11: f64,
+    pub i12: f64,
+    pub i13: f64,
+    pub g1: f64,
+    pub g2: f64,
+    pub g3: f64,
+    pub g4: f64,
+}
+
+impl Default for AkbConstants {
+    /// AK&B's published explicit-model constants (REFERENCES.md §3.2, left column).
+    fn default() -> Self {
+        Self {
+            im1_i1: 2.57,
+            im2_i2_i6: 6.79,
+            im3_i6: 1.16,
+            i3: 1.38,
+            i4: 0.69,
+            i5: 0.372,
+            i6: 0.333,
+            i7: 0.298,
+            i8: -0.134,
+            i9: 0.0238,
+            i10: -0.0213,
+            i11: -0.0142,
+            i12: -0.011,
+            i13: -0.00379,
+            g1: -37.2,
+            g2: -8.44,
+            g3: 1.02,
+            g4: 0.249,
+        }
+    }
+}
+
+/// PUMA 560 joints 1–3, AK&B explicit closed form (`puma560-akb-explicit`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Puma560AkbExplicit {
+    /// The model's constants.
+    pub constants: AkbConstants,
+}
+
+/// Sines and cosines the closed form uses.
+struct Trig {
+    c2: f64,
+    s2: f64,
+    c3: f64,
+    s3: f64,
+    c23: f64,
+    s23: f64,
+}
+
+impl Trig {
+    fn new(q: &Vector<3>) -> Self {
+        let (s2, c2) = q[1].sin_cos();
+        let (s3, c3) = q[2].sin_cos();
+        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        Self { c2, s2, c3, s3, c23, s23 }
+    }
+}
+
+impl Puma560AkbExplicit {
+    /// The model name used by the catalog and the command line.
+    pub const NAME: &'static str = "puma560-akb-explicit";
+
+    /// The model with AK&B's published constants.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// `∂M/∂q_k` for k = 1, 2, 3 (M does not depend on q1).
+    pub fn mass_matrix_partials(&self, q: &Vector<3>) -> [Matrix<3>; 3] {
+        let k = &self.constants;
+        let t = Trig::new(q);
+        // ∂/∂q2 and ∂/∂q3 of M11 (AK&B's b112 and b113).
+        let dm11_2 = -2.0 * k.i3 * t.c2 * t.s2
+            + 2.0 * k.i7 * t.s23 * t.c23
+            + 2.0 * k.i5 * (t.c2 * t.c23 - t.s2 * t.s23)
+            - 2.0 * k.i12 * (t.s2 * t.c23 + t.c2 * t.s23)
+            + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23)
+            + k.i11 * (t.c2 * t.c2 - t.s2 * t.s2);
+        let dm11_3 = 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * t.c2 * t.c23 - 2.0 * k.i12 * t.c2 * t.s23
+            + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23);
+        let d13 = -k.i8 * t.s23 + k.i13 * t.c23; // ∂M13/∂q2 = ∂M13/∂q3 = ∂M12/∂q3
+        let dm12_2 = k.i4 * t.c2 - k.i8 * t.s23 - k.i9 * t.s2 + k.i13 * t.c23;
+        let dm23_3 = k.i5 * t.c3 - k.i12 * t.s3;
+        let dm_dq2 = Matrix::<3>::new(dm11_2, dm12_2, d13, dm12_2, 0.0, 0.0, d13, 0.0, 0.0);
+        let dm_dq3 = Matrix::<3>::new(
+            dm11_3,
+            d13,
+            d13,
+            d13,
+            2.0 * dm23_3,
+            dm23_3,
+            d13,
+            dm23_3,
+            0.0,
+        );
+        [Matrix::<3>::zeros(), dm_dq2, dm_dq3]
+    }
+}
+
+impl Manipulator<3> for Puma560AkbExplicit {
+    fn name(&self) -> &str {
+        Self::NAME
+    }
+
+    fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
+        let k = &self.constants;
+        let t = Trig::new(q);
+        let m11 = k.im1_i1 + k.i3 * t.c2 * t.c2 + k.i7 * t.s23 * t.s23 + 2.0 * k.i5 * t.c2 * t.s23
+            + 2.0 * k.i12 * t.c2 * t.c23
+            + k.i10 * t.s23 * t.c23
+            + k.i11 * t.s2 * t.c2;
+        let m12 = k.i4 * t.s2 + k.i8 * t.c23 + k.i9 * t.c2 + k.i13 * t.s23;
+        let m13 = k.i8 * t.c23 + k.i13 * t.s23;
+        let m22 = k.im2_i2_i6 + 2.0 * k.i5 * t.s3 + 2.0 * k.i12 * t.c3;
+        let m23 = k.i6 + k.i5 * t.s3 + k.i12 * t.c3;
+        let m33 = k.im3_i6;
+        Matrix::<3>::new(m11, m12, m13, m12, m22, m23, m13, m23, m33)
+    }
+
+    fn coriolis_matrix(&self, q: &Vector<3>, qd: &Vector<3>) -> Matrix<3> {
+        christoffel_coriolis(&self.mass_matrix_partials(q), qd)
+    }
+
+    fn gravity(&self, q: &Vector<3>) -> Vector<3> {
+        let k = &self.constants;
+        let t = Trig::new(q);
+        let g3 = k.g2 * t.s23 + k.g4 * t.c23;
+        Vector::<3>::new(0.0, k.g1 * t.c2 + k.g3 * t.s2 + g3, g3)
+    }
+}

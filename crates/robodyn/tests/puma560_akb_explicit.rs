@@ -1,0 +1,170 @@
+//! The AK&B explicit closed form against REFERENCES.md §3.2 and the laws of mechanics.
+
+use approx::assert_abs_diff_eq;
+use proptest::prelude::*;
+use robodyn::models::{AkbConstants, Puma560AkbExplicit};
+use robodyn::{Manipulator, Matrix, Vector};
+
+fn arm() -> Puma560AkbExplicit {
+    Puma560AkbExplicit::new()
+}
+
+/// REFERENCES.md §3.2, "Reference values (closed form with the AK&B published constants)".
+#[test]
+fn published_reference_values() {
+    let a = arm();
+    let m = a.mass_matrix(&Vector::zeros());
+    let expect = Matrix::<3>::new(3.928, -0.1102, -0.134, -0.1102, 6.768, 0.322, -0.134, 0.322, 1.16);
+    assert_abs_diff_eq!(m, expect, epsilon = 1e-12);
+    assert_abs_diff_eq!(a.gravity(&Vector::zeros()), Vector::<3>::new(0.0, -36.951, 0.249), epsilon = 1e-12);
+
+    // Printed to six or seven significant digits.
+    let q = Vector::<3>::new(0.3, -0.7, 1.1);
+    let qd = Vector::<3>::new(0.5, -0.4, 0.9);
+    let m = a.mass_matrix(&q);
+    assert_abs_diff_eq!(m[(0, 0)], 3.627922, epsilon = 5e-7);
+    assert_abs_diff_eq!(m[(0, 1)], -0.551205, epsilon = 5e-7);
+    assert_abs_diff_eq!(m[(1, 1)], 7.443079, epsilon = 5e-7);
+    assert_abs_diff_eq!(m[(1, 2)], 0.65954, epsilon = 5e-6);
+    let b = a.coriolis_times_qd(&q, &qd);
+    assert_abs_diff_eq!(b, Vector::<3>::new(-0.024754, -0.26652, -0.119768), epsilon = 5e-6);
+    assert_abs_diff_eq!(a.gravity(&q), Vector::<3>::new(0.0, -32.166578, -3.057347), epsilon = 5e-7);
+}
+
+/// AK&B's b(q, q̇) written out term by term (REFERENCES.md §3.2), an independent form of C q̇.
+fn akb_b(k: &AkbConstants, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
+    let (q2, q3) = (q[1], q[2]);
+    let (c2, s2, c3, s3) = (q2.cos(), q2.sin(), q3.cos(), q3.sin());
+    let (c23, s23) = ((q2 + q3).cos(), (q2 + q3).sin());
+    let b112 = -2.0 * k.i3 * c2 * s2 + 2.0 * k.i7 * s23 * c23 + 2.0 * k.i5 * (2.0 * q2 + q3).cos()
+        - 2.0 * k.i12 * (2.0 * q2 + q3).sin()
+        + k.i10 * (2.0 * q2 + 2.0 * q3).cos()
+        + k.i11 * (2.0 * q2).cos();
+    let b113 = 2.0 * k.i7 * s23 * c23 + 2.0 * k.i5 * c2 * c23 - 2.0 * k.i12 * c2 * s23
+        + k.i10 * (2.0 * q2 + 2.0 * q3).cos();
+    let b123 = 2.0 * (-k.i8 * s23 + k.i13 * c23);
+    let c12 = k.i4 * c2 - k.i8 * s23 - k.i9 * s2 + k.i13 * c23;
+    let c13 = -k.i8 * s23 + k.i13 * c23;
+    let b223 = 2.0 * k.i5 * c3 - 2.0 * k.i12 * s3;
+    let c23c = k.i5 * c3 - k.i12 * s3;
+    let (d1, d2, d3) = (qd[0], qd[1], qd[2]);
+    Vector::<3>::new(
+        b112 * d1 * d2 + b113 * d1 * d3 + b123 * d2 * d3 + c12 * d2 * d2 + c13 * d3 * d3,
+        -0.5 * b112 * d1 * d1 + b223 * d2 * d3 + c23c * d3 * d3,
+        -0.5 * b113 * d1 * d1 - 0.5 * b223 * d2 * d2,
+    )
+}
+
+/// Potential energy whose gradient is G (G = ∂P/∂q).
+fn potential(k: &AkbConstants, q: &Vector<3>) -> f64 {
+    k.g1 * q[1].sin() - k.g2 * (q[1] + q[2]).cos() - k.g3 * q[1].cos() + k.g4 * (q[1] + q[2]).sin()
+}
+
+fn angles() -> impl Strategy<Value = Vector<3>> {
+    prop::array::uniform3(-3.2f64..3.2).prop_map(Vector::<3>::from)
+}
+
+fn rates() -> impl Strategy<Value = Vector<3>> {
+    prop::array::uniform3(-3.0f64..3.0).prop_map(Vector::<3>::from)
+}
+
+proptest! {
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite(q in angles()) {
+        let m = arm().mass_matrix(&q);
+        prop_assert!((m - m.transpose()).abs().max() < 1e-15);
+        let eig = m.symmetric_eigenvalues();
+        prop_assert!(eig.min() > 0.5, "eigenvalues {eig:?}");
+    }
+
+    #[test]
+    fn coriolis_matches_akb_b_vector(q in angles(), qd in rates()) {
+        let a = arm();
+        let ours = a.coriolis_times_qd(&q, &qd);
+        let theirs = akb_b(&a.constants, &q, &qd);
+        prop_assert!((ours - theirs).abs().max() < 1e-12, "{ours} vs {theirs}");
+    }
+
+    /// Ṁ − 2C is skew-symmetric, with Ṁ by central differences along q̇.
+    #[test]
+    fn mdot_minus_2c_is_skew(q in angles(), qd in rates()) {
+        let a = arm();
+        let eps = 1e-6;
+        let m_dot = (a.mass_matrix(&(q + qd * eps)) - a.mass_matrix(&(q - qd * eps))) / (2.0 * eps);
+        let n = m_dot - a.coriolis_matrix(&q, &qd) * 2.0;
+        prop_assert!((n + n.transpose()).abs().max() < 1e-7, "{n}");
+    }
+
+    /// The gravity vector is the gradient of the potential energy.
+    #[test]
+    fn gravity_is_gradient_of_potential(q in angles()) {
+        let a = arm();
+        let g = a.gravity(&q);
+        for j in 0..3 {
+            let mut e = Vector::<3>::zeros();
+            e[j] = 1e-6;
+            let fd = (potential(&a.constants, &(q + e)) - potential(&a.constants, &(q - e))) / 2e-6;
+            prop_assert!((fd - g[j]).abs() < 1e-7);
+        }
+    }
+
+    /// Forward dynamics inverts inverse dynamics.
+    #[test]
+    fn forward_inverts_inverse(q in angles(), qd in rates(), qdd in rates()) {
+        let a = arm();
+        let tau = a.inverse_dynamics(&q, &qd, &qdd);
+        let back = a.forward_dynamics(&q, &qd, &tau).unwrap();
+        prop_assert!((back - qdd).abs().max() < 1e-11);
+    }
+}
+
+/// d/dt (½ q̇ᵀ M q̇ + P) = q̇ᵀ τ along a motion under a constant torque: the energy gained
+/// equals τᵀ (q(T) − q(0)). RK4 at 0.1 ms over 1 s.
+#[test]
+fn energy_balance_along_a_simulated_motion() {
+    let a = arm();
+    let k = a.constants;
+    let tau = Vector::<3>::new(3.0, -20.0, 2.0);
+    let energy = |q: &Vector<3>, qd: &Vector<3>| 0.5 * qd.dot(&(a.mass_matrix(q) * qd)) + potential(&k, q);
+    let f = |q: &Vector<3>, qd: &Vector<3>| (*qd, a.forward_dynamics(q, qd, &tau).unwrap());
+    let (mut q, mut qd) = (Vector::<3>::new(0.2, -0.4, 0.9), Vector::<3>::new(1.0, -0.5, 0.3));
+    let (q0, e0) = (q, energy(&q, &qd));
+    let h = 1e-4;
+    for _ in 0..10_000 {
+        let (k1q, k1v) = f(&q, &qd);
+        let (k2q, k2v) = f(&(q + k1q * (h / 2.0)), &(qd + k1v * (h / 2.0)));
+        let (k3q, k3v) = f(&(q + k2q * (h / 2.0)), &(qd + k2v * (h / 2.0)));
+        let (k4q, k4v) = f(&(q + k3q * h), &(qd + k3v * h));
+        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
+        qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
+    }
+    let gained = energy(&q, &qd) - e0;
+    let work = tau.dot(&(q - q0));
+    assert!((q - q0).norm() > 0.5, "the arm moved");
+    assert_abs_diff_eq!(gained, work, epsilon = 1e-8 * (1.0 + work.abs()));
+}
+
+#[test]
+fn forward_dynamics_rejects_non_finite_state() {
+    let a = arm();
+    let q = Vector::<3>::new(f64::NAN, 0.0, 0.0);
+    // q1 does not enter M, so only the explicit check can catch it.
+    assert!(matches!(
+        a.forward_dynamics(&q, &Vector::zeros(), &Vector::zeros()),
+        Err(robodyn::RobodynError::NonFinite { what: "q", index: 0, .. })
+    ));
+    let tau = Vector::<3>::new(0.0, 0.0, f64::INFINITY);
+    assert!(matches!(
+        a.forward_dynamics(&Vector::zeros(), &Vector::zeros(), &tau),
+        Err(robodyn::RobodynError::NonFinite { what: "tau", index: 2, .. })
+    ));
+}
+
+#[test]
+fn catalog_lists_and_builds_the_model() {
+    let names: Vec<_> = robodyn::catalog::MODELS.iter().map(|m| m.name).collect();
+    assert!(names.contains(&"puma560-akb-explicit"));
+    assert!(robodyn::catalog::model("nope").is_err());
+    let robodyn::catalog::AnyModel::Dof3(m) = robodyn::catalog::model("puma560-akb-explicit").unwrap();
+    assert_abs_diff_eq!(m.mass_matrix(&Vector::zeros())[(2, 2)], 1.16, epsilon = 1e-15);
+}
