@@ -1,0 +1,50 @@
+//! The crate's error type.
+
+/// Everything that can go wrong when building or evaluating a fault model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FaultError {
+    /// A real parameter is outside its valid range.
+    #[error("invalid fault parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Rejected value.
+        value: f64,
+        /// Valid range.
+        reason: &'static str,
+    },
+    /// A joint index is not a joint of the arm.
+    #[error("fault refers to joint {joint} (0-based) of an arm with {dof} joints")]
+    JointOutOfRange {
+        /// The index used (0-based).
+        joint: usize,
+        /// Degrees of freedom of the arm.
+        dof: usize,
+    },
+    /// A state or torque slice does not have one entry per joint.
+    #[error("`{what}` has {got} entries, the arm has {dof} joints")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Degrees of freedom the fault set was built for.
+        dof: usize,
+        /// Entries given.
+        got: usize,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = core::result::Result<T, FaultError>;
+
+pub(crate) fn finite(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(FaultError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite",
+        })
+    }
+}

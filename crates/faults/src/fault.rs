@@ -1,0 +1,112 @@
+//! Faults on joints, their composition, and the trait a plant uses.
+
+use crate::effect::FaultEffect;
+use crate::error::{FaultError, Result};
+use crate::profile::TimeProfile;
+
+/// An actuator fault as the plant sees it: the fault torque `η(t − T_f) ∘ Gτ(q, q̇, τ)` that
+/// the actuators add to the commanded torque `τ` (eqs. 8–11).
+///
+/// Slices have one entry per joint: `q` (rad), `qd` (rad/s), `tau` and `out` (N·m).
+/// Implementations never allocate.
+pub trait ActuatorFault {
+    /// Degrees of freedom of the arm the fault was built for.
+    fn dof(&self) -> usize;
+
+    /// Writes the fault torque at time `t` (s) into `out` (N·m, overwritten).
+    ///
+    /// # Errors
+    /// [`FaultError::DimensionMismatch`] if a slice does not have [`dof`](Self::dof) entries.
+    fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()>;
+
+    /// Times (s) at which the fault torque may jump, in increasing order; an integrator
+    /// should end a step there.
+    fn breakpoints(&self) -> Vec<f64>;
+}
+
+/// One fault on one joint: what it does and when.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct JointFault {
+    /// The faulty joint (0-based).
+    pub joint: usize,
+    /// When the fault develops.
+    pub profile: TimeProfile,
+    /// What it does.
+    pub effect: FaultEffect,
+}
+
+/// A validated collection of joint faults on an arm with `dof` joints.
+///
+/// Several faults on the same joint compose additively: each computes its fault torque from
+/// the commanded torque, and the torques add (eq. 11, `τ = τ0 + Gτ`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FaultSet {
+    dof: usize,
+    faults: Vec<JointFault>,
+}
+
+impl FaultSet {
+    /// Validates `faults` against an arm with `dof` joints.
+    ///
+    /// # Errors
+    /// A joint out of range or an invalid parameter, naming it.
+    pub fn new(dof: usize, faults: Vec<JointFault>) -> Result<Self> {
+        for f in &faults {
+            if f.joint >= dof {
+                return Err(FaultError::JointOutOfRange { joint: f.joint, dof });
+            }
+            f.profile.validate()?;
+            f.effect.validate(dof)?;
+        }
+        Ok(Self { dof, faults })
+    }
+
+    /// A fault-free arm.
+    pub fn none(dof: usize) -> Self {
+        Self { dof, faults: Vec::new() }
+    }
+
+    /// The faults.
+    pub fn faults(&self) -> &[JointFault] {
+        &self.faults
+    }
+
+    /// `true` if there are no faults.
+    pub fn is_empty(&self) -> bool {
+        self.faults.is_empty()
+    }
+}
+
+impl ActuatorFault for FaultSet {
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()> {
+        for (what, got) in [("q", q.len()), ("qd", qd.len()), ("tau", tau.len()), ("out", out.len())] {
+            if got != self.dof {
+                return Err(FaultError::DimensionMismatch {
+                    what,
+                    dof: self.dof,
+                    got,
+                });
+            }
+        }
+        out.fill(0.0);
+        for f in &self.faults {
+            let eta = f.profile.eta(t);
+            if eta != 0.0 {
+                out[f.joint] += eta * f.effect.torque(q, qd, tau[f.joint]);
+            }
+        }
+        Ok(())
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self.faults.iter().map(|f| f.profile.onset()).collect();
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
+    }
+}

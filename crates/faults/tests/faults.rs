@@ -1,0 +1,149 @@
+//! Fault models against their closed forms.
+
+use approx::assert_abs_diff_eq;
+use faults::{
+    ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile, Variable,
+};
+use proptest::prelude::*;
+
+fn paper_fault_vector(loss: f64) -> FaultSet {
+    FaultSet::new(
+        3,
+        vec![
+            JointFault {
+                joint: 1,
+                profile: TimeProfile::Abrupt { onset: 10.0 },
+                effect: FaultEffect::Additive {
+                    terms: vec![
+                        Term::new(20.0, Variable::Position(1), Basis::Power(2)),
+                        Term::new(15.0, Variable::Velocity(1), Basis::Power(2)),
+                        Term::new(25.0, Variable::Position(1), Basis::Cos),
+                    ],
+                },
+            },
+            JointFault {
+                joint: 2,
+                profile: TimeProfile::Abrupt { onset: 20.0 },
+                effect: FaultEffect::LossOfEffectiveness { loss },
+            },
+        ],
+    )
+    .unwrap()
+}
+
+#[test]
+fn paper_fault_vector_at_each_phase() {
+    let f = paper_fault_vector(0.75);
+    let (q, qd, tau) = ([0.1, -0.4, 0.3], [1.0, 0.5, -2.0], [10.0, -30.0, 8.0]);
+    let mut g = [9.0; 3];
+    f.fault_torque(9.999, &q, &qd, &tau, &mut g).unwrap();
+    assert_abs_diff_eq!(g.as_slice(), [0.0, 0.0, 0.0].as_slice());
+    f.fault_torque(10.0, &q, &qd, &tau, &mut g).unwrap();
+    let additive = 20.0 * 0.16 + 15.0 * 0.25 + 25.0 * (-0.4f64).cos();
+    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, 0.0].as_slice(), epsilon = 1e-12);
+    f.fault_torque(20.0, &q, &qd, &tau, &mut g).unwrap();
+    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, -6.0].as_slice(), epsilon = 1e-12);
+    assert_eq!(f.breakpoints(), vec![10.0, 20.0]);
+}
+
+#[test]
+fn every_effect_matches_its_definition() {
+    let (q, qd) = ([0.0; 2], [0.0; 2]);
+    let cases = [
+        (FaultEffect::Proportional { gain: 0.75 }, 4.0, 3.0),
+        (FaultEffect::Bias { bias: -2.5 }, 4.0, -2.5),
+        (FaultEffect::Stuck { value: 1.0 }, 4.0, -3.0),
+        (FaultEffect::Saturation { limit: 3.0 }, 4.0, -1.0),
+        (FaultEffect::Saturation { limit: 3.0 }, -5.0, 2.0),
+        (FaultEffect::Saturation { limit: 3.0 }, 2.0, 0.0),
+        (FaultEffect::LossOfEffectiveness { loss: 1.0 }, 4.0, -4.0),
+    ];
+    for (effect, tau, expected) in cases {
+        let set = FaultSet::new(
+            2,
+            vec![JointFault { joint: 0, profile: TimeProfile::Abrupt { onset: 0.0 }, effect: effect.clone() }],
+        )
+        .unwrap();
+        let mut g = [0.0; 2];
+        set.fault_torque(1.0, &q, &qd, &[tau, 0.0], &mut g).unwrap();
+        assert_abs_diff_eq!(g[0], expected, epsilon = 1e-12);
+        assert_abs_diff_eq!(g[1], 0.0);
+    }
+}
+
+#[test]
+fn faults_on_one_joint_compose_additively() {
+    let profile = TimeProfile::Abrupt { onset: 0.0 };
+    let set = FaultSet::new(
+        1,
+        vec![
+            JointFault { joint: 0, profile, effect: FaultEffect::Bias { bias: 2.0 } },
+            JointFault { joint: 0, profile, effect: FaultEffect::LossOfEffectiveness { loss: 0.5 } },
+        ],
+    )
+    .unwrap();
+    let mut g = [0.0];
+    set.fault_torque(0.5, &[0.0], &[0.0], &[10.0], &mut g).unwrap();
+    assert_abs_diff_eq!(g[0], 2.0 - 5.0, epsilon = 1e-12);
+}
+
+proptest! {
+    /// Incipient η is 1 − e^{−ς(t−T_f)}: in [0, 1), increasing, and tends to the abrupt step
+    /// as ς grows.
+    #[test]
+    fn incipient_profile(onset in 0.0f64..20.0, rate in 0.01f64..100.0, dt in 0.0f64..50.0) {
+        let p = TimeProfile::Incipient { onset, rate };
+        let eta = p.eta(onset + dt);
+        prop_assert!((eta - (1.0 - (-rate * dt).exp())).abs() < 1e-14);
+        prop_assert!((0.0..=1.0).contains(&eta));
+        prop_assert!(p.eta(onset + dt + 0.1) >= eta);
+        prop_assert!(p.eta(onset - 1e-9).abs() < 1e-300);
+        let fast = TimeProfile::Incipient { onset, rate: 1e6 };
+        let step = TimeProfile::Abrupt { onset };
+        prop_assert!((fast.eta(onset + dt + 1e-4) - step.eta(onset + dt + 1e-4)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn invalid_faults_are_rejected() {
+    let abrupt = TimeProfile::Abrupt { onset: 1.0 };
+    let bad = |faults| FaultSet::new(3, faults).unwrap_err();
+    assert_eq!(
+        bad(vec![JointFault { joint: 3, profile: abrupt, effect: FaultEffect::Bias { bias: 1.0 } }]),
+        FaultError::JointOutOfRange { joint: 3, dof: 3 }
+    );
+    assert!(matches!(
+        bad(vec![JointFault { joint: 0, profile: abrupt, effect: FaultEffect::LossOfEffectiveness { loss: 1.5 } }]),
+        FaultError::InvalidParameter { name: "loss", .. }
+    ));
+    assert!(matches!(
+        bad(vec![JointFault {
+            joint: 0,
+            profile: TimeProfile::Incipient { onset: 1.0, rate: 0.0 },
+            effect: FaultEffect::Bias { bias: 1.0 }
+        }]),
+        FaultError::InvalidParameter { name: "rate", .. }
+    ));
+    assert!(matches!(
+        bad(vec![JointFault {
+            joint: 0,
+            profile: TimeProfile::Abrupt { onset: -1.0 },
+            effect: FaultEffect::Bias { bias: 1.0 }
+        }]),
+        FaultError::InvalidParameter { name: "onset", .. }
+    ));
+    assert_eq!(
+        bad(vec![JointFault {
+            joint: 0,
+            profile: abrupt,
+            effect: FaultEffect::Additive { terms: vec![Term::new(1.0, Variable::Velocity(7), Basis::Sin)] }
+        }]),
+        FaultError::JointOutOfRange { joint: 7, dof: 3 }
+    );
+    let set = FaultSet::none(3);
+    let mut g = [0.0; 2];
+    assert!(matches!(
+        set.fault_torque(0.0, &[0.0; 3], &[0.0; 3], &[0.0; 3], &mut g),
+        Err(FaultError::DimensionMismatch { what: "out", dof: 3, got: 2 })
+    ));
+}
