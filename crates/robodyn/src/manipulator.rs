@@ -98,3 +98,33 @@ pub fn christoffel_coriolis<const N: usize>(dm: &[Matrix<N>; N], qd: &Vector<N>)
     }
     (m_dot + p - p.transpose()) * 0.5
 }
+
+macro_rules! forward_manipulator {
+    ($($ptr:ty),*) => {$(
+        impl<const N: usize, T: Manipulator<N> + ?Sized> Manipulator<N> for $ptr {
+            fn name(&self) -> &str {
+                (**self).name()
+            }
+            fn mass_matrix(&self, q: &Vector<N>) -> Matrix<N> {
+                (**self).mass_matrix(q)
+            }
+            fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
+                (**self).coriolis_matrix(q, qd)
+            }
+            fn coriolis_times_qd(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+                (**self).coriolis_times_qd(q, qd)
+            }
+            fn gravity(&self, q: &Vector<N>) -> Vector<N> {
+                (**self).gravity(q)
+            }
+            fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
+                (**self).inverse_dynamics(q, qd, qdd)
+            }
+            fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+                (**self).forward_dynamics(q, qd, tau)
+            }
+        }
+    )*};
+}
+
+forward_manipulator!(&T, Box<T>, std::sync::Arc<T>);

@@ -1,0 +1,84 @@
+//! Reference trajectories `q_d(t)` with their first two derivatives.
+
+use robodyn::Vector;
+
+/// The desired joint motion at one instant: `q_d` (rad), `q̇_d` (rad/s), `q̈_d` (rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceSample<const N: usize> {
+    /// Desired position `q_d` (rad).
+    pub q: Vector<N>,
+    /// Desired velocity `q̇_d` (rad/s).
+    pub qd: Vector<N>,
+    /// Desired acceleration `q̈_d` (rad/s²).
+    pub qdd: Vector<N>,
+}
+
+/// A reference trajectory: `q_d(t)` and its derivatives, analytic so a controller gets exact
+/// `q̇_d` and `q̈_d`.
+pub trait Trajectory<const N: usize> {
+    /// The reference at time `t` (s).
+    fn sample(&self, t: f64) -> ReferenceSample<N>;
+}
+
+/// How the paper's `cos(t/5π)` is read (NOTES.md, REFERENCES.md §5 (a)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TimeScaleReading {
+    /// `ω t` with `ω = π/5` rad/s: a 10 s period (the project's default reading).
+    #[default]
+    PiTOverFive,
+    /// The literal `t/(5π)`: `ω = 1/(5π)` rad/s, a 98.7 s period.
+    TOverFivePi,
+}
+
+impl TimeScaleReading {
+    /// The angular frequency ω (rad/s).
+    pub fn omega(self) -> f64 {
+        match self {
+            TimeScaleReading::PiTOverFive => core::f64::consts::PI / 5.0,
+            TimeScaleReading::TOverFivePi => 1.0 / (5.0 * core::f64::consts::PI),
+        }
+    }
+}
+
+/// The 3-joint reference of the paper's §6.1,
+///
+/// ```text
+/// q_d = [cos(ωt) − 1,  cos(ωt + π/2),  sin(ωt + π/2) − 1]
+/// ```
+///
+/// which starts at `q_d(0) = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PaperTrajectory3 {
+    /// How `t/5π` is read.
+    pub reading: TimeScaleReading,
+}
+
+impl Trajectory<3> for PaperTrajectory3 {
+    fn sample(&self, t: f64) -> ReferenceSample<3> {
+        let w = self.reading.omega();
+        let half_pi = core::f64::consts::FRAC_PI_2;
+        let (s1, c1) = (w * t).sin_cos();
+        let (s2, c2) = (w * t + half_pi).sin_cos();
+        ReferenceSample {
+            q: Vector::<3>::new(c1 - 1.0, c2, s2 - 1.0),
+            qd: Vector::<3>::new(-w * s1, -w * s2, w * c2),
+            qdd: Vector::<3>::new(-w * w * c1, -w * w * c2, -w * w * s2),
+        }
+    }
+}
+
+/// A constant set point (zero velocity and acceleration).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetPoint<const N: usize>(pub Vector<N>);
+
+impl<const N: usize> Trajectory<N> for SetPoint<N> {
+    fn sample(&self, _t: f64) -> ReferenceSample<N> {
+        ReferenceSample {
+            q: self.0,
+            qd: Vector::zeros(),
+            qdd: Vector::zeros(),
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! Control steps are allocation-free and deterministic.
+
+// A counting global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use robodyn::models::Puma560AkbExplicit;
+use robodyn::Vector;
+use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
+use smc_ftc::reference::{PaperTrajectory3, Trajectory};
+use smc_ftc::{ComputedTorque, Controller};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Runs 500 steps against a synthetic measured motion and returns the torque bits and the
+/// number of allocations made during the steps.
+fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
+    let traj = PaperTrajectory3::default();
+    let ts = ctrl.sample_period();
+    let mut bits = Vec::with_capacity(500 * 3);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let mut steps = [0.0f64; 1500];
+    for k in 0..500 {
+        let t = k as f64 * ts;
+        let r = traj.sample(t);
+        let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
+        let tau = ctrl.control(t, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
+        steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
+    }
+    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    bits.extend(steps.iter().map(|x| x.to_bits()));
+    (bits, allocations)
+}
+
+#[test]
+fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
+    let mut fonftsm = FonftsmFtc::new(FonftsmConfig::<3>::paper_section_6_2(0.1, 1e-3, 1.0), Puma560AkbExplicit::new()).unwrap();
+    let (first, allocs) = run(&mut fonftsm);
+    assert_eq!(allocs, 0, "FONFTSM-FTC allocated during control steps");
+    fonftsm.reset();
+    let (second, _) = run(&mut fonftsm);
+    assert_eq!(first, second, "same inputs, same bits");
+
+    let mut ctc = ComputedTorque::critically_damped(Puma560AkbExplicit::new(), 20.0, 1e-3).unwrap();
+    let (_, allocs) = run(&mut ctc);
+    assert_eq!(allocs, 0, "computed torque allocated");
+}
