@@ -2,7 +2,8 @@
 
 use approx::assert_abs_diff_eq;
 use faults::{
-    ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile, Variable,
+    ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile,
+    Variable,
 };
 use proptest::prelude::*;
 
@@ -40,9 +41,17 @@ fn paper_fault_vector_at_each_phase() {
     assert_abs_diff_eq!(g.as_slice(), [0.0, 0.0, 0.0].as_slice());
     f.fault_torque(10.0, &q, &qd, &tau, &mut g).unwrap();
     let additive = 20.0 * 0.16 + 15.0 * 0.25 + 25.0 * (-0.4f64).cos();
-    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, 0.0].as_slice(), epsilon = 1e-12);
+    assert_abs_diff_eq!(
+        g.as_slice(),
+        [0.0, additive, 0.0].as_slice(),
+        epsilon = 1e-12
+    );
     f.fault_torque(20.0, &q, &qd, &tau, &mut g).unwrap();
-    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, -6.0].as_slice(), epsilon = 1e-12);
+    assert_abs_diff_eq!(
+        g.as_slice(),
+        [0.0, additive, -6.0].as_slice(),
+        epsilon = 1e-12
+    );
     assert_eq!(f.breakpoints(), vec![10.0, 20.0]);
 }
 
@@ -61,7 +70,11 @@ fn every_effect_matches_its_definition() {
     for (effect, tau, expected) in cases {
         let set = FaultSet::new(
             2,
-            vec![JointFault { joint: 0, profile: TimeProfile::Abrupt { onset: 0.0 }, effect: effect.clone() }],
+            vec![JointFault {
+                joint: 0,
+                profile: TimeProfile::Abrupt { onset: 0.0 },
+                effect: effect.clone(),
+            }],
         )
         .unwrap();
         let mut g = [0.0; 2];
@@ -77,13 +90,22 @@ fn faults_on_one_joint_compose_additively() {
     let set = FaultSet::new(
         1,
         vec![
-            JointFault { joint: 0, profile, effect: FaultEffect::Bias { bias: 2.0 } },
-            JointFault { joint: 0, profile, effect: FaultEffect::LossOfEffectiveness { loss: 0.5 } },
+            JointFault {
+                joint: 0,
+                profile,
+                effect: FaultEffect::Bias { bias: 2.0 },
+            },
+            JointFault {
+                joint: 0,
+                profile,
+                effect: FaultEffect::LossOfEffectiveness { loss: 0.5 },
+            },
         ],
     )
     .unwrap();
     let mut g = [0.0];
-    set.fault_torque(0.5, &[0.0], &[0.0], &[10.0], &mut g).unwrap();
+    set.fault_torque(0.5, &[0.0], &[0.0], &[10.0], &mut g)
+        .unwrap();
     assert_abs_diff_eq!(g[0], 2.0 - 5.0, epsilon = 1e-12);
 }
 
@@ -109,17 +131,28 @@ fn invalid_faults_are_rejected() {
     let abrupt = TimeProfile::Abrupt { onset: 1.0 };
     let bad = |faults| FaultSet::new(3, faults).unwrap_err();
     assert_eq!(
-        bad(vec![JointFault { joint: 3, profile: abrupt, effect: FaultEffect::Bias { bias: 1.0 } }]),
+        bad(vec![JointFault {
+            joint: 3,
+            profile: abrupt,
+            effect: FaultEffect::Bias { bias: 1.0 }
+        }]),
         FaultError::JointOutOfRange { joint: 3, dof: 3 }
     );
     assert!(matches!(
-        bad(vec![JointFault { joint: 0, profile: abrupt, effect: FaultEffect::LossOfEffectiveness { loss: 1.5 } }]),
+        bad(vec![JointFault {
+            joint: 0,
+            profile: abrupt,
+            effect: FaultEffect::LossOfEffectiveness { loss: 1.5 }
+        }]),
         FaultError::InvalidParameter { name: "loss", .. }
     ));
     assert!(matches!(
         bad(vec![JointFault {
             joint: 0,
-            profile: TimeProfile::Incipient { onset: 1.0, rate: 0.0 },
+            profile: TimeProfile::Incipient {
+                onset: 1.0,
+                rate: 0.0
+            },
             effect: FaultEffect::Bias { bias: 1.0 }
         }]),
         FaultError::InvalidParameter { name: "rate", .. }
@@ -136,7 +169,9 @@ fn invalid_faults_are_rejected() {
         bad(vec![JointFault {
             joint: 0,
             profile: abrupt,
-            effect: FaultEffect::Additive { terms: vec![Term::new(1.0, Variable::Velocity(7), Basis::Sin)] }
+            effect: FaultEffect::Additive {
+                terms: vec![Term::new(1.0, Variable::Velocity(7), Basis::Sin)]
+            }
         }]),
         FaultError::JointOutOfRange { joint: 7, dof: 3 }
     );
@@ -144,6 +179,10 @@ fn invalid_faults_are_rejected() {
     let mut g = [0.0; 2];
     assert!(matches!(
         set.fault_torque(0.0, &[0.0; 3], &[0.0; 3], &[0.0; 3], &mut g),
-        Err(FaultError::DimensionMismatch { what: "out", dof: 3, got: 2 })
+        Err(FaultError::DimensionMismatch {
+            what: "out",
+            dof: 3,
+            got: 2
+        })
     ));
 }

@@ -40,7 +40,9 @@ pub struct GrunwaldLetnikov {
     channels: usize,
     capacity: usize,
     weights: Vec<f64>,
-    /// Row-major `[sample][channel]`.
+    /// Channel-major, newest first: sample `n` of channel `c` is at `c·capacity + capacity−1−n`,
+    /// so the samples `f(t_n), f(t_{n−1}), …, f(t_0)` pair with `w_0, w_1, …, w_n` as two
+    /// contiguous slices.
     history: Vec<f64>,
     len: usize,
 }
@@ -88,7 +90,12 @@ impl GrunwaldLetnikov {
 }
 
 /// Validates one input sample against the stream's channel count.
-pub(crate) fn check_sample(input: &[f64], output: &[f64], channels: usize, sample: usize) -> Result<()> {
+pub(crate) fn check_sample(
+    input: &[f64],
+    output: &[f64],
+    channels: usize,
+    sample: usize,
+) -> Result<()> {
     for got in [input.len(), output.len()] {
         if got != channels {
             return Err(FracalError::ChannelMismatch {
@@ -125,20 +132,14 @@ impl StreamingOperator for GrunwaldLetnikov {
             });
         }
         let n = self.len;
-        self.history[n * c..(n + 1) * c].copy_from_slice(input);
+        let cap = self.capacity;
+        let weights = &self.weights[..=n];
+        for (ch, (y, &x)) in output.iter_mut().zip(input).enumerate() {
+            let column = &mut self.history[ch * cap..(ch + 1) * cap];
+            column[cap - 1 - n] = x;
+            *y = self.scale * dot(weights, &column[cap - 1 - n..]);
+        }
         self.len += 1;
-
-        output.fill(0.0);
-        // Oldest sample first (smallest weights first): pairs w_k with f(t_{n-k}).
-        let past = &self.history[..(n + 1) * c];
-        for (row, &w) in past.chunks_exact(c).zip(self.weights[..=n].iter().rev()) {
-            for (acc, &x) in output.iter_mut().zip(row) {
-                *acc += w * x;
-            }
-        }
-        for y in output.iter_mut() {
-            *y *= self.scale;
-        }
         Ok(())
     }
 
@@ -149,4 +150,19 @@ impl StreamingOperator for GrunwaldLetnikov {
     fn len(&self) -> usize {
         self.len
     }
+}
+
+/// `Σ a_i b_i` with four independent accumulators (a fixed summation order, so the result is
+/// deterministic, and no loop-carried dependency on a single sum).
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }

@@ -18,9 +18,8 @@ fn run(op: Operation, h: f64, signal: &[Vec<f64>]) -> Vec<Vec<f64>> {
 }
 
 fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
-    (1usize..4, 2usize..200).prop_flat_map(|(c, n)| {
-        prop::collection::vec(prop::collection::vec(-10.0f64..10.0, c), n)
-    })
+    (1usize..4, 2usize..200)
+        .prop_flat_map(|(c, n)| prop::collection::vec(prop::collection::vec(-10.0f64..10.0, c), n))
 }
 
 proptest! {
@@ -93,22 +92,35 @@ fn errors_are_typed() {
     ));
     assert!(matches!(
         GrunwaldLetnikov::new(Operation::Integral(0.5), 1e-3, 0, 10),
-        Err(FracalError::InvalidSize { name: "channels", .. })
+        Err(FracalError::InvalidSize {
+            name: "channels",
+            ..
+        })
     ));
     let mut gl = GrunwaldLetnikov::new(Operation::Integral(0.5), 1e-3, 2, 2).unwrap();
     let mut y = [0.0; 2];
     assert_eq!(
         gl.step(&[1.0], &mut y),
-        Err(FracalError::ChannelMismatch { expected: 2, got: 1 })
+        Err(FracalError::ChannelMismatch {
+            expected: 2,
+            got: 1
+        })
     );
     assert!(matches!(
         gl.step(&[1.0, f64::INFINITY], &mut y),
-        Err(FracalError::NonFiniteInput { sample: 0, channel: 1, .. })
+        Err(FracalError::NonFiniteInput {
+            sample: 0,
+            channel: 1,
+            ..
+        })
     ));
     assert_eq!(gl.len(), 0, "a rejected sample leaves the state unchanged");
     gl.step(&[1.0, 2.0], &mut y).unwrap();
     gl.step(&[1.0, 2.0], &mut y).unwrap();
-    assert_eq!(gl.step(&[1.0, 2.0], &mut y), Err(FracalError::HistoryFull { capacity: 2 }));
+    assert_eq!(
+        gl.step(&[1.0, 2.0], &mut y),
+        Err(FracalError::HistoryFull { capacity: 2 })
+    );
     gl.reset();
     assert!(gl.is_empty());
     gl.step(&[3.0, 4.0], &mut y).unwrap();

@@ -4,7 +4,10 @@ use fracal::{GrunwaldLetnikov, Operation, StreamingOperator, gl_weights};
 use serde_json::Value;
 
 fn truth() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/fractional_truth.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../reference/fractional_truth.json"
+    );
     let text = std::fs::read_to_string(path).expect("reference file is part of the repository");
     serde_json::from_str(&text).expect("reference file is valid JSON")
 }
@@ -25,7 +28,8 @@ fn signal(name: &str) -> fn(f64) -> f64 {
 
 /// Exponent β if the signal is the power t^β.
 fn power(name: &str) -> Option<f64> {
-    name.strip_prefix("t^").map(|b| b.parse().expect("numeric exponent"))
+    name.strip_prefix("t^")
+        .map(|b| b.parse().expect("numeric exponent"))
 }
 
 /// GL value at `t` with `n` steps; `caputo` subtracts f(0) first.
@@ -52,7 +56,11 @@ fn gl_weights_match_reference() {
         let mut w = vec![0.0; k + 1];
         gl_weights(order, &mut w).unwrap();
         let rel = ((w[k] - exact) / exact).abs();
-        assert!(rel < 1e-12, "order {order} k {k}: {} vs {exact} (rel {rel:e})", w[k]);
+        assert!(
+            rel < 1e-12,
+            "order {order} k {k}: {} vs {exact} (rel {rel:e})",
+            w[k]
+        );
     }
 }
 
@@ -101,7 +109,11 @@ fn operators_converge_at_the_theoretical_order() {
             case["op"]
         );
         // And the value itself is right to what first order allows at this h.
-        assert!(errors[2] < 2e-3 * exact.abs().max(1.0), "{name}: error {}", errors[2]);
+        assert!(
+            errors[2] < 2e-3 * exact.abs().max(1.0),
+            "{name}: error {}",
+            errors[2]
+        );
         checked += 1;
     }
     assert_eq!(checked, truth["fractional_ops"].as_array().unwrap().len());

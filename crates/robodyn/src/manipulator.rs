@@ -49,7 +49,12 @@ pub trait Manipulator<const N: usize> {
     /// # Errors
     /// [`RobodynError::NonFinite`] if an entry of `q`, `q̇` or `τ` is NaN or infinite;
     /// [`RobodynError::NotPositiveDefinite`] if `M(q)` cannot be factored.
-    fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+    fn forward_dynamics(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        tau: &Vector<N>,
+    ) -> Result<Vector<N>> {
         check_finite("q", q)?;
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;

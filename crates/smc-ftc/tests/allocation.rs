@@ -6,8 +6,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use robodyn::models::Puma560AkbExplicit;
 use robodyn::Vector;
+use robodyn::models::Puma560AkbExplicit;
 use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 use smc_ftc::{ComputedTorque, Controller};
@@ -41,7 +41,9 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
         let t = k as f64 * ts;
         let r = traj.sample(t);
         let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
-        let tau = ctrl.control(t, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
+        let tau = ctrl
+            .control(t, &(r.q + wobble), &(r.qd + wobble), &r)
+            .unwrap();
         steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
     }
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
@@ -51,7 +53,11 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
 
 #[test]
 fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
-    let mut fonftsm = FonftsmFtc::new(FonftsmConfig::<3>::paper_section_6_2(0.1, 1e-3, 1.0), Puma560AkbExplicit::new()).unwrap();
+    let mut fonftsm = FonftsmFtc::new(
+        FonftsmConfig::<3>::paper_section_6_2(0.1, 1e-3, 1.0),
+        Puma560AkbExplicit::new(),
+    )
+    .unwrap();
     let (first, allocs) = run(&mut fonftsm);
     assert_eq!(allocs, 0, "FONFTSM-FTC allocated during control steps");
     fonftsm.reset();

@@ -3,7 +3,9 @@
 use approx::assert_relative_eq;
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
-use smc_ftc::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
+use smc_ftc::fonftsm::{
+    AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative,
+};
 use smc_ftc::reference::{PaperTrajectory3, ReferenceSample, Trajectory};
 use smc_ftc::sig::sig;
 use smc_ftc::{ControlError, Controller};
@@ -21,7 +23,11 @@ fn controller(cfg: FonftsmConfig<3>) -> FonftsmFtc<Puma560AkbExplicit, 3> {
 /// Scalar, loop-by-loop evaluation of the law for the first two samples, with the GL
 /// weights written out: D^α x at t_0 is h^-α x_0, at t_1 is h^-α (x_1 − α x_0); D^-α x at
 /// t_1 is h^α (x_1 + α x_0).
-fn by_hand(cfg: &FonftsmConfig<3>, states: &[(Vector<3>, Vector<3>); 2], refs: &[ReferenceSample<3>; 2]) -> [Vector<3>; 2] {
+fn by_hand(
+    cfg: &FonftsmConfig<3>,
+    states: &[(Vector<3>, Vector<3>); 2],
+    refs: &[ReferenceSample<3>; 2],
+) -> [Vector<3>; 2] {
     let arm = Puma560AkbExplicit::new();
     let (a, h) = (cfg.alpha, cfg.ts);
     let mut beta = cfg.beta_init;
@@ -54,9 +60,15 @@ fn by_hand(cfg: &FonftsmConfig<3>, states: &[(Vector<3>, Vector<3>); 2], refs: &
         nom_hist.push(m * bracket);
         f_hist.push(m * s * ((beta[0] + beta[1] * qn) + beta[2] * (1.0 + qn)));
         let integral = |hist: &[Vector<3>]| {
-            if k == 0 { hist[0] * h.powf(a) } else { (hist[1] + hist[0] * a) * h.powf(a) }
+            if k == 0 {
+                hist[0] * h.powf(a)
+            } else {
+                (hist[1] + hist[0] * a) * h.powf(a)
+            }
         };
-        out[k] = arm.coriolis_times_qd(&q, &qd) + arm.gravity(&q) + m * r.qdd - integral(&nom_hist) - integral(&f_hist);
+        out[k] = arm.coriolis_times_qd(&q, &qd) + arm.gravity(&q) + m * r.qdd
+            - integral(&nom_hist)
+            - integral(&f_hist);
         let s2 = s.norm_squared();
         beta[0] += h * cfg.gamma[0] * s2;
         beta[1] += h * cfg.gamma[1] * s2 * qn;
@@ -70,15 +82,23 @@ fn first_two_samples_match_the_equations() {
     let traj = PaperTrajectory3::default();
     let refs = [traj.sample(0.0), traj.sample(TS)];
     let states = [
-        (Vector::<3>::new(-0.19, -0.2, 0.15), Vector::<3>::new(0.0, 0.1, -0.2)),
-        (Vector::<3>::new(-0.185, -0.21, 0.16), Vector::<3>::new(0.3, -0.1, 0.2)),
+        (
+            Vector::<3>::new(-0.19, -0.2, 0.15),
+            Vector::<3>::new(0.0, 0.1, -0.2),
+        ),
+        (
+            Vector::<3>::new(-0.185, -0.21, 0.16),
+            Vector::<3>::new(0.3, -0.1, 0.2),
+        ),
     ];
     for alpha in [0.1, 0.3, 0.6] {
         let cfg = config(alpha);
         let expected = by_hand(&cfg, &states, &refs);
         let mut c = controller(cfg);
         for k in 0..2 {
-            let tau = c.control(k as f64 * TS, &states[k].0, &states[k].1, &refs[k]).unwrap();
+            let tau = c
+                .control(k as f64 * TS, &states[k].0, &states[k].1, &refs[k])
+                .unwrap();
             assert_relative_eq!(tau, expected[k], max_relative = 1e-12);
         }
     }
@@ -104,16 +124,32 @@ fn paper_initial_state_gives_the_surface_notes_md_reports() {
 fn readings_are_distinct_options() {
     let r = PaperTrajectory3::default().sample(0.0);
     let q = Vector::<3>::new(-0.1, 0.05, 0.02);
-    let torque = |cfg: FonftsmConfig<3>| controller(cfg).control(0.0, &q, &Vector::zeros(), &r).unwrap();
+    let torque = |cfg: FonftsmConfig<3>| {
+        controller(cfg)
+            .control(0.0, &q, &Vector::zeros(), &r)
+            .unwrap()
+    };
     let paper = torque(config(0.3));
-    let standard = torque(FonftsmConfig { reaching_law: ReachingLaw::Standard, ..config(0.3) });
-    let caputo = torque(FonftsmConfig { surface: SurfaceDerivative::Caputo, ..config(0.3) });
+    let standard = torque(FonftsmConfig {
+        reaching_law: ReachingLaw::Standard,
+        ..config(0.3)
+    });
+    let caputo = torque(FonftsmConfig {
+        surface: SurfaceDerivative::Caputo,
+        ..config(0.3)
+    });
     assert!((paper - standard).norm() > 1e-3);
-    assert!((paper - caputo).norm() > 1e-3, "Caputo drops the e(0) t^-α term");
+    assert!(
+        (paper - caputo).norm() > 1e-3,
+        "Caputo drops the e(0) t^-α term"
+    );
 
     // Starting on the reference, RL and Caputo coincide.
     let mut rl = controller(config(0.3));
-    let mut cap = controller(FonftsmConfig { surface: SurfaceDerivative::Caputo, ..config(0.3) });
+    let mut cap = controller(FonftsmConfig {
+        surface: SurfaceDerivative::Caputo,
+        ..config(0.3)
+    });
     let traj = PaperTrajectory3::default();
     for k in 0..50 {
         let t = k as f64 * TS;
@@ -130,15 +166,30 @@ fn adaptive_modifications() {
     let r = PaperTrajectory3::default().sample(0.0);
     let q = Vector::<3>::new(-0.01, 0.0, 0.0);
     let run = |adaptation| {
-        let mut c = controller(FonftsmConfig { adaptation, ..config(0.1) });
+        let mut c = controller(FonftsmConfig {
+            adaptation,
+            ..config(0.1)
+        });
         c.control(0.0, &q, &Vector::zeros(), &r).unwrap();
-        c.control(TS, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS)).unwrap();
+        c.control(
+            TS,
+            &q,
+            &Vector::zeros(),
+            &PaperTrajectory3::default().sample(TS),
+        )
+        .unwrap();
         c.adaptive_estimates().to_vec()
     };
     let plain = run(AdaptiveModification::None);
-    assert!(plain.iter().all(|&b| b > 1.0), "the paper's laws only grow: {plain:?}");
+    assert!(
+        plain.iter().all(|&b| b > 1.0),
+        "the paper's laws only grow: {plain:?}"
+    );
     let dead = run(AdaptiveModification::DeadZone { width: 1e3 });
-    assert!(dead.iter().all(|&b| (b - 1.0).abs() < 1e-15), "inside the dead zone nothing adapts");
+    assert!(
+        dead.iter().all(|&b| (b - 1.0).abs() < 1e-15),
+        "inside the dead zone nothing adapts"
+    );
     let leaky = run(AdaptiveModification::Sigma { sigma: 10.0 });
     for (l, p) in leaky.iter().zip(&plain) {
         assert!(l < p);
@@ -148,17 +199,83 @@ fn adaptive_modifications() {
 #[test]
 fn invalid_parameters_are_rejected_by_name() {
     let cases: Vec<(FonftsmConfig<3>, &str)> = vec![
-        (FonftsmConfig { alpha: 1.0, ..config(0.1) }, "alpha"),
-        (FonftsmConfig { alpha: 0.0, ..config(0.1) }, "alpha"),
-        (FonftsmConfig { r: 2.0, ..config(0.1) }, "r"),
-        (FonftsmConfig { r: 1.0, ..config(0.1) }, "r"),
-        (FonftsmConfig { phi: 1.0, ..config(0.1) }, "phi"),
-        (FonftsmConfig { mu: 1.2, ..config(0.1) }, "mu"),
-        (FonftsmConfig { k1: Vector::<3>::new(1.0, -1.0, 1.0), ..config(0.1) }, "k1[1]"),
-        (FonftsmConfig { k: Vector::<3>::new(1.0, 1.0, 0.0), ..config(0.1) }, "K[2]"),
-        (FonftsmConfig { gamma: [5.0, f64::NAN, 5.0], ..config(0.1) }, "gamma1"),
-        (FonftsmConfig { ts: 0.0, ..config(0.1) }, "ts"),
-        (FonftsmConfig { adaptation: AdaptiveModification::Sigma { sigma: -1.0 }, ..config(0.1) }, "sigma"),
+        (
+            FonftsmConfig {
+                alpha: 1.0,
+                ..config(0.1)
+            },
+            "alpha",
+        ),
+        (
+            FonftsmConfig {
+                alpha: 0.0,
+                ..config(0.1)
+            },
+            "alpha",
+        ),
+        (
+            FonftsmConfig {
+                r: 2.0,
+                ..config(0.1)
+            },
+            "r",
+        ),
+        (
+            FonftsmConfig {
+                r: 1.0,
+                ..config(0.1)
+            },
+            "r",
+        ),
+        (
+            FonftsmConfig {
+                phi: 1.0,
+                ..config(0.1)
+            },
+            "phi",
+        ),
+        (
+            FonftsmConfig {
+                mu: 1.2,
+                ..config(0.1)
+            },
+            "mu",
+        ),
+        (
+            FonftsmConfig {
+                k1: Vector::<3>::new(1.0, -1.0, 1.0),
+                ..config(0.1)
+            },
+            "k1[1]",
+        ),
+        (
+            FonftsmConfig {
+                k: Vector::<3>::new(1.0, 1.0, 0.0),
+                ..config(0.1)
+            },
+            "K[2]",
+        ),
+        (
+            FonftsmConfig {
+                gamma: [5.0, f64::NAN, 5.0],
+                ..config(0.1)
+            },
+            "gamma1",
+        ),
+        (
+            FonftsmConfig {
+                ts: 0.0,
+                ..config(0.1)
+            },
+            "ts",
+        ),
+        (
+            FonftsmConfig {
+                adaptation: AdaptiveModification::Sigma { sigma: -1.0 },
+                ..config(0.1)
+            },
+            "sigma",
+        ),
     ];
     for (cfg, name) in cases {
         match FonftsmFtc::new(cfg, Puma560AkbExplicit::new()) {
@@ -174,13 +291,26 @@ fn misuse_is_a_typed_error() {
     let mut c = controller(FonftsmConfig::paper_section_6_2(0.1, TS, 2.0 * TS));
     let r = PaperTrajectory3::default().sample(0.0);
     let z = Vector::<3>::zeros();
-    assert!(matches!(c.control(0.5, &z, &z, &r), Err(ControlError::SampleTimeMismatch { .. })));
+    assert!(matches!(
+        c.control(0.5, &z, &z, &r),
+        Err(ControlError::SampleTimeMismatch { .. })
+    ));
     c.control(0.0, &z, &z, &r).unwrap();
     let nan = Vector::<3>::new(0.0, f64::NAN, 0.0);
-    assert!(matches!(c.control(TS, &nan, &z, &r), Err(ControlError::NonFinite { what: "q", index: 1, .. })));
+    assert!(matches!(
+        c.control(TS, &nan, &z, &r),
+        Err(ControlError::NonFinite {
+            what: "q",
+            index: 1,
+            ..
+        })
+    ));
     c.control(TS, &z, &z, &r).unwrap();
     c.control(2.0 * TS, &z, &z, &r).unwrap();
     // The history was sized for a 2 ms horizon (3 samples + 1 spare).
     c.control(3.0 * TS, &z, &z, &r).unwrap();
-    assert!(matches!(c.control(4.0 * TS, &z, &z, &r), Err(ControlError::Fractional(_))));
+    assert!(matches!(
+        c.control(4.0 * TS, &z, &z, &r),
+        Err(ControlError::Fractional(_))
+    ));
 }

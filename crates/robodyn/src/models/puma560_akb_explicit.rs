@@ -94,7 +94,14 @@ impl Trig {
         let (s2, c2) = q[1].sin_cos();
         let (s3, c3) = q[2].sin_cos();
         let (s23, c23) = (q[1] + q[2]).sin_cos();
-        Self { c2, s2, c3, s3, c23, s23 }
+        Self {
+            c2,
+            s2,
+            c3,
+            s3,
+            c23,
+            s23,
+        }
     }
 }
 
@@ -118,7 +125,8 @@ impl Puma560AkbExplicit {
             - 2.0 * k.i12 * (t.s2 * t.c23 + t.c2 * t.s23)
             + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23)
             + k.i11 * (t.c2 * t.c2 - t.s2 * t.s2);
-        let dm11_3 = 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * t.c2 * t.c23 - 2.0 * k.i12 * t.c2 * t.s23
+        let dm11_3 = 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * t.c2 * t.c23
+            - 2.0 * k.i12 * t.c2 * t.s23
             + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23);
         let d13 = -k.i8 * t.s23 + k.i13 * t.c23; // ∂M13/∂q2 = ∂M13/∂q3 = ∂M12/∂q3
         let dm12_2 = k.i4 * t.c2 - k.i8 * t.s23 - k.i9 * t.s2 + k.i13 * t.c23;
@@ -147,7 +155,10 @@ impl Manipulator<3> for Puma560AkbExplicit {
     fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
         let k = &self.constants;
         let t = Trig::new(q);
-        let m11 = k.im1_i1 + k.i3 * t.c2 * t.c2 + k.i7 * t.s23 * t.s23 + 2.0 * k.i5 * t.c2 * t.s23
+        let m11 = k.im1_i1
+            + k.i3 * t.c2 * t.c2
+            + k.i7 * t.s23 * t.s23
+            + 2.0 * k.i5 * t.c2 * t.s23
             + 2.0 * k.i12 * t.c2 * t.c23
             + k.i10 * t.s23 * t.c23
             + k.i11 * t.s2 * t.c2;

@@ -111,7 +111,13 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         self.config.ts
     }
 
-    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+    fn control(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        r: &ReferenceSample<N>,
+    ) -> Result<Vector<N>> {
         finite_entries("q", q, t)?;
         finite_entries("qd", qd, t)?;
         self.clock.tick(t)?;
@@ -125,7 +131,8 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
             SurfaceDerivative::Caputo => e - self.e0,
         };
         let mut d_alpha_e = Vector::<N>::zeros();
-        self.surface_derivative.step(frac_input.as_slice(), d_alpha_e.as_mut_slice())?;
+        self.surface_derivative
+            .step(frac_input.as_slice(), d_alpha_e.as_mut_slice())?;
         let s = self.sliding_variable(&e, &d_alpha_e);
 
         let m = self.model.mass_matrix(q);
@@ -135,15 +142,20 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
 
         let mut i_nom = Vector::<N>::zeros();
         let mut i_f = Vector::<N>::zeros();
-        self.nominal_integral
-            .step((m * self.nominal_bracket(&s, &e, &ed)).as_slice(), i_nom.as_mut_slice())?;
-        self.fault_integral.step((m * s * fault_gain).as_slice(), i_f.as_mut_slice())?;
+        self.nominal_integral.step(
+            (m * self.nominal_bracket(&s, &e, &ed)).as_slice(),
+            i_nom.as_mut_slice(),
+        )?;
+        self.fault_integral
+            .step((m * s * fault_gain).as_slice(), i_f.as_mut_slice())?;
 
-        let tau_nom = self.model.coriolis_times_qd(q, qd) + self.model.gravity(q) + m * r.qdd - i_nom;
+        let tau_nom =
+            self.model.coriolis_times_qd(q, qd) + self.model.gravity(q) + m * r.qdd - i_nom;
         let tau = tau_nom - i_f;
         finite_entries("tau", &tau, t)?;
 
-        self.adaptive.advance(self.clock.ts(), s.norm_squared(), q_norm);
+        self.adaptive
+            .advance(self.clock.ts(), s.norm_squared(), q_norm);
         self.surface = s;
         Ok(tau)
     }

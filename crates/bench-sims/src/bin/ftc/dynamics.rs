@@ -1,0 +1,103 @@
+//! `ftc dynamics`: the model terms at one state.
+
+use robodyn::catalog::{self, AnyModel, MODELS};
+use robodyn::{Manipulator, Matrix, Vector};
+use serde_json::json;
+
+use crate::parse_list;
+
+/// Arguments of `ftc dynamics`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Print the model names, one a line, and exit.
+    #[arg(long)]
+    list: bool,
+    /// Model name (see --list).
+    #[arg(long, required_unless_present = "list")]
+    model: Option<String>,
+    /// Joint positions (rad), comma-separated.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "list")]
+    q: Option<String>,
+    /// Joint velocities (rad/s), comma-separated.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "list")]
+    qd: Option<String>,
+    /// Joint accelerations (rad/s²), comma-separated.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "list")]
+    qdd: Option<String>,
+    /// One JSON object with keys M, C, Cqd, G, tau.
+    #[arg(long)]
+    json: bool,
+}
+
+fn vector<const N: usize>(what: &str, text: Option<&String>) -> Result<Vector<N>, String> {
+    let v = parse_list(what, text.map_or("", String::as_str))?;
+    if v.len() != N {
+        return Err(format!(
+            "--{what} has {} values, the model has {N} joints",
+            v.len()
+        ));
+    }
+    Ok(Vector::<N>::from_column_slice(&v))
+}
+
+fn rows<const N: usize>(m: &Matrix<N>) -> Vec<Vec<f64>> {
+    (0..N)
+        .map(|i| (0..N).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(), String> {
+    let q = vector::<N>("q", args.q.as_ref())?;
+    let qd = vector::<N>("qd", args.qd.as_ref())?;
+    let qdd = vector::<N>("qdd", args.qdd.as_ref())?;
+    let m = model.mass_matrix(&q);
+    let c = model.coriolis_matrix(&q, &qd);
+    let cqd = model.coriolis_times_qd(&q, &qd);
+    let g = model.gravity(&q);
+    let tau = model.inverse_dynamics(&q, &qd, &qdd);
+    let vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
+    if args.json {
+        let doc =
+            json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau)});
+        println!("{doc}");
+    } else {
+        println!("model {} ({N} joints)", model.name());
+        for (name, mat) in [("M", &m), ("C", &c)] {
+            println!("{name} =");
+            for r in rows(mat) {
+                println!(
+                    "  {}",
+                    r.iter()
+                        .map(|x| format!("{x:>14.8}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                );
+            }
+        }
+        for (name, v) in [("Cqd", &cqd), ("G", &g), ("tau", &tau)] {
+            println!(
+                "{name} = {}",
+                vec(v)
+                    .iter()
+                    .map(|x| format!("{x:.8}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<(), String> {
+    if args.list {
+        for m in MODELS {
+            println!("{}", m.name);
+        }
+        return Ok(());
+    }
+    let name = args.model.as_deref().unwrap_or_default();
+    match catalog::model(name).map_err(|e| e.to_string())? {
+        AnyModel::Dof3(m) => report::<3>(m.as_ref(), args),
+    }
+}

@@ -1,0 +1,69 @@
+//! `ftc reproduce`: every experiment of the paper's Section 6.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use bench_sims::experiments::section6;
+use bench_sims::reproduce::{Progress, run_all, write_outputs};
+
+/// Arguments of `ftc reproduce`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output directory.
+    #[arg(long, default_value = "target/reproduce")]
+    out: PathBuf,
+    /// Worker threads (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Only these experiments (comma-separated ids).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<(), String> {
+    let start = Instant::now();
+    let mut experiments = section6();
+    if !args.only.is_empty() {
+        let known: Vec<&str> = experiments.iter().map(|e| e.id).collect();
+        if let Some(bad) = args.only.iter().find(|id| !known.contains(&id.as_str())) {
+            return Err(format!(
+                "unknown experiment `{bad}` (known: {})",
+                known.join(", ")
+            ));
+        }
+        experiments.retain(|e| args.only.iter().any(|id| id == e.id));
+    }
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let progress = |p: &Progress<'_>| {
+        let result = match p.diverged_at {
+            Some(t) => format!("diverged at {t:.4} s"),
+            None => "ok".to_owned(),
+        };
+        println!(
+            "[{:>2}/{:>2}] {:<12} {:<20} {:<28} {:<22} {:>7.2} s",
+            p.done,
+            p.total,
+            p.phase,
+            p.experiment,
+            p.label,
+            result,
+            p.elapsed.as_secs_f64()
+        );
+    };
+    let records = run_all(experiments, threads, &progress).map_err(|e| e.to_string())?;
+    let summary = write_outputs(&records, &args.out).map_err(|e| e.to_string())?;
+    println!(
+        "{} runs ({} diverged, a result, not a failure); step halving: {}/{} passed; {} figures; {:.1} s",
+        summary.runs,
+        summary.diverged,
+        summary.halving.1,
+        summary.halving.0,
+        summary.figures,
+        start.elapsed().as_secs_f64()
+    );
+    println!("wrote {}", args.out.join("report.md").display());
+    Ok(())
+}

@@ -1,0 +1,158 @@
+//! The simulated system: a manipulator with friction, load disturbance and actuator faults.
+
+use faults::{ActuatorFault, FaultSet};
+use robodyn::{Manipulator, RobodynError, Vector};
+
+use crate::error::SimError;
+
+/// Joint positions and velocities of an `N`-joint arm (rad, rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<const N: usize> {
+    /// Joint positions `q` (rad).
+    pub q: Vector<N>,
+    /// Joint velocities `q̇` (rad/s).
+    pub qd: Vector<N>,
+}
+
+impl<const N: usize> State<N> {
+    /// `self + h · d` for a state derivative `d = (q̇, q̈)`.
+    pub fn advanced(&self, d: &State<N>, h: f64) -> State<N> {
+        State {
+            q: self.q + d.q * h,
+            qd: self.qd + d.qd * h,
+        }
+    }
+
+    /// `true` if every entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.q.iter().chain(self.qd.iter()).all(|x| x.is_finite())
+    }
+}
+
+/// A simulated plant: the state derivative `(q̇, q̈)` for the torque the controller commands.
+pub trait Plant<const N: usize> {
+    /// `d/dt (q, q̇) = (q̇, q̈)` at time `t` (s) with the commanded torque `tau` (N·m) held.
+    ///
+    /// # Errors
+    /// A non-finite state or an inertia matrix that cannot be factored.
+    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, RobodynError>;
+
+    /// The torque the joints actually receive, `τ + η ∘ Gτ(q, q̇, τ)` (N·m).
+    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Vector<N>;
+
+    /// Times (s) where the dynamics may jump (fault onsets): an integrator ends a step there.
+    fn breakpoints(&self) -> Vec<f64>;
+}
+
+/// The unknown joint torques `F(q, q̇) + W(q̇)` the plant adds (friction and load), N·m.
+pub trait Uncertainty<const N: usize>: Send + Sync {
+    /// Friction torque `F(q, q̇)`.
+    fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
+    /// Load disturbance `W(q̇)`.
+    fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
+}
+
+/// No friction, no disturbance.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoUncertainty;
+
+impl<const N: usize> Uncertainty<N> for NoUncertainty {
+    fn friction(&self, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
+        Vector::zeros()
+    }
+    fn load(&self, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
+        Vector::zeros()
+    }
+}
+
+/// The uncertainty of the paper's §6.1, as printed:
+///
+/// ```text
+/// F = [0.5 q̇1 + sin(3 q1),  1.3 q̇2 − 1.8 sin(2 q2),  −1.8 q̇3 − 2 sin(q3)]
+/// W = [0.5 sin(q̇1),  1.1 sin(q̇2),  0.15 sin(q̇3)]
+/// ```
+///
+/// (The negative viscous term on joint 3 injects energy.)
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PaperUncertainty3;
+
+impl Uncertainty<3> for PaperUncertainty3 {
+    fn friction(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
+        Vector::<3>::new(
+            0.5 * qd[0] + (3.0 * q[0]).sin(),
+            1.3 * qd[1] - 1.8 * (2.0 * q[1]).sin(),
+            -1.8 * qd[2] - 2.0 * q[2].sin(),
+        )
+    }
+    fn load(&self, _q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
+        Vector::<3>::new(0.5 * qd[0].sin(), 1.1 * qd[1].sin(), 0.15 * qd[2].sin())
+    }
+}
+
+/// `M(q) q̈ + C(q, q̇) q̇ + G(q) + F(q, q̇) + W(q̇) = τ + η(t − T_f) ∘ Gτ(q, q̇, τ)` (eq. 8).
+pub struct ManipulatorPlant<M, U, const N: usize> {
+    model: M,
+    uncertainty: U,
+    faults: FaultSet,
+}
+
+impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U, N> {
+    /// The plant with rigid-body model `model` (the real arm), friction and load
+    /// `uncertainty`, and actuator `faults`.
+    ///
+    /// # Errors
+    /// [`SimError::Scenario`] if the fault set was built for another number of joints.
+    pub fn new(model: M, uncertainty: U, faults: FaultSet) -> Result<Self, SimError> {
+        if faults.dof() != N {
+            return Err(SimError::Scenario(format!(
+                "fault set is for {} joints, the plant has {N}",
+                faults.dof()
+            )));
+        }
+        Ok(Self {
+            model,
+            uncertainty,
+            faults,
+        })
+    }
+
+    /// The rigid-body model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+}
+
+impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for ManipulatorPlant<M, U, N> {
+    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, RobodynError> {
+        let disturbance =
+            self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(&x.q, &x.qd);
+        let applied = self.applied_torque(t, x, tau);
+        let qdd = self
+            .model
+            .forward_dynamics(&x.q, &x.qd, &(applied - disturbance))?;
+        Ok(State { q: x.qd, qd: qdd })
+    }
+
+    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Vector<N> {
+        if self.faults.is_empty() {
+            return *tau;
+        }
+        let mut g = Vector::<N>::zeros();
+        // Sizes match by construction (`new` checks the fault set has N joints); should
+        // that ever fail, the NaN makes `forward_dynamics` report a non-finite torque.
+        match self.faults.fault_torque(
+            t,
+            x.q.as_slice(),
+            x.qd.as_slice(),
+            tau.as_slice(),
+            g.as_mut_slice(),
+        ) {
+            Ok(()) => tau + g,
+            Err(_) => Vector::repeat(f64::NAN),
+        }
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        self.faults.breakpoints()
+    }
+}

@@ -1,0 +1,366 @@
+//! `report.md`: what was run, what diverged and why, the figures, the metrics tables, the
+//! step-halving check and the findings, all from the numbers of this run.
+
+use std::fmt::Write;
+
+use super::figures::FigureFile;
+use crate::metrics::Metrics;
+use crate::reproduce::{ExperimentRecord, HALVING_TOLERANCE, RunRecord};
+
+fn e3(x: f64) -> String {
+    format!("{x:.3e}")
+}
+
+fn list(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|&x| short(x)).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// Four significant digits, scientific outside [1e-3, 1e5).
+fn short(x: f64) -> String {
+    let a = x.abs();
+    if a < 1e-300 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+fn max(v: &[f64]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
+
+fn setup(out: &mut String) {
+    out.push_str(
+        "## Setup\n\n\
+         - **Plant**: PUMA 560 joints 1–3, Armstrong–Khatib–Burdick explicit closed form with the \
+         published constants (`puma560-akb-explicit`, armature included, wrist at zero, g = 9.81 m/s²), \
+         plus the §6.1 friction F and load W as printed; the controller's nominal model is the same \
+         closed form without F and W.\n\
+         - **Controller**: FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them, §6.2 gains: \
+         k1 = 1800 I, k2 = 200 I, r = l/q = 1.05, φ = 1.5, K = 10 I, μ = 0.9, Γ0 = Γ1 = Γχ = 5, \
+         β̂(0) = 1. D^α and D^−α are Grünwald–Letnikov at the control period with the full \
+         history (exact direct sum); the estimates are integrated by explicit Euler.\n\
+         - **Loop**: the controller samples every Ts (default 1 ms) and its torque is held \
+         (zero-order hold); the plant is integrated by fixed-step RK4 with h = Ts/10 (default \
+         0.1 ms), with steps ending at fault onsets. A run diverges when the state is NaN/Inf, \
+         |q_i| > 4π rad or |q̇_i| > 1000 rad/s; it then stops and keeps its metrics so far.\n\
+         - **Reference**: q_d = [cos(πt/5) − 1, cos(πt/5 + π/2), sin(πt/5 + π/2) − 1].\n\
+         - **Metrics** (per joint, at the control samples): RMSE over the run and over t ≥ 2 s, \
+         max |e| over t ≥ 2 s, IAE = Σ|e|Ts, ITAE = Σ t|e|Ts, peak |τ|, control total variation \
+         Σ|τ_k − τ_{k−1}|, final estimates (β̂0, β̂1, β̂χ). Units: rad, s, N·m. A windowed metric \
+         is '—' when the run did not reach the window.\n\n",
+    );
+}
+
+fn readings(out: &mut String) {
+    out.push_str(
+        "## Readings of the ambiguous equations\n\n\
+         | ambiguity (NOTES.md) | reading used in every figure unless labelled | alternative (named option) | compared in |\n\
+         |---|---|---|---|\n\
+         | D^α of the surface (14) | Riemann–Liouville (paper, def. 1b), GL-discretised | Caputo D^α(e − e(0)) | `readings` |\n\
+         | reaching law of (19) | paper: K (S + sig(S)^μ) ∘ \\|S\\| | standard: K (S + sig(S)^μ) | `readings` |\n\
+         | (15)/(19) `\\|q̇\\|^(φ−1) ∘ q̇` | `\\|e\\|^(φ−1) ∘ ė` (the proof's term) | — | — |\n\
+         | `sgn(S)^μ` in (19) | sig(S)^μ | — | — |\n\
+         | β1, βχ without hats in (20) | the estimates β̂1, β̂χ | — | — |\n\
+         | adaptive laws (21)–(23) | as printed (estimates only grow) | σ-modification, dead zone | — (options of the crate) |\n\
+         | `cos(t/5π)` | πt/5 (10 s period) | t/(5π) | — (option of the crate) |\n\
+         | `0.75 τ3 (75 % loss)` | Gτ3 = −0.75 τ3 (joint delivers 0.25 τ3) | literal +0.75 τ3 | — (option of the crate) |\n\
+         | fault rate ς | abrupt (step) | incipient 1 − e^(−ς(t − T_f)) | — (option of the crate) |\n\n",
+    );
+}
+
+fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
+    let all: Vec<(&ExperimentRecord, &RunRecord)> = records
+        .iter()
+        .flat_map(|e| e.runs.iter().map(move |r| (e, r)))
+        .collect();
+    let diverged: Vec<_> = all
+        .iter()
+        .filter(|(_, r)| r.trace.metrics.diverged)
+        .collect();
+    let _ = writeln!(
+        out,
+        "## Which runs diverged, when and why\n\n{} of {} runs diverged. For each: the time, what was detected, the \
+         sliding variable at t = 0, the adaptive estimates after the first sample (one Euler step of \
+         Γ‖S(0)‖²), the peak commanded torque, and the estimates at the end.\n",
+        diverged.len(),
+        all.len()
+    );
+    out.push_str("| experiment | run | diverged at (s) | detected | S(0) | β̂ after 1st sample | peak \\|τ\\| (N·m) | β̂ at the end |\n|---|---|---|---|---|---|---|---|\n");
+    for (e, r) in &diverged {
+        let m = &r.trace.metrics;
+        let d = r.trace.divergence.as_ref();
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
+            e.experiment.id,
+            r.label,
+            m.diverged_at.unwrap_or(f64::NAN),
+            d.map_or("", |d| d.reason.as_str()),
+            r.trace.initial_surface().map_or("—".into(), |s| list(&s)),
+            r.trace
+                .estimates_after_first_sample()
+                .map_or("—".into(), |s| list(&s)),
+            list(&m.peak_torque),
+            list(&m.final_estimates),
+        );
+    }
+    out.push('\n');
+}
+
+fn opt(v: Option<&Vec<f64>>, j: usize) -> String {
+    v.map_or("—".into(), |v| e3(v[j]))
+}
+
+fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
+    out.push_str("| run | joint | RMSE | RMSE t≥2 s | max\\|e\\| t≥2 s | IAE | ITAE | peak \\|τ\\| | TV(τ) | end |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in &rec.runs {
+        let m = &r.trace.metrics;
+        for j in 0..m.rmse.len() {
+            let end = if j == 0 {
+                match m.diverged_at {
+                    Some(t) => format!("diverged at {t:.4} s"),
+                    None => format!("ran {} s", m.t_end),
+                }
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                if j == 0 { r.label.as_str() } else { "" },
+                j + 1,
+                e3(m.rmse[j]),
+                opt(m.rmse_after_2s.as_ref(), j),
+                opt(m.max_abs_error_after_2s.as_ref(), j),
+                e3(m.iae[j]),
+                e3(m.itae[j]),
+                e3(m.peak_torque[j]),
+                e3(m.control_tv[j]),
+                end
+            );
+        }
+    }
+    let est: Vec<String> = rec
+        .runs
+        .iter()
+        .filter(|r| !r.trace.metrics.final_estimates.is_empty())
+        .map(|r| format!("{}: {}", r.label, list(&r.trace.metrics.final_estimates)))
+        .collect();
+    if !est.is_empty() {
+        let _ = writeln!(out, "\nFinal estimates (β̂0, β̂1, β̂χ): {}.\n", est.join("; "));
+    }
+}
+
+fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
+    let _ = writeln!(
+        out,
+        "## Step-halving check\n\nEvery run that did not diverge was run again with the control period and the \
+         integration step both halved (Ts/2, h/2). The table gives, per run, the largest relative change \
+         of any metric over the joints, the metric it occurred in, and whether all metrics changed by less \
+         than {:.0} %.\n",
+        HALVING_TOLERANCE * 100.0
+    );
+    out.push_str("| experiment | run | largest change | in metric | all < 1 % | refined run |\n|---|---|---|---|---|---|\n");
+    for e in records {
+        for r in &e.runs {
+            if let Some(h) = &r.halving {
+                let (name, worst) = h.worst().unwrap_or(("—", 0.0));
+                let _ = writeln!(
+                    out,
+                    "| {} | {} | {:.3} % | {} | {} | {} |",
+                    e.experiment.id,
+                    r.label,
+                    worst * 100.0,
+                    name,
+                    if h.passed() { "yes" } else { "**no**" },
+                    h.refined_diverged_at
+                        .map_or("did not diverge".into(), |t| format!(
+                            "diverged at {t:.4} s"
+                        )),
+                );
+            }
+        }
+    }
+    out.push('\n');
+}
+
+/// Compares the α runs of the non-diverging setting metric by metric.
+fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
+    out.push_str("## Is α = 0.1 the best order?\n\n");
+    let paper = records.iter().find(|e| e.experiment.id == "alpha_sweep");
+    if let Some(p) = paper {
+        let times: Vec<String> = p
+            .runs
+            .iter()
+            .map(|r| match r.trace.metrics.diverged_at {
+                Some(t) => format!("{} diverges at {:.4} s", r.label, t),
+                None => format!("{} does not diverge", r.label),
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "In the paper's setting (q(0) = −π/16, 1 ms): {}.\n",
+            times.join("; ")
+        );
+    }
+    let Some(zero) = records
+        .iter()
+        .find(|e| e.experiment.id == "zero_initial_error")
+    else {
+        return;
+    };
+    let sweep: Vec<&RunRecord> = zero
+        .runs
+        .iter()
+        .filter(|r| r.scenario.faults.is_empty())
+        .collect();
+    let stable: Vec<&RunRecord> = sweep
+        .iter()
+        .copied()
+        .filter(|r| !r.trace.metrics.diverged)
+        .collect();
+    for r in sweep.iter().filter(|r| r.trace.metrics.diverged) {
+        let _ = writeln!(
+            out,
+            "Started on the reference (e(0) = 0), {} diverges at {:.4} s.",
+            r.label,
+            r.trace.metrics.diverged_at.unwrap_or(f64::NAN)
+        );
+    }
+    if stable.is_empty() {
+        return;
+    }
+    out.push_str("\nAmong the runs started on the reference that do not diverge, the mean over the joints of each metric:\n\n| metric |");
+    for r in &stable {
+        let _ = write!(out, " {} |", r.label);
+    }
+    out.push_str(" lowest |\n|---|");
+    out.push_str(&"---|".repeat(stable.len() + 1));
+    out.push('\n');
+    let names: Vec<&'static str> = stable[0]
+        .trace
+        .metrics
+        .named()
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    let mut wins = vec![0usize; stable.len()];
+    for name in names {
+        let values: Vec<f64> = stable
+            .iter()
+            .map(|r| metric_mean(&r.trace.metrics, name))
+            .collect();
+        let best = values
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .map_or(0, |(i, _)| i);
+        wins[best] += 1;
+        let _ = write!(out, "| {name} |");
+        for v in &values {
+            let _ = write!(out, " {} |", e3(*v));
+        }
+        let _ = writeln!(out, " {} |", stable[best].label);
+    }
+    let verdict: Vec<String> = stable
+        .iter()
+        .zip(&wins)
+        .map(|(r, w)| format!("{} lowest in {w}", r.label))
+        .collect();
+    let _ = writeln!(
+        out,
+        "\nCount of metrics: {}. The paper's claim that α = 0.1 is best {}.\n",
+        verdict.join(", "),
+        match stable.iter().zip(&wins).max_by_key(|(_, w)| **w) {
+            Some((r, _))
+                if r.label == "alpha=0.1"
+                    && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
+                "holds here in the count of metrics, in this non-paper setting only".to_owned(),
+            Some((r, _)) => format!(
+                "does not hold as a clear win here: {} wins the most metrics (or ties)",
+                r.label
+            ),
+            None => "cannot be judged".to_owned(),
+        }
+    );
+}
+
+fn max_wins(w: &[usize]) -> usize {
+    w.iter().copied().max().unwrap_or(0)
+}
+
+fn metric_mean(m: &Metrics, name: &str) -> f64 {
+    m.named()
+        .into_iter()
+        .find(|(n, _)| *n == name)
+        .map_or(f64::NAN, |(_, v)| mean(v))
+}
+
+fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
+    let Some(rec) = records.iter().find(|e| e.experiment.id == "sampling_study") else {
+        return;
+    };
+    out.push_str("## Where the method works: control period\n\n| Ts (ms) | h (ms) | diverged at (s) | RMSE mean (rad) | peak \\|τ\\| (N·m) | max\\|e\\| t≥2 s (rad) |\n|---|---|---|---|---|---|\n");
+    for r in &rec.runs {
+        let m = &r.trace.metrics;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} |",
+            r.scenario.ts * 1e3,
+            r.scenario.h * 1e3,
+            m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+            e3(mean(&m.rmse)),
+            e3(max(&m.peak_torque)),
+            m.max_abs_error_after_2s
+                .as_ref()
+                .map_or("—".into(), |v| e3(max(v))),
+        );
+    }
+    out.push('\n');
+}
+
+/// The whole report.
+pub fn report_markdown(
+    records: &[ExperimentRecord],
+    figures: &[(&'static str, Vec<FigureFile>)],
+) -> String {
+    let mut out = String::new();
+    out.push_str(
+        "# FONFTSM-FTC: reproduction of the paper's Section 6\n\n\
+         Generated by `cargo xtask reproduce`. Every number and figure below was computed in this run by \
+         the workspace's dynamics (`robodyn`), fractional operators (`fracal`), fault models (`faults`), \
+         controller (`smc-ftc`) and harness (`bench-sims`); the raw numbers are in `metrics.json` and the \
+         traces in `traces/`.\n\n",
+    );
+    setup(&mut out);
+    readings(&mut out);
+    divergence_table(&mut out, records);
+    alpha_finding(&mut out, records);
+    sampling_finding(&mut out, records);
+    out.push_str("## Experiments\n\n");
+    for rec in records {
+        let _ = writeln!(
+            out,
+            "### `{}`: {}\n\nReproduces: {}.\n",
+            rec.experiment.id, rec.experiment.title, rec.experiment.paper
+        );
+        if let Some((_, files)) = figures.iter().find(|(id, _)| *id == rec.experiment.id) {
+            for f in files {
+                let _ = writeln!(out, "![{}]({})\n\n*{}*\n", f.caption, f.file, f.caption);
+            }
+        }
+        metrics_table(&mut out, rec);
+        out.push('\n');
+    }
+    halving_section(&mut out, records);
+    out
+}

@@ -1,0 +1,233 @@
+//! Scenarios: one closed-loop run described as plain, serializable data.
+
+use faults::{Basis, FaultEffect, FaultSet, JointFault, Term, TimeProfile, Variable};
+use robodyn::Vector;
+use robodyn::catalog::{self, AnyModel};
+use serde::{Deserialize, Serialize};
+use smc_ftc::fonftsm::{
+    AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative,
+};
+use smc_ftc::reference::{PaperTrajectory3, TimeScaleReading};
+use smc_ftc::{ComputedTorque, Controller};
+
+use crate::error::{Result, SimError};
+use crate::plant::{ManipulatorPlant, NoUncertainty, PaperUncertainty3, State};
+use crate::sim::{SimSettings, simulate};
+use crate::trace::Trace;
+
+/// Which control law a scenario runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The paper's FONFTSM-FTC with the §6.2 gains.
+    FonftsmFtc,
+    /// Computed-torque PD (natural frequency in `ctc_omega`), a harness sanity check.
+    ComputedTorque,
+}
+
+/// The unknown friction and load the plant adds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UncertaintyKind {
+    /// None.
+    None,
+    /// F and W of the paper's §6.1.
+    PaperSection61,
+}
+
+/// How the paper's printed `0.75 τ3 (75 % partial loss)` is read (NOTES.md §6.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LossReading {
+    /// The joint delivers `0.25 τ3`: `Gτ3 = −0.75 τ3` (default).
+    #[default]
+    Loss,
+    /// The literal `Gτ3 = +0.75 τ3` (a 75 % gain increase).
+    LiteralPlus,
+}
+
+/// The readings of the paper's ambiguous equations a run uses (NOTES.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Readings {
+    /// `D^α` of the surface (14).
+    pub surface: SurfaceDerivative,
+    /// Reaching law of (19).
+    pub reaching_law: ReachingLaw,
+    /// Adaptive-law modification of (21)–(23).
+    pub adaptation: AdaptiveModification,
+    /// `cos(t/5π)` of the trajectory.
+    pub trajectory: TimeScaleReading,
+}
+
+/// One closed-loop run, as data (all SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// Control law.
+    pub controller: ControllerKind,
+    /// Fractional order α (FONFTSM-FTC).
+    pub alpha: Option<f64>,
+    /// Computed-torque natural frequency (rad/s).
+    pub ctc_omega: Option<f64>,
+    /// Control period Ts (s).
+    pub ts: f64,
+    /// Integration step h (s).
+    pub h: f64,
+    /// Run length (s).
+    pub horizon: f64,
+    /// Initial joint positions (rad).
+    pub q0: Vec<f64>,
+    /// Initial joint velocities (rad/s).
+    pub qd0: Vec<f64>,
+    /// Actuator faults.
+    pub faults: Vec<JointFault>,
+    /// Plant model (a `robodyn::catalog` name); the controller's nominal model is the same.
+    pub model: String,
+    /// Friction and load.
+    pub uncertainty: UncertaintyKind,
+    /// Readings of the ambiguous equations.
+    pub readings: Readings,
+}
+
+/// The paper's first initial state, `q(0) = −π/16` on every joint.
+pub fn paper_q0() -> Vec<f64> {
+    vec![-core::f64::consts::PI / 16.0; 3]
+}
+
+/// The paper's second initial state, `q(0) = (−π/12, −π/9, π/12)`.
+pub fn paper_q0_second() -> Vec<f64> {
+    use core::f64::consts::PI;
+    vec![-PI / 12.0, -PI / 9.0, PI / 12.0]
+}
+
+/// The §6.4 fault vector: joint 2 from 10 s `20 q2² + 15 q̇2² + 25 cos q2`, joint 3 from
+/// 20 s a 75 % loss (or the literal `+0.75 τ3`), abrupt (the paper gives no ς).
+pub fn paper_faults(reading: LossReading) -> Vec<JointFault> {
+    vec![
+        JointFault {
+            joint: 1,
+            profile: TimeProfile::Abrupt { onset: 10.0 },
+            effect: FaultEffect::Additive {
+                terms: vec![
+                    Term::new(20.0, Variable::Position(1), Basis::Power(2)),
+                    Term::new(15.0, Variable::Velocity(1), Basis::Power(2)),
+                    Term::new(25.0, Variable::Position(1), Basis::Cos),
+                ],
+            },
+        },
+        JointFault {
+            joint: 2,
+            profile: TimeProfile::Abrupt { onset: 20.0 },
+            effect: match reading {
+                LossReading::Loss => FaultEffect::LossOfEffectiveness { loss: 0.75 },
+                LossReading::LiteralPlus => FaultEffect::Proportional { gain: 0.75 },
+            },
+        },
+    ]
+}
+
+impl Scenario {
+    /// FONFTSM-FTC with the §6.2 gains on the AK&B explicit PUMA with the §6.1 uncertainty,
+    /// from `q0` at rest, 1 ms control and 0.1 ms RK4, no faults.
+    pub fn paper(alpha: f64, q0: Vec<f64>, horizon: f64) -> Self {
+        Self {
+            controller: ControllerKind::FonftsmFtc,
+            alpha: Some(alpha),
+            ctc_omega: None,
+            ts: 1e-3,
+            h: 1e-4,
+            horizon,
+            qd0: vec![0.0; q0.len()],
+            q0,
+            faults: Vec::new(),
+            model: robodyn::models::Puma560AkbExplicit::NAME.to_owned(),
+            uncertainty: UncertaintyKind::PaperSection61,
+            readings: Readings::default(),
+        }
+    }
+
+    /// The same scenario with both the control period and the integration step divided by
+    /// `factor`.
+    pub fn refined(&self, factor: f64) -> Self {
+        Self {
+            ts: self.ts / factor,
+            h: self.h / factor,
+            ..self.clone()
+        }
+    }
+
+    /// Runs the scenario.
+    ///
+    /// # Errors
+    /// An invalid scenario (unknown model, wrong vector lengths, bad parameters). A
+    /// divergence is a result, in the returned trace.
+    pub fn run(&self) -> Result<Trace> {
+        match catalog::model(&self.model)? {
+            AnyModel::Dof3(model) => self.run_dof3(model),
+        }
+    }
+
+    fn run_dof3(&self, model: Box<dyn robodyn::Manipulator<3> + Send + Sync>) -> Result<Trace> {
+        let x0 = State {
+            q: vector3("q0", &self.q0)?,
+            qd: vector3("qd0", &self.qd0)?,
+        };
+        let faults = FaultSet::new(3, self.faults.clone())?;
+        let settings = SimSettings {
+            ts: self.ts,
+            h: self.h,
+            horizon: self.horizon,
+            ..SimSettings::new(self.horizon)
+        };
+        let trajectory = PaperTrajectory3 {
+            reading: self.readings.trajectory,
+        };
+        let nominal = catalog_model3(&self.model)?;
+        let mut controller: Box<dyn Controller<3>> = match self.controller {
+            ControllerKind::FonftsmFtc => {
+                let alpha = self
+                    .alpha
+                    .ok_or_else(|| SimError::Scenario("FONFTSM-FTC needs `alpha`".into()))?;
+                let config = FonftsmConfig {
+                    surface: self.readings.surface,
+                    reaching_law: self.readings.reaching_law,
+                    adaptation: self.readings.adaptation,
+                    ..FonftsmConfig::paper_section_6_2(alpha, self.ts, self.horizon)
+                };
+                Box::new(FonftsmFtc::new(config, nominal)?)
+            }
+            ControllerKind::ComputedTorque => {
+                let omega = self.ctc_omega.ok_or_else(|| {
+                    SimError::Scenario("computed torque needs `ctc_omega`".into())
+                })?;
+                Box::new(ComputedTorque::critically_damped(nominal, omega, self.ts)?)
+            }
+        };
+        let outcome = match self.uncertainty {
+            UncertaintyKind::None => {
+                let plant = ManipulatorPlant::new(model, NoUncertainty, faults)?;
+                simulate(&plant, controller.as_mut(), &trajectory, x0, settings)?
+            }
+            UncertaintyKind::PaperSection61 => {
+                let plant = ManipulatorPlant::new(model, PaperUncertainty3, faults)?;
+                simulate(&plant, controller.as_mut(), &trajectory, x0, settings)?
+            }
+        };
+        Ok(Trace::from_outcome(&outcome, controller.estimate_names()))
+    }
+}
+
+fn catalog_model3(name: &str) -> Result<Box<dyn robodyn::Manipulator<3> + Send + Sync>> {
+    match catalog::model(name)? {
+        AnyModel::Dof3(m) => Ok(m),
+    }
+}
+
+fn vector3(what: &str, v: &[f64]) -> Result<Vector<3>> {
+    if v.len() != 3 {
+        return Err(SimError::Scenario(format!(
+            "`{what}` has {} entries, the model has 3 joints",
+            v.len()
+        )));
+    }
+    Ok(Vector::<3>::from_column_slice(v))
+}
