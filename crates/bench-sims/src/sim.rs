@@ -166,21 +166,64 @@ fn check_state<const N: usize>(
     Ok(())
 }
 
-/// One classical RK4 step of length `h` from `(t, x)` with the torque held.
+/// One classical RK4 step of length `h` from `(t, x)` with the torque held. With
+/// `left_limit`, the last stage is evaluated just before `t + h` (the largest float below
+/// it), so a jump of the dynamics at `t + h` (a fault onset) does not leak into the step.
 fn rk4<P: Plant<N> + ?Sized, const N: usize>(
     plant: &P,
     t: f64,
     x: &State<N>,
     tau: &Vector<N>,
     h: f64,
+    left_limit: bool,
 ) -> core::result::Result<State<N>, robodyn::RobodynError> {
+    let t_end = if left_limit {
+        (t + h).next_down()
+    } else {
+        t + h
+    };
     let k1 = plant.derivative(t, x, tau)?;
     let k2 = plant.derivative(t + h / 2.0, &x.advanced(&k1, h / 2.0), tau)?;
     let k3 = plant.derivative(t + h / 2.0, &x.advanced(&k2, h / 2.0), tau)?;
-    let k4 = plant.derivative(t + h, &x.advanced(&k3, h), tau)?;
+    let k4 = plant.derivative(t_end, &x.advanced(&k3, h), tau)?;
     Ok(State {
         q: x.q + (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * (h / 6.0),
         qd: x.qd + (k1.qd + k2.qd * 2.0 + k3.qd * 2.0 + k4.qd) * (h / 6.0),
+    })
+}
+
+/// The step ends in `(t0, t1]`: the grid `t0 + j h` with every breakpoint inside the interval
+/// added (a breakpoint within a millionth of a step of a grid point replaces it). Each end is
+/// flagged `true` if it is a breakpoint.
+fn step_ends(
+    breakpoints: &[f64],
+    (t0, t1): (f64, f64),
+    n: usize,
+    h: f64,
+) -> impl Iterator<Item = (f64, bool)> + '_ {
+    let snap = 1e-6 * h;
+    let grid = (1..=n).map(move |j| if j == n { t1 } else { t0 + j as f64 * h });
+    let mut inside = breakpoints
+        .iter()
+        .copied()
+        .filter(move |&b| b > t0 + snap && b <= t1 + snap)
+        .peekable();
+    let mut pending: Option<f64> = None;
+    let mut grid = grid.peekable();
+    core::iter::from_fn(move || {
+        let g = pending.take().or_else(|| grid.next())?;
+        match inside.peek().copied() {
+            Some(b) if (b - g).abs() <= snap => {
+                inside.next();
+                Some((b, true))
+            }
+            Some(b) if b < g => {
+                inside.next();
+                pending = Some(g);
+                Some((b, true))
+            }
+            _ => Some((g, false)),
+        }
     })
 }
 
@@ -189,33 +232,18 @@ fn rk4<P: Plant<N> + ?Sized, const N: usize>(
 fn integrate<P: Plant<N> + ?Sized, const N: usize>(
     plant: &P,
     breakpoints: &[f64],
-    (t0, t1): (f64, f64),
+    interval: (f64, f64),
     x0: State<N>,
     tau: &Vector<N>,
     s: &SimSettings,
 ) -> core::result::Result<State<N>, Divergence> {
     let mut x = x0;
-    let mut t = t0;
-    let n = s.substeps();
-    for j in 1..=n {
-        let t_next = if j == n { t1 } else { t0 + j as f64 * s.h };
-        // A breakpoint strictly inside (t, t_next) splits the step.
-        let t_start = t;
-        let mut stops = breakpoints
-            .iter()
-            .copied()
-            .filter(move |&b| b > t_start + 1e-12 && b < t_next - 1e-12);
-        let mut segment_end = stops.next().unwrap_or(t_next);
-        loop {
-            x = rk4(plant, t, &x, tau, segment_end - t)
-                .map_err(|e| diverged(t, &x, format!("plant: {e}")))?;
-            t = segment_end;
-            check_state(t, &x, s)?;
-            if segment_end >= t_next {
-                break;
-            }
-            segment_end = stops.next().unwrap_or(t_next);
-        }
+    let mut t = interval.0;
+    for (end, at_breakpoint) in step_ends(breakpoints, interval, s.substeps(), s.h) {
+        x = rk4(plant, t, &x, tau, end - t, at_breakpoint)
+            .map_err(|e| diverged(t, &x, format!("plant: {e}")))?;
+        t = end;
+        check_state(t, &x, s)?;
     }
     Ok(x)
 }

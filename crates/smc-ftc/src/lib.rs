@@ -5,7 +5,7 @@
 //! * [`fonftsm::FonftsmFtc`]: the paper's FONFTSM-FTC, eqs. (14), (18)–(23), with the
 //!   readings of the garbled equations as named options.
 //! * [`ComputedTorque`]: computed-torque PD, the classic model-based baseline.
-//! * [`reference`]: reference trajectories, including the paper's §6.1 trajectory.
+//! * [`reference`](mod@reference): reference trajectories, including the paper's §6.1 trajectory.
 //!
 //! The nominal model is any [`robodyn::Manipulator`]; fractional operators come from
 //! [`fracal`].

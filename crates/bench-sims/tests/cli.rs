@@ -1,0 +1,187 @@
+//! The `ftc` binary: subcommands, outputs and one-line errors.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+use fracal::{GrunwaldLetnikov, Operation, StreamingOperator};
+use robodyn::models::Puma560AkbExplicit;
+use robodyn::{Manipulator, Vector};
+use serde_json::Value;
+
+fn ftc(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ftc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+#[test]
+fn dynamics_list_and_json() {
+    let o = ftc(&["dynamics", "--list"], "");
+    assert!(o.status.success());
+    assert!(stdout(&o).lines().any(|l| l == "puma560-akb-explicit"));
+
+    let o = ftc(
+        &[
+            "dynamics",
+            "--model",
+            "puma560-akb-explicit",
+            "--q",
+            "0.3,-0.7,1.1",
+            "--qd",
+            "0.5,-0.4,0.9",
+            "--qdd",
+            "-1,2,0.5",
+            "--json",
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let arm = Puma560AkbExplicit::new();
+    let (q, qd, qdd) = (
+        Vector::<3>::new(0.3, -0.7, 1.1),
+        Vector::<3>::new(0.5, -0.4, 0.9),
+        Vector::<3>::new(-1.0, 2.0, 0.5),
+    );
+    let m = arm.mass_matrix(&q);
+    let c = arm.coriolis_matrix(&q, &qd);
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!((doc["M"][i][j].as_f64().unwrap() - m[(i, j)]).abs() < 1e-15);
+            assert!((doc["C"][i][j].as_f64().unwrap() - c[(i, j)]).abs() < 1e-15);
+        }
+        let check = |key: &str, v: Vector<3>| {
+            assert!(
+                (doc[key][i].as_f64().unwrap() - v[i]).abs() < 1e-13,
+                "{key}"
+            )
+        };
+        check("Cqd", arm.coriolis_times_qd(&q, &qd));
+        check("G", arm.gravity(&q));
+        check("tau", arm.inverse_dynamics(&q, &qd, &qdd));
+    }
+    let text = ftc(
+        &[
+            "dynamics",
+            "--model",
+            "puma560-akb-explicit",
+            "--q",
+            "0,0,0",
+            "--qd",
+            "0,0,0",
+            "--qdd",
+            "0,0,0",
+        ],
+        "",
+    );
+    assert!(text.status.success() && stdout(&text).contains("G ="));
+}
+
+#[test]
+fn fracop_matches_the_library() {
+    let input: Vec<f64> = (0..50).map(|k| (0.1 * k as f64).sin()).collect();
+    let text: String = input.iter().map(|x| format!("{x}\n")).collect();
+    for (op, operation) in [
+        ("integral", Operation::Integral(0.4)),
+        ("derivative", Operation::Derivative(0.4)),
+    ] {
+        let o = ftc(
+            &["fracop", "--op", op, "--alpha", "0.4", "--h", "0.01"],
+            &text,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let lines: Vec<f64> = stdout(&o).lines().map(|l| l.parse().unwrap()).collect();
+        assert_eq!(lines.len(), input.len(), "one line out per line in");
+        let mut gl = GrunwaldLetnikov::new(operation, 0.01, 1, input.len()).unwrap();
+        let mut y = [0.0];
+        for (x, got) in input.iter().zip(&lines) {
+            gl.step(&[*x], &mut y).unwrap();
+            assert!((got - y[0]).abs() <= 1e-15 * y[0].abs().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn bad_arguments_give_one_line_errors() {
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "dynamics", "--model", "nope", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0",
+            ],
+            "",
+        ),
+        (
+            vec![
+                "dynamics",
+                "--model",
+                "puma560-akb-explicit",
+                "--q",
+                "0,0",
+                "--qd",
+                "0,0,0",
+                "--qdd",
+                "0,0,0",
+            ],
+            "",
+        ),
+        (
+            vec![
+                "dynamics",
+                "--model",
+                "puma560-akb-explicit",
+                "--q",
+                "0,x,0",
+                "--qd",
+                "0,0,0",
+                "--qdd",
+                "0,0,0",
+            ],
+            "",
+        ),
+        (vec!["dynamics", "--model", "puma560-akb-explicit"], ""),
+        (
+            vec!["fracop", "--op", "integral", "--alpha", "-1", "--h", "0.01"],
+            "1\n",
+        ),
+        (
+            vec![
+                "fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01",
+            ],
+            "1\n",
+        ),
+        (
+            vec![
+                "fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01",
+            ],
+            "1\nnot-a-number\n",
+        ),
+        (
+            vec!["reproduce", "--only", "nope", "--out", "/nonexistent/x"],
+            "",
+        ),
+        (vec!["frobnicate"], ""),
+    ];
+    for (args, input) in cases {
+        let o = ftc(&args, input);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8(o.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("ftc: "), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}

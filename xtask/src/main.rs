@@ -1,0 +1,74 @@
+//! Project automation, run as `cargo xtask <task>` (an alias in `.cargo/config.toml`).
+//!
+//! xtask stays light: it links nothing of the workspace and runs the heavy work as a release
+//! build of the harness (`bench-sims`'s `ftc` binary), as rust-analyzer's xtask does.
+//!
+//! * `cargo xtask reproduce [--out DIR] [ARGS…]`: every experiment of the paper's Section 6;
+//!   outputs in `target/reproduce/` by default. Extra arguments go to `ftc reproduce`.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS]";
+
+fn workspace_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
+}
+
+/// `cargo run --release -p bench-sims --bin ftc -- <args>` from the workspace root.
+fn run_ftc(args: &[String]) -> Result<(), String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let status = Command::new(cargo)
+        .current_dir(workspace_root())
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "--package",
+            "bench-sims",
+            "--bin",
+            "ftc",
+            "--",
+        ])
+        .args(args)
+        .status()
+        .map_err(|e| format!("could not start cargo: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("`ftc {}` failed ({status})", args.join(" ")))
+    }
+}
+
+fn reproduce(rest: &[String]) -> Result<(), String> {
+    let mut args = vec!["reproduce".to_owned()];
+    if !rest.iter().any(|a| a == "--out" || a.starts_with("--out=")) {
+        let out = workspace_root().join("target").join("reproduce");
+        args.extend(["--out".to_owned(), out.display().to_string()]);
+    }
+    args.extend(rest.iter().cloned());
+    run_ftc(&args)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("reproduce") => reproduce(&args[1..]),
+        Some("-h" | "--help") | None => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Some(other) => Err(format!("unknown task `{other}`\n{USAGE}")),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
