@@ -110,6 +110,19 @@ pub fn section6() -> Vec<Experiment> {
             step_halving: true,
         },
         Experiment {
+            id: "alpha_0_6_sampling",
+            title: "α = 0.6 started on the reference (e(0) = 0) at control periods 1, 0.2 and 0.05 ms, 1 s",
+            paper: "is the α = 0.6 instability a sampling effect?",
+            runs: [1e-3, 2e-4, 5e-5]
+                .iter()
+                .map(|&ts| {
+                    let base = Scenario::paper(0.6, vec![0.0; 3], 1.0);
+                    (format!("ts={}ms", ts * 1e3), base.refined(base.ts / ts))
+                })
+                .collect(),
+            step_halving: true,
+        },
+        Experiment {
             id: "readings",
             title: "The alternative readings of NOTES.md at α = 0.1: reaching law and surface derivative",
             paper: "NOTES.md (eqs. 14, 19): paper reading against the named variants",

@@ -32,3 +32,8 @@ pub mod sim;
 pub mod trace;
 
 pub use error::{Result, SimError};
+
+/// The README examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

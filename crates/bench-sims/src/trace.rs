@@ -91,6 +91,20 @@ impl Trace {
         Some(self.estimates.iter().map(|c| c[0]).collect())
     }
 
+    /// The largest joint acceleration over `t ≤ until` (rad/s²), estimated from the sampled
+    /// velocities as `|q̇_{k+1} − q̇_k| / Ts`.
+    pub fn peak_acceleration(&self, until: f64) -> Option<f64> {
+        let n = self.t.iter().take_while(|&&t| t <= until).count();
+        let mut peak: Option<f64> = None;
+        for col in &self.qd {
+            for k in 1..n.min(col.len()) {
+                let a = (col[k] - col[k - 1]).abs() / (self.t[k] - self.t[k - 1]);
+                peak = Some(peak.map_or(a, |p| p.max(a)));
+            }
+        }
+        peak
+    }
+
     /// Writes the trace as CSV, one row every `stride` samples (and the last one).
     ///
     /// # Errors

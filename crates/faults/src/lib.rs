@@ -53,3 +53,8 @@ pub use effect::{Basis, FaultEffect, Term, Variable};
 pub use error::{FaultError, Result};
 pub use fault::{ActuatorFault, FaultSet, JointFault};
 pub use profile::TimeProfile;
+
+/// The README examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

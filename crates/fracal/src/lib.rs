@@ -39,3 +39,8 @@ pub use gl::GrunwaldLetnikov;
 pub use operator::{Operation, StreamingOperator};
 pub use spec::{Backend, Method, OperatorSpec};
 pub use weights::gl_weights;
+
+/// The README examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -32,3 +32,8 @@ pub mod models;
 
 pub use error::{Result, RobodynError};
 pub use manipulator::{Manipulator, Matrix, Vector, check_finite, christoffel_coriolis, solve_spd};
+
+/// The README examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

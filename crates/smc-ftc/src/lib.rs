@@ -38,3 +38,8 @@ pub mod sig;
 pub use computed_torque::ComputedTorque;
 pub use controller::Controller;
 pub use error::{ControlError, Result};
+
+/// The README examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -7,6 +7,11 @@ use super::figures::FigureFile;
 use crate::metrics::Metrics;
 use crate::reproduce::{ExperimentRecord, HALVING_TOLERANCE, RunRecord};
 
+/// A table cell: pipes escaped.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
 fn e3(x: f64) -> String {
     format!("{x:.3e}")
 }
@@ -90,25 +95,27 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
         out,
         "## Which runs diverged, when and why\n\n{} of {} runs diverged. For each: the time, what was detected, the \
          sliding variable at t = 0, the adaptive estimates after the first sample (one Euler step of \
-         Γ‖S(0)‖²), the peak commanded torque, and the estimates at the end.\n",
+         Γ‖S(0)‖²), the largest joint acceleration in the first 5 ms (from the sampled velocities), \
+         the peak commanded torque, and the estimates at the end.\n",
         diverged.len(),
         all.len()
     );
-    out.push_str("| experiment | run | diverged at (s) | detected | S(0) | β̂ after 1st sample | peak \\|τ\\| (N·m) | β̂ at the end |\n|---|---|---|---|---|---|---|---|\n");
+    out.push_str("| experiment | run | diverged at (s) | detected | S(0) | β̂ after 1st sample | peak \\|q̈\\|, first 5 ms (rad/s²) | peak \\|τ\\| (N·m) | β̂ at the end |\n|---|---|---|---|---|---|---|---|---|\n");
     for (e, r) in &diverged {
         let m = &r.trace.metrics;
         let d = r.trace.divergence.as_ref();
         let _ = writeln!(
             out,
-            "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.4} | {} | {} | {} | {} | {} | {} |",
             e.experiment.id,
-            r.label,
+            cell(&r.label),
             m.diverged_at.unwrap_or(f64::NAN),
-            d.map_or("", |d| d.reason.as_str()),
+            cell(d.map_or("", |d| d.reason.as_str())),
             r.trace.initial_surface().map_or("—".into(), |s| list(&s)),
             r.trace
                 .estimates_after_first_sample()
                 .map_or("—".into(), |s| list(&s)),
+            r.trace.peak_acceleration(5e-3).map_or("—".into(), e3),
             list(&m.peak_torque),
             list(&m.final_estimates),
         );
@@ -136,7 +143,11 @@ fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
             let _ = writeln!(
                 out,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                if j == 0 { r.label.as_str() } else { "" },
+                if j == 0 {
+                    cell(&r.label)
+                } else {
+                    String::new()
+                },
                 j + 1,
                 e3(m.rmse[j]),
                 opt(m.rmse_after_2s.as_ref(), j),
@@ -164,30 +175,40 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
     let _ = writeln!(
         out,
         "## Step-halving check\n\nEvery run that did not diverge was run again with the control period and the \
-         integration step both halved (Ts/2, h/2). The table gives, per run, the largest relative change \
-         of any metric over the joints, the metric it occurred in, and whether all metrics changed by less \
-         than {:.0} %.\n",
+         integration step both halved (Ts/2, h/2). Each entry is the largest relative change of that metric \
+         over the joints, in percent; a run passes when every metric changed by less than {:.0} % and the \
+         refined run did not diverge.\n",
         HALVING_TOLERANCE * 100.0
     );
-    out.push_str("| experiment | run | largest change | in metric | all < 1 % | refined run |\n|---|---|---|---|---|---|\n");
+    let names = [
+        "rmse",
+        "rmse_after_2s",
+        "max_abs_error_after_2s",
+        "iae",
+        "itae",
+        "peak_torque",
+        "control_tv",
+    ];
+    let _ = writeln!(out, "| experiment | run | {} | passed |", names.join(" | "));
+    let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(names.len()));
     for e in records {
         for r in &e.runs {
-            if let Some(h) = &r.halving {
-                let (name, worst) = h.worst().unwrap_or(("—", 0.0));
-                let _ = writeln!(
-                    out,
-                    "| {} | {} | {:.3} % | {} | {} | {} |",
-                    e.experiment.id,
-                    r.label,
-                    worst * 100.0,
-                    name,
-                    if h.passed() { "yes" } else { "**no**" },
-                    h.refined_diverged_at
-                        .map_or("did not diverge".into(), |t| format!(
-                            "diverged at {t:.4} s"
-                        )),
-                );
+            let Some(h) = &r.halving else { continue };
+            let _ = write!(out, "| {} | {} |", e.experiment.id, cell(&r.label));
+            for name in names {
+                let c = h.changes.iter().find(|(n, _)| *n == name).map(|(_, c)| *c);
+                let _ = match c {
+                    Some(c) if c >= HALVING_TOLERANCE => write!(out, " **{:.3}** |", c * 100.0),
+                    Some(c) => write!(out, " {:.3} |", c * 100.0),
+                    None => write!(out, " — |"),
+                };
             }
+            let verdict = match (h.passed(), h.refined_diverged_at) {
+                (true, _) => "yes".to_owned(),
+                (false, Some(t)) => format!("**no** (refined run diverged at {t:.4} s)"),
+                (false, None) => "**no**".to_owned(),
+            };
+            let _ = writeln!(out, " {verdict} |");
         }
     }
     out.push('\n');
@@ -357,6 +378,20 @@ pub fn report_markdown(
             for f in files {
                 let _ = writeln!(out, "![{}]({})\n\n*{}*\n", f.caption, f.file, f.caption);
             }
+        }
+        let diverged = rec.runs.iter().filter(|r| r.trace.metrics.diverged).count();
+        if diverged == rec.runs.len() && !rec.runs.is_empty() {
+            let _ = writeln!(
+                out,
+                "Every run of this experiment diverges; where this is a paper figure's setting, the figure in the \
+                 nearest setting that does not diverge is under `zero_initial_error`, labelled as such.\n"
+            );
+        } else if diverged > 0 {
+            let _ = writeln!(
+                out,
+                "{diverged} of {} runs diverge; their curves end at the divergence time.\n",
+                rec.runs.len()
+            );
         }
         metrics_table(&mut out, rec);
         out.push('\n');
