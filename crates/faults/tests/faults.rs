@@ -116,7 +116,8 @@ proptest! {
     fn incipient_profile(onset in 0.0f64..20.0, rate in 0.01f64..100.0, dt in 0.0f64..50.0) {
         let p = TimeProfile::Incipient { onset, rate };
         let eta = p.eta(onset + dt);
-        prop_assert!((eta - (1.0 - (-rate * dt).exp())).abs() < 1e-14);
+        // (onset + dt) − onset differs from dt by rounding (~1e-15 · onset); |dη/dt| ≤ ς ≤ 100.
+        prop_assert!((eta - (1.0 - (-rate * dt).exp())).abs() < 1e-12);
         prop_assert!((0.0..=1.0).contains(&eta));
         prop_assert!(p.eta(onset + dt + 0.1) >= eta);
         prop_assert!(p.eta(onset - 1e-9).abs() < 1e-300);
