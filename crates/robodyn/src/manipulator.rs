@@ -25,6 +25,11 @@ pub trait Manipulator<const N: usize> {
     /// Name of the model, including which parameter set it uses.
     fn name(&self) -> &str;
 
+    /// Degrees of freedom (the number of joints, `N`).
+    fn dof(&self) -> usize {
+        N
+    }
+
     /// Joint-space inertia matrix `M(q)`, symmetric positive definite (kg·m²).
     fn mass_matrix(&self, q: &Vector<N>) -> Matrix<N>;
 
