@@ -5,12 +5,14 @@
 //!
 //! * `cargo xtask reproduce [--out DIR] [ARGS…]`: every experiment of the paper's Section 6;
 //!   outputs in `target/reproduce/` by default. Extra arguments go to `ftc reproduce`.
+//! * `cargo xtask bench [--json] [--filter S]`: the micro-benchmarks (`ftc bench`), ns per
+//!   operation measured in one run; `--json` prints one object per line.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full]\n       cargo xtask bench [--json] [--filter S]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("reproduce") => reproduce(&args[1..]),
+        Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;

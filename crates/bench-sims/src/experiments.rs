@@ -42,8 +42,50 @@ fn with_faults(mut s: Scenario) -> Scenario {
     s
 }
 
-/// Every experiment `cargo xtask reproduce` runs, in report order.
-pub fn section6() -> Vec<Experiment> {
+/// Every experiment `cargo xtask reproduce` runs, in report order, with the controller's
+/// fractional operators on `backend` (the `backends` experiment runs both the full history
+/// and the SOE history, to show they give the same metrics).
+pub fn section6(backend: fracal::Backend) -> Vec<Experiment> {
+    let mut all = paper_experiments();
+    for e in &mut all {
+        for (_, s) in &mut e.runs {
+            *s = s.with_backend(backend);
+        }
+    }
+    all.push(backends_experiment());
+    all
+}
+
+/// Zero-initial-error runs with the full history and with the SOE history.
+fn backends_experiment() -> Experiment {
+    let zero = vec![0.0; 3];
+    let mut runs = Vec::new();
+    for (name, scenario) in [
+        ("alpha=0.1", Scenario::paper(0.1, zero.clone(), HORIZON)),
+        (
+            "alpha=0.1+faults",
+            with_faults(Scenario::paper(0.1, zero, HORIZON)),
+        ),
+    ] {
+        runs.push((
+            format!("{name},full"),
+            scenario.with_backend(fracal::Backend::Full),
+        ));
+        runs.push((
+            format!("{name},soe"),
+            scenario.with_backend(fracal::Backend::SOE_DEFAULT),
+        ));
+    }
+    Experiment {
+        id: "backends",
+        title: "The same runs with the full (exact) history and the sum-of-exponentials history (ε = 1e-12)",
+        paper: "not in the paper: the constant-cost history changes no metric",
+        runs,
+        step_halving: false,
+    }
+}
+
+fn paper_experiments() -> Vec<Experiment> {
     let zero = vec![0.0; 3];
     vec![
         Experiment {

@@ -19,6 +19,7 @@
 //! # Ok::<(), bench_sims::SimError>(())
 //! ```
 
+pub mod bench;
 mod error;
 pub mod experiments;
 pub mod metrics;

@@ -19,6 +19,78 @@ pub struct HalvingCheck {
     pub changes: Vec<(&'static str, f64)>,
     /// Divergence time of the refined run, if it diverged.
     pub refined_diverged_at: Option<f64>,
+    /// For a run that fails the check: its metrics at `Ts`, `Ts/2`, `Ts/4`, `Ts/8` (control
+    /// period, metrics), to show how the metrics converge.
+    pub refinements: Vec<(f64, Metrics)>,
+}
+
+/// How one metric of one joint converges under refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Convergence {
+    /// Metric name.
+    pub metric: &'static str,
+    /// Joint (0-based).
+    pub joint: usize,
+    /// The metric at `Ts`, `Ts/2`, `Ts/4`, `Ts/8`.
+    pub values: Vec<f64>,
+    /// Observed order `log2(|m_1 − m_2| / |m_2 − m_4|)` from the last three values.
+    pub order: f64,
+    /// Richardson estimate of the `Ts → 0` limit from the last two values and `order`.
+    pub limit: f64,
+}
+
+impl HalvingCheck {
+    /// Per failing metric (the joint with the largest change), how it converges.
+    pub fn convergence(&self) -> Vec<Convergence> {
+        if self.refinements.len() < 3 {
+            return Vec::new();
+        }
+        let failing: Vec<&'static str> = self
+            .changes
+            .iter()
+            .filter(|(_, c)| *c >= HALVING_TOLERANCE)
+            .map(|(n, _)| *n)
+            .collect();
+        let series = |name: &str, j: usize| -> Option<Vec<f64>> {
+            self.refinements
+                .iter()
+                .map(|(_, m)| {
+                    m.named()
+                        .into_iter()
+                        .find(|(n, _)| *n == name)
+                        .map(|(_, v)| v[j])
+                })
+                .collect()
+        };
+        failing
+            .into_iter()
+            .filter_map(|name| {
+                let dof = self.refinements[0].1.rmse.len();
+                let (joint, values) = (0..dof)
+                    .filter_map(|j| series(name, j).map(|v| (j, v)))
+                    .max_by(|a, b| {
+                        let rel = |v: &Vec<f64>| (v[1] - v[0]).abs() / v[0].abs().max(1e-300);
+                        rel(&a.1).total_cmp(&rel(&b.1))
+                    })?;
+                let k = values.len();
+                let (a, b, c) = (values[k - 3], values[k - 2], values[k - 1]);
+                let order = ((a - b).abs() / (b - c).abs().max(1e-300)).log2();
+                let factor = 2f64.powf(order) - 1.0;
+                let limit = if factor.abs() > 1e-6 && order.is_finite() {
+                    c + (c - b) / factor
+                } else {
+                    c
+                };
+                Some(Convergence {
+                    metric: name,
+                    joint,
+                    values,
+                    order,
+                    limit,
+                })
+            })
+            .collect()
+    }
 }
 
 impl HalvingCheck {
@@ -41,6 +113,7 @@ impl HalvingCheck {
         Self {
             changes,
             refined_diverged_at: refined.diverged_at,
+            refinements: Vec::new(),
         }
     }
 
@@ -185,7 +258,43 @@ pub fn run_all(
     let mut checks: Vec<Option<HalvingCheck>> = vec![None; jobs.len()];
     for (&i, r) in refine.iter().zip(refined) {
         let (t, _) = r?;
-        checks[i] = Some(HalvingCheck::compare(&traces[i].0.metrics, &t.metrics));
+        let mut check = HalvingCheck::compare(&traces[i].0.metrics, &t.metrics);
+        check.refinements = vec![
+            (jobs[i].scenario.ts, traces[i].0.metrics.clone()),
+            (jobs[i].scenario.ts / 2.0, t.metrics),
+        ];
+        checks[i] = Some(check);
+    }
+
+    // Runs that fail the check: Ts/4 and Ts/8 too, to see how their metrics converge.
+    let failed: Vec<usize> = (0..jobs.len())
+        .filter(|&i| {
+            checks[i]
+                .as_ref()
+                .is_some_and(|c| !c.passed() && c.refined_diverged_at.is_none())
+        })
+        .collect();
+    let finer_jobs: Vec<Job<'_>> = failed
+        .iter()
+        .flat_map(|&i| {
+            [4.0, 8.0].map(|f| Job {
+                experiment: jobs[i].experiment,
+                label: jobs[i].label,
+                scenario: jobs[i].scenario.refined(f),
+            })
+        })
+        .collect();
+    let finer = run_jobs(&finer_jobs, "convergence", threads, progress);
+    let mut finer = finer.into_iter();
+    for &i in &failed {
+        for f in [4.0, 8.0] {
+            if let Some(r) = finer.next() {
+                let (t, _) = r?;
+                if let Some(c) = checks[i].as_mut() {
+                    c.refinements.push((jobs[i].scenario.ts / f, t.metrics));
+                }
+            }
+        }
     }
 
     let mut flat = traces.into_iter().zip(checks);

@@ -86,6 +86,12 @@ pub struct Scenario {
     pub uncertainty: UncertaintyKind,
     /// Readings of the ambiguous equations.
     pub readings: Readings,
+    /// Discretisation of the controller's fractional operators.
+    #[serde(default)]
+    pub fractional_method: fracal::Method,
+    /// History backend of the controller's fractional operators.
+    #[serde(default)]
+    pub fractional_backend: fracal::Backend,
 }
 
 /// The paper's first initial state, `q(0) = −π/16` on every joint.
@@ -142,6 +148,16 @@ impl Scenario {
             model: robodyn::models::Puma560AkbExplicit::NAME.to_owned(),
             uncertainty: UncertaintyKind::PaperSection61,
             readings: Readings::default(),
+            fractional_method: fracal::Method::GrunwaldLetnikov,
+            fractional_backend: fracal::Backend::Full,
+        }
+    }
+
+    /// The same scenario with another history backend for the fractional operators.
+    pub fn with_backend(&self, backend: fracal::Backend) -> Self {
+        Self {
+            fractional_backend: backend,
+            ..self.clone()
         }
     }
 
@@ -191,6 +207,8 @@ impl Scenario {
                     surface: self.readings.surface,
                     reaching_law: self.readings.reaching_law,
                     adaptation: self.readings.adaptation,
+                    method: self.fractional_method,
+                    backend: self.fractional_backend,
                     ..FonftsmConfig::paper_section_6_2(alpha, self.ts, self.horizon)
                 };
                 Box::new(FonftsmFtc::new(config, nominal)?)

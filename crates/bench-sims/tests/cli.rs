@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-use fracal::{GrunwaldLetnikov, Operation, StreamingOperator};
+use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
 use serde_json::Value;
@@ -90,24 +90,100 @@ fn dynamics_list_and_json() {
 
 #[test]
 fn fracop_matches_the_library() {
-    let input: Vec<f64> = (0..50).map(|k| (0.1 * k as f64).sin()).collect();
+    let input: Vec<f64> = (0..300).map(|k| (0.1 * k as f64).sin()).collect();
     let text: String = input.iter().map(|x| format!("{x}\n")).collect();
-    for (op, operation) in [
-        ("integral", Operation::Integral(0.4)),
-        ("derivative", Operation::Derivative(0.4)),
-    ] {
-        let o = ftc(
-            &["fracop", "--op", op, "--alpha", "0.4", "--h", "0.01"],
-            &text,
+    let cases: Vec<(Vec<&str>, Operation, Method, Backend)> = vec![
+        (
+            vec!["--op", "integral"],
+            Operation::Integral(0.4),
+            Method::GrunwaldLetnikov,
+            Backend::Full,
+        ),
+        (
+            vec!["--op", "derivative"],
+            Operation::Derivative(0.4),
+            Method::GrunwaldLetnikov,
+            Backend::Full,
+        ),
+        (
+            vec!["--op", "caputo", "--method", "trapezoid"],
+            Operation::CaputoDerivative(0.4),
+            Method::Trapezoid,
+            Backend::Full,
+        ),
+        (
+            vec![
+                "--op",
+                "integral",
+                "--method",
+                "quadratic",
+                "--backend",
+                "soe",
+            ],
+            Operation::Integral(0.4),
+            Method::Quadratic,
+            Backend::SOE_DEFAULT,
+        ),
+        (
+            vec![
+                "--op",
+                "integral",
+                "--method",
+                "rectangle",
+                "--backend",
+                "short",
+                "--window",
+                "20",
+            ],
+            Operation::Integral(0.4),
+            Method::Rectangle,
+            Backend::ShortMemory { window: 20 },
+        ),
+        (
+            vec![
+                "--op",
+                "derivative",
+                "--backend",
+                "oustaloup",
+                "--low",
+                "0.1",
+                "--high",
+                "30",
+                "--order",
+                "4",
+            ],
+            Operation::Derivative(0.4),
+            Method::GrunwaldLetnikov,
+            Backend::Oustaloup {
+                low: 0.1,
+                high: 30.0,
+                order: 4,
+            },
+        ),
+    ];
+    for (extra, operation, method, backend) in cases {
+        let mut args = vec!["fracop", "--alpha", "0.4", "--h", "0.01"];
+        args.extend(extra.iter().copied());
+        let o = ftc(&args, &text);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
         );
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let lines: Vec<f64> = stdout(&o).lines().map(|l| l.parse().unwrap()).collect();
         assert_eq!(lines.len(), input.len(), "one line out per line in");
-        let mut gl = GrunwaldLetnikov::new(operation, 0.01, 1, input.len()).unwrap();
+        let mut op = OperatorSpec::new(operation, 0.01, 1, input.len())
+            .with_method(method)
+            .with_backend(backend)
+            .build()
+            .unwrap();
         let mut y = [0.0];
         for (x, got) in input.iter().zip(&lines) {
-            gl.step(&[*x], &mut y).unwrap();
-            assert!((got - y[0]).abs() <= 1e-15 * y[0].abs().max(1.0));
+            op.step(&[*x], &mut y).unwrap();
+            assert!(
+                (got - y[0]).abs() <= 1e-15 * y[0].abs().max(1.0),
+                "{args:?}"
+            );
         }
     }
 }

@@ -38,6 +38,26 @@ pub enum FracalError {
         /// Number of samples the operator can hold.
         capacity: usize,
     },
+    /// A special function cannot be evaluated at this argument.
+    #[error("{what} cannot be evaluated at this argument")]
+    NotComputable {
+        /// Which function.
+        what: &'static str,
+    },
+    /// The operation, method and backend do not go together.
+    #[error("unsupported combination: {reason}")]
+    Unsupported {
+        /// What is not supported and why.
+        reason: String,
+    },
+    /// The sum-of-exponentials approximation could not reach the requested tolerance.
+    #[error("sum-of-exponentials history cannot reach tolerance {tolerance:e} (best {achieved:e})")]
+    SoeTolerance {
+        /// Requested relative tolerance on the weights.
+        tolerance: f64,
+        /// Best achieved.
+        achieved: f64,
+    },
     /// A sample is NaN or infinite.
     #[error("non-finite input {value} at sample {sample}, channel {channel}")]
     NonFiniteInput {

@@ -2,43 +2,64 @@
 //!
 //! Fractional derivatives and integrals of order α > 0 with lower terminal 0, evaluated
 //! sample by sample over vector signals, as a controller needs them: each new sample of the
-//! signal gives the operator's value at that instant.
+//! signal gives the operator's value at that instant, at a cost that does not grow with the
+//! length of the history when the sum-of-exponentials backend is used.
 //!
-//! * [`GrunwaldLetnikov`]: the Grünwald–Letnikov scheme with the full history (exact direct
-//!   sum), first order in `h`, for the Riemann–Liouville derivative `D^α` and integral `D^-α`.
-//! * [`StreamingOperator`]: the interface every method implements; [`OperatorSpec`] builds one
-//!   from plain data, so that a caller (a controller, a CLI) can pick the method at run time.
-//! * [`gl_weights`]: the Grünwald–Letnikov weights `(-1)^k binom(ν, k)`.
+//! * [`OperatorSpec`] → [`Operator`]: an [`Operation`] (RL integral, RL derivative, Caputo
+//!   derivative), a [`Method`] (Grünwald–Letnikov; product rectangle, trapezoid/L1 and
+//!   quadratic rules) and a history [`Backend`] (full, short memory, sum of exponentials,
+//!   Oustaloup's filter). Every operator implements [`StreamingOperator`].
+//! * [`CaputoFde`]: Adams–Bashforth–Moulton for `ᶜD^α y = f(t, y)` on the same backends.
+//! * Special functions: [`gamma`], [`ln_gamma`], [`mittag_leffler`].
+//! * [`gl_weights`]: the Grünwald–Letnikov weights `(−1)^k binom(ν, k)`.
 //!
 //! ## Example
 //!
-//! The Riemann–Liouville derivative of order 1/2 of `f(t) = t` is `2 sqrt(t/π)`:
+//! The half-derivative of `f(t) = t` is `2 sqrt(t/π)`; the same stream with a
+//! sum-of-exponentials history gives the same numbers at constant cost per step:
 //!
 //! ```
-//! use fracal::{Operation, OperatorSpec};
+//! use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 //!
 //! let h = 1e-3;
-//! let mut op = OperatorSpec::new(Operation::Derivative(0.5), h, 1, 1001).build()?;
-//! let mut y = [0.0];
-//! for k in 0..=1000 {
-//!     op.step(&[k as f64 * h], &mut y)?;
+//! let spec = OperatorSpec::new(Operation::Derivative(0.5), h, 1, 10_001).with_method(Method::Trapezoid);
+//! let mut full = spec.build()?;
+//! let mut soe = spec.with_backend(Backend::SOE_DEFAULT).build()?;
+//! let (mut a, mut b) = ([0.0], [0.0]);
+//! for k in 0..=10_000 {
+//!     let t = k as f64 * h;
+//!     full.step(&[t], &mut a)?;
+//!     soe.step(&[t], &mut b)?;
 //! }
-//! let exact = 2.0 * (1.0 / std::f64::consts::PI).sqrt();
-//! assert!((y[0] - exact).abs() < 1e-3); // first order: error ≈ 0.3 h here
+//! let exact = 2.0 * (10.0 / std::f64::consts::PI).sqrt();
+//! assert!((a[0] - exact).abs() < 1e-9);            // L1 is exact for linear signals
+//! assert!((a[0] - b[0]).abs() < 1e-11 * exact);    // SOE = full to the tolerance
 //! # Ok::<(), fracal::FracalError>(())
 //! ```
+//!
+//! ## Features
+//!
+//! * `serde` (off by default): `Serialize`/`Deserialize` for [`Operation`], [`Method`] and
+//!   [`Backend`].
 
 mod error;
-mod gl;
+mod fde;
 mod operator;
+mod oustaloup;
+mod soe;
 mod spec;
+mod special;
+mod stream;
 mod weights;
 
 pub use error::{FracalError, Result};
-pub use gl::GrunwaldLetnikov;
+pub use fde::{CaputoFde, Corrector};
 pub use operator::{Operation, StreamingOperator};
-pub use spec::{Backend, Method, OperatorSpec};
-pub use weights::gl_weights;
+pub use oustaloup::Oustaloup;
+pub use spec::{Backend, Method, Operator, OperatorSpec};
+pub use special::{gamma, ln_gamma, mittag_leffler, mittag_leffler_real};
+pub use stream::FractionalStream;
+pub use weights::{gl_weight, gl_weights};
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

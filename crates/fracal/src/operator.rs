@@ -2,20 +2,27 @@
 
 use crate::error::Result;
 
-/// Which operator a stream computes, with its order α > 0.
+/// Which operator a stream computes, with its order α > 0 (lower terminal 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "op", content = "alpha", rename_all = "snake_case")
+)]
 pub enum Operation {
-    /// Fractional derivative `D^α` (Riemann–Liouville / Grünwald–Letnikov, lower terminal 0).
+    /// Riemann–Liouville derivative `D^α f = (d/dt)^⌈α⌉ I^(⌈α⌉−α) f` (paper eq. 1b).
     Derivative(f64),
-    /// Fractional integral `D^-α = I^α` (Riemann–Liouville, eq. 1a of the paper).
+    /// Caputo derivative `ᶜD^α f = I^(1−α) f'` (`0 < α < 1`): the RL derivative of `f − f(0)`.
+    CaputoDerivative(f64),
+    /// Riemann–Liouville integral `D^-α f = I^α f` (paper eq. 1a).
     Integral(f64),
 }
 
 impl Operation {
-    /// The signed order ν: `+α` for a derivative, `-α` for an integral.
+    /// The signed order ν: `+α` for a derivative, `−α` for an integral.
     pub fn signed_order(self) -> f64 {
         match self {
-            Operation::Derivative(a) => a,
+            Operation::Derivative(a) | Operation::CaputoDerivative(a) => a,
             Operation::Integral(a) => -a,
         }
     }
@@ -23,7 +30,7 @@ impl Operation {
     /// The order α > 0 (unsigned).
     pub fn alpha(self) -> f64 {
         match self {
-            Operation::Derivative(a) | Operation::Integral(a) => a,
+            Operation::Derivative(a) | Operation::CaputoDerivative(a) | Operation::Integral(a) => a,
         }
     }
 }
@@ -44,7 +51,7 @@ pub trait StreamingOperator {
     /// Sampling period `h` in seconds.
     fn step_size(&self) -> f64;
 
-    /// Feeds `input = f(t_k)` and writes `output = (D^ν f)(t_k)` for the next `k`.
+    /// Feeds `input = f(t_k)` and writes the operator's value at `t_k` into `output`.
     ///
     /// # Errors
     /// A slice of the wrong length, a non-finite sample, or a full history; the operator's
@@ -61,4 +68,29 @@ pub trait StreamingOperator {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// Validates one input sample against the stream's channel count.
+pub(crate) fn check_sample(
+    input: &[f64],
+    output: &[f64],
+    channels: usize,
+    sample: usize,
+) -> Result<()> {
+    for got in [input.len(), output.len()] {
+        if got != channels {
+            return Err(crate::FracalError::ChannelMismatch {
+                expected: channels,
+                got,
+            });
+        }
+    }
+    if let Some((channel, &value)) = input.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(crate::FracalError::NonFiniteInput {
+            sample,
+            channel,
+            value,
+        });
+    }
+    Ok(())
 }

@@ -1,25 +1,81 @@
-//! Building an operator from plain data.
+//! Building an operator from plain data: operation × method × history backend.
 
 use crate::error::Result;
-use crate::gl::GrunwaldLetnikov;
 use crate::operator::{Operation, StreamingOperator};
+use crate::oustaloup::Oustaloup;
+use crate::stream::FractionalStream;
 
 /// The discretisation rule.
+///
+/// | method | integral `I^α` | RL / Caputo derivative `D^α` |
+/// |---|---|---|
+/// | `GrunwaldLetnikov` | order 1, any α > 0 | order 1, any α > 0 (Caputo: α < 1) |
+/// | `Rectangle` | product rectangle, order 1 | — |
+/// | `Trapezoid` | product trapezoid, order 2 | L1 scheme, order 2 − α (α < 1) |
+/// | `Quadratic` | product quadratic, order 3 | L1-2-type scheme, order 3 − α (α < 1) |
+///
+/// Orders are for smooth signals at fixed `t > 0`; a signal with a `t^β` singularity at 0
+/// (such as the solution of a fractional ODE) limits them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 #[non_exhaustive]
 pub enum Method {
-    /// Grünwald–Letnikov (first order).
+    /// Grünwald–Letnikov: `h^−ν Σ (−1)^k binom(ν, k) f_{n−k}`.
     #[default]
     GrunwaldLetnikov,
+    /// Product integration, piecewise-constant signal (left rectangle).
+    Rectangle,
+    /// Product integration, piecewise-linear signal (trapezoid; L1 for derivatives).
+    Trapezoid,
+    /// Product integration, piecewise-quadratic signal.
+    Quadratic,
 }
 
 /// How the past of the signal is stored and summed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
 #[non_exhaustive]
 pub enum Backend {
-    /// Every sample kept, exact direct sum: `O(n)` per step.
+    /// Every sample kept, exact direct sum: `O(n)` per step, `n` samples of memory.
     #[default]
     Full,
+    /// Only the last `window` samples (Podlubny's short-memory principle). The neglected tail
+    /// of an integral of a signal bounded by `M` is at most `M (t^α − (L h)^α)/Γ(1+α)`, of a
+    /// derivative at most `M (L h)^−α / Γ(1 − α)`: it does not vanish as `h → 0`.
+    ShortMemory {
+        /// Samples kept (`L`).
+        window: usize,
+    },
+    /// The last `window` samples exactly, the older history as a sum of exponentials fitted
+    /// to relative `tolerance` on the weights up to the stream's capacity: `O(1)` per step.
+    Soe {
+        /// Relative tolerance on the weights (1e-14 … 1e-2).
+        tolerance: f64,
+        /// Recent samples summed exactly (≥ 16).
+        window: usize,
+    },
+    /// Oustaloup's recursive filter: `s^±α` approximated on the band `[low, high]` (rad/s)
+    /// by `2 order + 1` zero–pole pairs, discretised by Tustin. Band-limited, about 1e-4
+    /// relative error at best; the control-engineering reference, not an exact method. The
+    /// `method` of the spec is not used.
+    Oustaloup {
+        /// Lower band edge (rad/s).
+        low: f64,
+        /// Upper band edge (rad/s), below the Nyquist frequency π/h.
+        high: f64,
+        /// Filter order `N` (2N + 1 sections).
+        order: usize,
+    },
+}
+
+impl Backend {
+    /// The SOE backend at tolerance 1e-12 with a 64-sample exact window.
+    pub const SOE_DEFAULT: Backend = Backend::Soe {
+        tolerance: 1e-12,
+        window: 64,
+    };
 }
 
 /// Everything needed to build a streaming operator.
@@ -31,7 +87,8 @@ pub struct OperatorSpec {
     pub h: f64,
     /// Number of channels of the signal.
     pub channels: usize,
-    /// Number of samples the stream must accept (`floor(T/h) + 1` for a horizon `T`).
+    /// Number of samples the stream must accept (`floor(T/h) + 1` for a horizon `T`); also
+    /// the horizon the SOE backend is fitted for.
     pub capacity: usize,
     /// Discretisation rule.
     pub method: Method,
@@ -40,7 +97,7 @@ pub struct OperatorSpec {
 }
 
 impl OperatorSpec {
-    /// A spec with the default method and backend.
+    /// A spec with the default method (Grünwald–Letnikov) and backend (full history).
     pub fn new(operation: Operation, h: f64, channels: usize, capacity: usize) -> Self {
         Self {
             operation,
@@ -52,18 +109,75 @@ impl OperatorSpec {
         }
     }
 
+    /// The same spec with another method.
+    pub fn with_method(self, method: Method) -> Self {
+        Self { method, ..self }
+    }
+
+    /// The same spec with another backend.
+    pub fn with_backend(self, backend: Backend) -> Self {
+        Self { backend, ..self }
+    }
+
     /// Builds the operator.
     ///
     /// # Errors
-    /// Whatever the chosen method's constructor rejects (see [`GrunwaldLetnikov::new`]).
-    pub fn build(&self) -> Result<Box<dyn StreamingOperator + Send>> {
-        match (self.method, self.backend) {
-            (Method::GrunwaldLetnikov, Backend::Full) => Ok(Box::new(GrunwaldLetnikov::new(
+    /// An invalid parameter, an unsupported operation × method × backend combination, or an
+    /// SOE tolerance that cannot be reached.
+    pub fn build(&self) -> Result<Operator> {
+        match self.backend {
+            Backend::Oustaloup { low, high, order } => Ok(Operator::Oustaloup(Oustaloup::new(
                 self.operation,
                 self.h,
                 self.channels,
-                self.capacity,
+                (low, high),
+                order,
             )?)),
+            _ => Ok(Operator::Stream(FractionalStream::new(self)?)),
+        }
+    }
+}
+
+/// A built operator: a convolution stream or an Oustaloup filter (inline, not boxed: it is
+/// built once and stepped in a hot loop).
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
+pub enum Operator {
+    /// Grünwald–Letnikov or product integration with a full, short or SOE history.
+    Stream(FractionalStream),
+    /// Oustaloup's recursive filter.
+    Oustaloup(Oustaloup),
+}
+
+impl StreamingOperator for Operator {
+    fn channels(&self) -> usize {
+        match self {
+            Operator::Stream(s) => s.channels(),
+            Operator::Oustaloup(o) => o.channels(),
+        }
+    }
+    fn step_size(&self) -> f64 {
+        match self {
+            Operator::Stream(s) => s.step_size(),
+            Operator::Oustaloup(o) => o.step_size(),
+        }
+    }
+    fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
+        match self {
+            Operator::Stream(s) => s.step(input, output),
+            Operator::Oustaloup(o) => o.step(input, output),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Operator::Stream(s) => s.reset(),
+            Operator::Oustaloup(o) => o.reset(),
+        }
+    }
+    fn len(&self) -> usize {
+        match self {
+            Operator::Stream(s) => s.len(),
+            Operator::Oustaloup(o) => o.len(),
         }
     }
 }

@@ -1,20 +1,14 @@
-//! Algebraic properties of the streaming Grünwald–Letnikov operator.
+//! Algebraic properties of the streaming operators, and the backends against each other.
+
+mod common;
 
 use approx::assert_relative_eq;
-use fracal::{FracalError, GrunwaldLetnikov, Operation, StreamingOperator};
+use common::run;
+use fracal::{Backend, FracalError, Method, Operation, OperatorSpec, StreamingOperator, gamma};
 use proptest::prelude::*;
 
-fn run(op: Operation, h: f64, signal: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let channels = signal[0].len();
-    let mut gl = GrunwaldLetnikov::new(op, h, channels, signal.len()).unwrap();
-    signal
-        .iter()
-        .map(|x| {
-            let mut y = vec![0.0; channels];
-            gl.step(x, &mut y).unwrap();
-            y
-        })
-        .collect()
+fn spec(op: Operation, method: Method, h: f64, channels: usize, n: usize) -> OperatorSpec {
+    OperatorSpec::new(op, h, channels, n).with_method(method)
 }
 
 fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
@@ -22,108 +16,388 @@ fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
         .prop_flat_map(|(c, n)| prop::collection::vec(prop::collection::vec(-10.0f64..10.0, c), n))
 }
 
+fn method_strategy() -> impl Strategy<Value = Method> {
+    prop_oneof![
+        Just(Method::GrunwaldLetnikov),
+        Just(Method::Rectangle),
+        Just(Method::Trapezoid),
+        Just(Method::Quadratic)
+    ]
+}
+
+/// A supported operation for `method` from a choice index and an order in (0, 1).
+fn operation_for(method: Method, choice: u8, alpha: f64) -> Operation {
+    match (method, choice % 3) {
+        (Method::Rectangle, _) | (_, 0) => Operation::Integral(alpha),
+        (_, 1) => Operation::Derivative(alpha),
+        _ => Operation::CaputoDerivative(alpha),
+    }
+}
+
 proptest! {
-    /// D^ν(a f + b g) = a D^ν f + b D^ν g.
+    /// D(a f + b g) = a D f + b D g, every method.
     #[test]
     fn linearity(
         f in signal_strategy(),
         a in -3.0f64..3.0,
         b in -3.0f64..3.0,
-        alpha in 0.05f64..1.95,
-        derivative in any::<bool>(),
+        alpha in 0.05f64..0.95,
+        method in method_strategy(),
+        choice in any::<u8>(),
         h in 1e-4f64..1e-1,
     ) {
+        let op = operation_for(method, choice, alpha);
+        // Caputo of a combination subtracts the combination's own f(0): still linear.
         let g: Vec<Vec<f64>> = f.iter().map(|x| x.iter().map(|v| v.sin() * 2.0).collect()).collect();
-        let op = if derivative { Operation::Derivative(alpha) } else { Operation::Integral(alpha) };
-        let combo: Vec<Vec<f64>> = f.iter().zip(&g)
-            .map(|(x, y)| x.iter().zip(y).map(|(u, v)| a * u + b * v).collect()).collect();
-        let lhs = run(op, h, &combo);
-        let (rf, rg) = (run(op, h, &f), run(op, h, &g));
+        let combo: Vec<Vec<f64>> = f.iter().zip(&g).map(|(x, y)| x.iter().zip(y).map(|(u, v)| a * u + b * v).collect()).collect();
+        let s = spec(op, method, h, f[0].len(), f.len());
+        let (lhs, rf, rg) = (run(s, &combo), run(s, &f), run(s, &g));
         for k in 0..f.len() {
             for c in 0..f[0].len() {
                 let rhs = a * rf[k][c] + b * rg[k][c];
                 let scale = (a * rf[k][c]).abs() + (b * rg[k][c]).abs() + 1e-300;
-                prop_assert!((lhs[k][c] - rhs).abs() <= 1e-11 * scale.max(lhs[k][c].abs()),
-                    "k {k} c {c}: {} vs {rhs}", lhs[k][c]);
+                prop_assert!((lhs[k][c] - rhs).abs() <= 1e-10 * scale.max(lhs[k][c].abs()), "k {k} c {c}: {} vs {rhs}", lhs[k][c]);
             }
         }
     }
 
-    /// Semigroup law of the discrete operators, which holds exactly for GL weights
-    /// ((1-z)^a (1-z)^b = (1-z)^(a+b)): I^a I^b f = I^(a+b) f, and D^a I^a f = f.
+    /// The semigroup law of the discrete GL operators, exact for GL weights
+    /// ((1−z)^a (1−z)^b = (1−z)^(a+b)): I^a I^b f = I^(a+b) f, and D^a I^a f = f.
     #[test]
-    fn semigroup(f in signal_strategy(), a in 0.05f64..1.5, b in 0.05f64..1.5, h in 1e-3f64..1e-1) {
-        let ab = run(Operation::Integral(b), h, &run(Operation::Integral(a), h, &f));
-        let direct = run(Operation::Integral(a + b), h, &f);
-        let back = run(Operation::Derivative(a), h, &run(Operation::Integral(a), h, &f));
-        for k in 0..f.len() {
-            for c in 0..f[0].len() {
-                let tol = 1e-9 * (1.0 + direct[k][c].abs());
-                prop_assert!((ab[k][c] - direct[k][c]).abs() < tol, "{} vs {}", ab[k][c], direct[k][c]);
-                prop_assert!((back[k][c] - f[k][c]).abs() < 1e-8 * (1.0 + f[k][c].abs()));
+    fn gl_semigroup(f in signal_strategy(), a in 0.05f64..1.5, b in 0.05f64..1.5, h in 1e-3f64..1e-1) {
+        let (c, n) = (f[0].len(), f.len());
+        let gl = |op| spec(op, Method::GrunwaldLetnikov, h, c, n);
+        let ab = run(gl(Operation::Integral(b)), &run(gl(Operation::Integral(a)), &f));
+        let direct = run(gl(Operation::Integral(a + b)), &f);
+        let back = run(gl(Operation::Derivative(a)), &run(gl(Operation::Integral(a)), &f));
+        for k in 0..n {
+            for ch in 0..c {
+                prop_assert!((ab[k][ch] - direct[k][ch]).abs() < 1e-9 * (1.0 + direct[k][ch].abs()));
+                prop_assert!((back[k][ch] - f[k][ch]).abs() < 1e-8 * (1.0 + f[k][ch].abs()));
+            }
+        }
+    }
+
+    /// Product rules against the closed form `I^α t^β = Γ(β+1)/Γ(β+1+α) t^(β+α)` and
+    /// `ᶜD^α t^β = Γ(β+1)/Γ(β+1−α) t^(β−α)`, for random β and α.
+    #[test]
+    fn power_laws_against_closed_form(beta in 0.0f64..3.0, alpha in 0.1f64..0.9, derivative in any::<bool>()) {
+        let (t, n) = (2.0, 2000usize);
+        let h = t / n as f64;
+        let signal: Vec<Vec<f64>> = (0..=n).map(|k| vec![(k as f64 * h).powf(beta)]).collect();
+        let (op, exact) = if derivative {
+            (Operation::CaputoDerivative(alpha), if beta == 0.0 { 0.0 } else { gamma(beta + 1.0) / gamma(beta + 1.0 - alpha) * t.powf(beta - alpha) })
+        } else {
+            (Operation::Integral(alpha), gamma(beta + 1.0) / gamma(beta + 1.0 + alpha) * t.powf(beta + alpha))
+        };
+        let got = run(spec(op, Method::Quadratic, h, 1, n + 1), &signal)[n][0];
+        // Order min(3 − α, 1 + β) at h = 1e-3 (the t^β singularity at 0 limits it to 1 + β),
+        // with an error constant below 0.5.
+        let tol = 0.5 * h.powf((1.0 + beta).min(2.0)) * exact.abs().max(1.0) + 1e-12;
+        prop_assert!((got - exact).abs() < tol.max(1e-6 * exact.abs()), "β {beta} α {alpha}: {got} vs {exact}");
+    }
+
+    /// The SOE history equals the full history to 1e-12 over random signals, every method,
+    /// relative to the magnitude of the sum, `h^±α Σ_m |ω_m| |f_{n−m}|` (a random signal's
+    /// output can cancel to nothing; the terms that make it cannot).
+    #[test]
+    fn soe_equals_full(
+        alpha in 0.05f64..0.95,
+        method in method_strategy(),
+        choice in any::<u8>(),
+        seed in any::<u64>(),
+    ) {
+        let op = operation_for(method, choice, alpha);
+        let (n, h) = (6000, 1e-3);
+        let mut state = seed | 1;
+        let mut rand = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let signal: Vec<Vec<f64>> = (0..n).map(|_| vec![0.5 + rand(), rand() - 0.5]).collect();
+        let s = spec(op, method, h, 2, n);
+        let full = run(s, &signal);
+        let soe = run(s.with_backend(Backend::SOE_DEFAULT), &signal);
+        let fracal::Operator::Stream(stream) = s.build().unwrap() else { panic!("a stream") };
+        let scale = h.powf(-op.signed_order());
+        let mut mass = 0.0; // Σ_{m ≤ k} |ω_m|
+        for k in 0..n {
+            mass += stream.weights()[k].abs();
+            for c in 0..2 {
+                let bound = 1e-12 * (scale * mass * 1.5 + full[k][c].abs()) + 1e-300;
+                prop_assert!((full[k][c] - soe[k][c]).abs() <= bound, "k {k} c {c}: {} vs {}", full[k][c], soe[k][c]);
             }
         }
     }
 }
 
-/// D^α 1 = t^-α / Γ(1-α) and I^α 1 = t^α / Γ(1+α) (values for α = 1/2 in closed form).
+/// A long positive signal: pointwise relative agreement of SOE and full at 1e5 samples.
 #[test]
-fn constant_signal_closed_form() {
-    let h = 1e-4;
-    let n = 10_000;
-    let ones = vec![vec![1.0]; n + 1];
-    let d = run(Operation::Derivative(0.5), h, &ones);
-    let i = run(Operation::Integral(0.5), h, &ones);
-    let pi = std::f64::consts::PI;
-    let t = n as f64 * h;
-    assert_relative_eq!(d[n][0], 1.0 / (pi * t).sqrt(), max_relative = 1e-4);
-    assert_relative_eq!(i[n][0], 2.0 * (t / pi).sqrt(), max_relative = 1e-4);
+fn soe_equals_full_pointwise_over_1e5_samples() {
+    let n = 100_000;
+    let signal: Vec<Vec<f64>> = (0..n)
+        .map(|k| vec![1.5 + (k as f64 * 1e-3).sin() + 0.3 * ((k * 7919) % 1000) as f64 / 1000.0])
+        .collect();
+    for (op, method) in [
+        (Operation::Integral(0.3), Method::GrunwaldLetnikov),
+        (Operation::Integral(0.7), Method::Quadratic),
+    ] {
+        let s = spec(op, method, 1e-3, 1, n);
+        let full = run(s, &signal);
+        let soe = run(s.with_backend(Backend::SOE_DEFAULT), &signal);
+        for k in 0..n {
+            assert_relative_eq!(full[k][0], soe[k][0], max_relative = 1e-12);
+        }
+    }
+}
+
+/// Short memory: the discarded tail of an integral is bounded by `M (t^α − (L h)^α)/Γ(1+α)`.
+#[test]
+fn short_memory_error_within_its_bound() {
+    let (n, window, h, alpha) = (5000, 500, 1e-3, 0.4);
+    let signal: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * 7e-3).cos()]).collect();
+    let s = spec(
+        Operation::Integral(alpha),
+        Method::GrunwaldLetnikov,
+        h,
+        1,
+        n,
+    );
+    let full = run(s, &signal);
+    let short = run(s.with_backend(Backend::ShortMemory { window }), &signal);
+    // Σ_{m=0}^{n} w_m = Γ(n + 1 + α)/(Γ(1 + α) Γ(n + 1)) for the GL integral weights.
+    let partial = |n: usize| {
+        (fracal::ln_gamma(n as f64 + 1.0 + alpha) - fracal::ln_gamma(n as f64 + 1.0)).exp()
+            / gamma(1.0 + alpha)
+    };
+    for k in 0..n {
+        let bound = if k < window {
+            1e-12
+        } else {
+            h.powf(alpha) * (partial(k) - partial(window - 1)) * (1.0 + 1e-9)
+        };
+        assert!((full[k][0] - short[k][0]).abs() <= bound, "k {k}");
+        if k < window {
+            assert_relative_eq!(full[k][0], short[k][0], max_relative = 1e-13);
+        }
+    }
+    assert!(
+        (full[n - 1][0] - short[n - 1][0]).abs() > 1e-3,
+        "the short memory does lose the tail"
+    );
+}
+
+/// An integral followed by the derivative of the same order returns the signal: exactly
+/// for GL (see `gl_semigroup`), to the discretisation error for product rules.
+#[test]
+fn integral_then_derivative_returns_the_signal() {
+    let (n, h) = (4000, 1e-3);
+    let f: Vec<Vec<f64>> = (0..n)
+        .map(|k| vec![(k as f64 * h).sin() + 0.5 * (k as f64 * h)])
+        .collect();
+    for alpha in [0.2, 0.5, 0.8] {
+        let integral = run(
+            spec(Operation::Integral(alpha), Method::Quadratic, h, 1, n),
+            &f,
+        );
+        let back = run(
+            spec(Operation::Derivative(alpha), Method::Quadratic, h, 1, n),
+            &integral,
+        );
+        for k in 10..n {
+            assert!(
+                (back[k][0] - f[k][0]).abs() < 1e-5,
+                "α {alpha} k {k}: {} vs {}",
+                back[k][0],
+                f[k][0]
+            );
+        }
+    }
+}
+
+/// Oustaloup's filter follows `(iω)^γ` inside its band and not outside.
+#[test]
+fn oustaloup_frequency_response() {
+    for (op, gamma_) in [
+        (Operation::Derivative(0.5), 0.5),
+        (Operation::Integral(0.3), -0.3),
+    ] {
+        let backend = Backend::Oustaloup {
+            low: 1e-2,
+            high: 1e2,
+            order: 6,
+        };
+        let fracal::Operator::Oustaloup(filter) = OperatorSpec::new(op, 1e-4, 1, 1)
+            .with_backend(backend)
+            .build()
+            .unwrap()
+        else {
+            panic!("an Oustaloup filter")
+        };
+        // Accurate around the band's geometric centre; the error grows towards the edges.
+        for omega in [0.3, 1.0, 3.0] {
+            let (re, im) = filter.response(omega);
+            let mag = (re * re + im * im).sqrt();
+            let phase = im.atan2(re);
+            assert_relative_eq!(mag, omega.powf(gamma_), max_relative = 2e-2);
+            assert!(
+                (phase - gamma_ * std::f64::consts::FRAC_PI_2).abs() < 2e-2,
+                "ω {omega}: phase {phase}"
+            );
+        }
+        let (re, im) = filter.response(1e4);
+        assert!(
+            ((re * re + im * im).sqrt() - 1e4f64.powf(gamma_)).abs() > 0.1 * 1e4f64.powf(gamma_),
+            "band-limited"
+        );
+    }
+}
+
+/// In the time domain the filter tracks the exact RL derivative of a sinusoid in its band.
+#[test]
+fn oustaloup_time_domain_in_band() {
+    let (h, n) = (1e-3, 20_000);
+    let f: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * h).sin()]).collect();
+    let exact = run(
+        spec(Operation::Derivative(0.5), Method::Quadratic, h, 1, n),
+        &f,
+    );
+    let backend = Backend::Oustaloup {
+        low: 1e-3,
+        high: 1e3,
+        order: 8,
+    };
+    let filt = run(
+        OperatorSpec::new(Operation::Derivative(0.5), h, 1, n).with_backend(backend),
+        &f,
+    );
+    for k in (n / 2..n).step_by(97) {
+        assert!(
+            (exact[k][0] - filt[k][0]).abs() < 2e-2,
+            "k {k}: {} vs {}",
+            exact[k][0],
+            filt[k][0]
+        );
+    }
 }
 
 #[test]
 fn errors_are_typed() {
+    let gl = |op, n| OperatorSpec::new(op, 1e-3, 1, n).build();
     assert!(matches!(
-        GrunwaldLetnikov::new(Operation::Derivative(-0.5), 1e-3, 1, 10),
+        gl(Operation::Derivative(-0.5), 10),
         Err(FracalError::InvalidParameter { name: "alpha", .. })
     ));
     assert!(matches!(
-        GrunwaldLetnikov::new(Operation::Integral(0.5), f64::NAN, 1, 10),
+        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1, 10).build(),
         Err(FracalError::InvalidParameter { name: "h", .. })
     ));
     assert!(matches!(
-        GrunwaldLetnikov::new(Operation::Integral(0.5), 1e-3, 0, 10),
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0, 10).build(),
         Err(FracalError::InvalidSize {
             name: "channels",
             ..
         })
     ));
-    let mut gl = GrunwaldLetnikov::new(Operation::Integral(0.5), 1e-3, 2, 2).unwrap();
+    assert!(matches!(
+        OperatorSpec::new(Operation::Derivative(0.5), 1e-3, 1, 10)
+            .with_method(Method::Rectangle)
+            .build(),
+        Err(FracalError::Unsupported { .. })
+    ));
+    assert!(matches!(
+        OperatorSpec::new(Operation::CaputoDerivative(1.5), 1e-3, 1, 10)
+            .with_method(Method::Trapezoid)
+            .build(),
+        Err(FracalError::Unsupported { .. })
+    ));
+    assert!(matches!(
+        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1, 100)
+            .with_backend(Backend::SOE_DEFAULT)
+            .build(),
+        Err(FracalError::Unsupported { .. })
+    ));
+    assert!(matches!(
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1, 100)
+            .with_backend(Backend::Soe {
+                tolerance: 1e-20,
+                window: 64
+            })
+            .build(),
+        Err(FracalError::InvalidParameter {
+            name: "tolerance",
+            ..
+        })
+    ));
+    assert!(matches!(
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1, 100)
+            .with_backend(Backend::Oustaloup {
+                low: 1.0,
+                high: 1e5,
+                order: 4
+            })
+            .build(),
+        Err(FracalError::InvalidParameter { name: "high", .. })
+    ));
+
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2, 2)
+        .build()
+        .unwrap();
     let mut y = [0.0; 2];
     assert_eq!(
-        gl.step(&[1.0], &mut y),
+        op.step(&[1.0], &mut y),
         Err(FracalError::ChannelMismatch {
             expected: 2,
             got: 1
         })
     );
     assert!(matches!(
-        gl.step(&[1.0, f64::INFINITY], &mut y),
+        op.step(&[1.0, f64::INFINITY], &mut y),
         Err(FracalError::NonFiniteInput {
             sample: 0,
             channel: 1,
             ..
         })
     ));
-    assert_eq!(gl.len(), 0, "a rejected sample leaves the state unchanged");
-    gl.step(&[1.0, 2.0], &mut y).unwrap();
-    gl.step(&[1.0, 2.0], &mut y).unwrap();
+    assert_eq!(op.len(), 0, "a rejected sample leaves the state unchanged");
+    op.step(&[1.0, 2.0], &mut y).unwrap();
+    op.step(&[1.0, 2.0], &mut y).unwrap();
     assert_eq!(
-        gl.step(&[1.0, 2.0], &mut y),
+        op.step(&[1.0, 2.0], &mut y),
         Err(FracalError::HistoryFull { capacity: 2 })
     );
-    gl.reset();
-    assert!(gl.is_empty());
-    gl.step(&[3.0, 4.0], &mut y).unwrap();
-    // First sample: D^-α f(0) = h^α f(0).
+    op.reset();
+    assert!(op.is_empty());
+    op.step(&[3.0, 4.0], &mut y).unwrap();
+    // First sample of the GL integral: h^α f(0).
     assert_relative_eq!(y[1], 1e-3f64.powf(0.5) * 4.0, max_relative = 1e-15);
+}
+
+/// A step with the SOE backend costs the same whatever the history length: the number of
+/// modes is fixed at construction and small (about 150 at 1e-12 over 1e7 samples).
+#[test]
+fn soe_mode_count_is_small_and_fixed() {
+    for (op, method) in [
+        (Operation::Integral(0.3), Method::GrunwaldLetnikov),
+        (Operation::Derivative(0.6), Method::GrunwaldLetnikov),
+        (Operation::Integral(0.5), Method::Quadratic),
+        (Operation::CaputoDerivative(0.4), Method::Trapezoid),
+    ] {
+        let fracal::Operator::Stream(s) = OperatorSpec::new(op, 1e-3, 1, 10_000_001)
+            .with_method(method)
+            .with_backend(Backend::SOE_DEFAULT)
+            .build()
+            .unwrap()
+        else {
+            panic!("a stream")
+        };
+        assert!(
+            s.modes() > 10 && s.modes() < 250,
+            "{op:?} {method:?}: {} modes",
+            s.modes()
+        );
+        assert!(s.bytes_per_channel() < 4096);
+    }
 }

@@ -42,7 +42,38 @@ fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(0.0, f64::max)
 }
 
-fn setup(out: &mut String) {
+/// How the runs' fractional operators were computed, e.g. "GrunwaldLetnikov with the Soe …".
+fn fractional_description(records: &[ExperimentRecord]) -> String {
+    let mut kinds: Vec<String> = Vec::new();
+    for r in records
+        .iter()
+        .filter(|e| e.experiment.id != "backends")
+        .flat_map(|e| e.runs.iter())
+    {
+        let k = match r.scenario.fractional_backend {
+            fracal::Backend::Full => "the full history (exact direct sum)".to_owned(),
+            fracal::Backend::Soe { tolerance, window } => {
+                format!(
+                    "the sum-of-exponentials history (relative tolerance {tolerance:e} on the weights, {window} recent samples exact)"
+                )
+            }
+            other => format!("{other:?}"),
+        };
+        let k = format!("{:?} with {k}", r.scenario.fractional_method);
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    kinds.join("; ")
+}
+
+fn setup(out: &mut String, records: &[ExperimentRecord]) {
+    let _ = writeln!(
+        out,
+        "Fractional operators of every run except the `backends` experiment: {}. The `backends` experiment \
+         shows the full and SOE histories give the same metrics.\n",
+        fractional_description(records)
+    );
     out.push_str(
         "## Setup\n\n\
          - **Plant**: PUMA 560 joints 1–3, Armstrong–Khatib–Burdick explicit closed form with the \
@@ -51,8 +82,8 @@ fn setup(out: &mut String) {
          closed form without F and W.\n\
          - **Controller**: FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them, §6.2 gains: \
          k1 = 1800 I, k2 = 200 I, r = l/q = 1.05, φ = 1.5, K = 10 I, μ = 0.9, Γ0 = Γ1 = Γχ = 5, \
-         β̂(0) = 1. D^α and D^−α are Grünwald–Letnikov at the control period with the full \
-         history (exact direct sum); the estimates are integrated by explicit Euler.\n\
+         β̂(0) = 1. D^α and D^−α are streaming operators at the control period (see above for \
+         the method and history); the estimates are integrated by explicit Euler.\n\
          - **Loop**: the controller samples every Ts (default 1 ms) and its torque is held \
          (zero-order hold); the plant is integrated by fixed-step RK4 with h = Ts/10 (default \
          0.1 ms), with steps ending at fault onsets. A run diverges when the state is NaN/Inf, \
@@ -212,6 +243,34 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
         }
     }
     out.push('\n');
+    out.push_str(
+        "Runs that fail were refined further (Ts/4, Ts/8, h = Ts/10 each time). For each failing metric, at \
+         the joint where it changed most: its values, the observed order of convergence \
+         log2(|m(Ts) − m(Ts/2)| / |m(Ts/2) − m(Ts/4)|) from the three finest, and the Richardson estimate of \
+         its Ts → 0 limit, with how far the 1 ms value is from it.\n\n\
+         | experiment | run | metric | joint | Ts, Ts/2, Ts/4, Ts/8 | observed order | limit | value at Ts vs limit |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for e in records {
+        for r in &e.runs {
+            let Some(h) = &r.halving else { continue };
+            for c in h.convergence() {
+                let _ = writeln!(
+                    out,
+                    "| {} | {} | {} | {} | {} | {:.2} | {} | {:+.2} % |",
+                    e.experiment.id,
+                    cell(&r.label),
+                    c.metric,
+                    c.joint + 1,
+                    list(&c.values),
+                    c.order,
+                    short(c.limit),
+                    (c.values[0] - c.limit) / c.limit.abs().max(1e-300) * 100.0
+                );
+            }
+        }
+    }
+    out.push('\n');
 }
 
 /// Compares the α runs of the non-diverging setting metric by metric.
@@ -349,6 +408,27 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     out.push('\n');
 }
 
+/// Full history against SOE history: the largest relative difference of any metric.
+fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
+    let Some(rec) = records.iter().find(|e| e.experiment.id == "backends") else {
+        return;
+    };
+    out.push_str(
+        "## Full history against sum-of-exponentials history\n\n| run | largest relative difference of any metric (full vs SOE) | in metric |\n|---|---|---|\n",
+    );
+    for full in rec.runs.iter().filter(|r| r.label.ends_with(",full")) {
+        let stem = full.label.trim_end_matches(",full");
+        let Some(soe) = rec.runs.iter().find(|r| r.label == format!("{stem},soe")) else {
+            continue;
+        };
+        let check =
+            crate::reproduce::HalvingCheck::compare(&full.trace.metrics, &soe.trace.metrics);
+        let (name, worst) = check.worst().unwrap_or(("—", 0.0));
+        let _ = writeln!(out, "| {} | {} | {} |", cell(stem), e3(worst), name);
+    }
+    out.push('\n');
+}
+
 /// The whole report.
 pub fn report_markdown(
     records: &[ExperimentRecord],
@@ -362,7 +442,8 @@ pub fn report_markdown(
          controller (`smc-ftc`) and harness (`bench-sims`); the raw numbers are in `metrics.json` and the \
          traces in `traces/`.\n\n",
     );
-    setup(&mut out);
+    setup(&mut out, records);
+    backends_section(&mut out, records);
     readings(&mut out);
     divergence_table(&mut out, records);
     alpha_finding(&mut out, records);

@@ -83,6 +83,10 @@ pub struct FonftsmConfig<const N: usize> {
     pub reaching_law: ReachingLaw,
     /// Adaptive-law modification.
     pub adaptation: AdaptiveModification,
+    /// Discretisation of `D^α` and `D^-α` (the paper's reading: Grünwald–Letnikov).
+    pub method: fracal::Method,
+    /// History backend of the fractional operators (default: the full, exact history).
+    pub backend: fracal::Backend,
 }
 
 impl<const N: usize> FonftsmConfig<N> {
@@ -104,6 +108,8 @@ impl<const N: usize> FonftsmConfig<N> {
             surface: SurfaceDerivative::default(),
             reaching_law: ReachingLaw::default(),
             adaptation: AdaptiveModification::default(),
+            method: fracal::Method::GrunwaldLetnikov,
+            backend: fracal::Backend::Full,
         }
     }
 

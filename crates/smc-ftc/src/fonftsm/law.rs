@@ -1,6 +1,6 @@
 //! The control law (18)–(20) with the surface (14) and the adaptive laws (21)–(23).
 
-use fracal::{Operation, OperatorSpec, StreamingOperator};
+use fracal::{Operation, Operator, OperatorSpec, StreamingOperator};
 use robodyn::{Manipulator, Vector};
 
 use super::adaptive::AdaptiveLaws;
@@ -10,7 +10,7 @@ use crate::error::{Result, finite_entries};
 use crate::reference::ReferenceSample;
 use crate::sig::{abs_pow, sig_vec};
 
-type Stream = Box<dyn StreamingOperator + Send>;
+type Stream = Operator;
 
 /// FONFTSM-FTC with a nominal model `model` of the arm.
 ///
@@ -25,8 +25,10 @@ type Stream = Box<dyn StreamingOperator + Send>;
 /// β̂0' = Γ0 ‖S‖²,  β̂1' = Γ1 ‖S‖² ‖q‖,  β̂χ' = Γχ (‖S‖² ‖q‖ + ‖S‖²)                  (21)–(23)
 /// ```
 ///
-/// `D^α` and `D^-α` are streaming Grünwald–Letnikov operators at the control period, over
-/// all joints; `D^-α` acts on the whole bracket, `M(q(t))` included. The estimates are
+/// `D^α` and `D^-α` are streaming fractional operators at the control period over all joints
+/// (Grünwald–Letnikov with the full history by default; `config.method` and `config.backend`
+/// choose others, e.g. the constant-cost SOE history); `D^-α` acts on the whole bracket,
+/// `M(q(t))` included. The estimates are
 /// integrated by explicit Euler. The readings of [`SurfaceDerivative`], [`ReachingLaw`] and
 /// the [`AdaptiveModification`](super::AdaptiveModification) are options of the config.
 pub struct FonftsmFtc<M, const N: usize> {
@@ -54,10 +56,15 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
     pub fn new(config: FonftsmConfig<N>, model: M) -> Result<Self> {
         config.validate()?;
         let cap = config.history_capacity();
-        let stream = |op| OperatorSpec::new(op, config.ts, N, cap).build();
+        let stream = |op| {
+            OperatorSpec::new(op, config.ts, N, cap)
+                .with_method(config.method)
+                .with_backend(config.backend)
+                .build()
+        };
         let name = format!(
-            "FONFTSM-FTC (surface {:?}, reaching law {:?}, adaptation {:?})",
-            config.surface, config.reaching_law, config.adaptation
+            "FONFTSM-FTC (surface {:?}, reaching law {:?}, adaptation {:?}, fractional {:?}/{:?})",
+            config.surface, config.reaching_law, config.adaptation, config.method, config.backend
         );
         Ok(Self {
             surface_derivative: stream(Operation::Derivative(config.alpha))?,

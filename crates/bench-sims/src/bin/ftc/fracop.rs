@@ -2,13 +2,13 @@
 
 use std::io::{BufRead, Write};
 
-use fracal::{Operation, OperatorSpec};
+use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 
 /// Arguments of `ftc fracop`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// `integral` (D^-α) or `derivative` (D^α).
-    #[arg(long, value_parser = ["integral", "derivative"])]
+    /// `integral` (D^-α), `derivative` (Riemann–Liouville D^α) or `caputo` (Caputo D^α).
+    #[arg(long, value_parser = ["integral", "derivative", "caputo"])]
     op: String,
     /// Order α > 0.
     #[arg(long)]
@@ -16,6 +16,62 @@ pub struct Args {
     /// Sampling period h > 0 (s); sample k is f(k h).
     #[arg(long)]
     h: f64,
+    /// Discretisation: `gl` (Grünwald–Letnikov), `rectangle`, `trapezoid` (L1 for
+    /// derivatives) or `quadratic` (third order; L1-2-type for derivatives).
+    #[arg(long, default_value = "gl", value_parser = ["gl", "rectangle", "trapezoid", "quadratic"])]
+    method: String,
+    /// History: `full`, `soe` (sum of exponentials), `short` (short memory) or `oustaloup`.
+    #[arg(long, default_value = "full", value_parser = ["full", "soe", "short", "oustaloup"])]
+    backend: String,
+    /// SOE: relative tolerance on the weights.
+    #[arg(long, default_value_t = 1e-12)]
+    tolerance: f64,
+    /// SOE and short memory: samples summed exactly.
+    #[arg(long, default_value_t = 64)]
+    window: usize,
+    /// Oustaloup: lower band edge (rad/s).
+    #[arg(long, default_value_t = 1e-2)]
+    low: f64,
+    /// Oustaloup: upper band edge (rad/s); default a tenth of the Nyquist frequency.
+    #[arg(long)]
+    high: Option<f64>,
+    /// Oustaloup: order N (2N + 1 sections).
+    #[arg(long, default_value_t = 5)]
+    order: usize,
+}
+
+impl Args {
+    fn spec(&self, samples: usize) -> OperatorSpec {
+        let operation = match self.op.as_str() {
+            "integral" => Operation::Integral(self.alpha),
+            "caputo" => Operation::CaputoDerivative(self.alpha),
+            _ => Operation::Derivative(self.alpha),
+        };
+        let method = match self.method.as_str() {
+            "rectangle" => Method::Rectangle,
+            "trapezoid" => Method::Trapezoid,
+            "quadratic" => Method::Quadratic,
+            _ => Method::GrunwaldLetnikov,
+        };
+        let backend = match self.backend.as_str() {
+            "soe" => Backend::Soe {
+                tolerance: self.tolerance,
+                window: self.window,
+            },
+            "short" => Backend::ShortMemory {
+                window: self.window,
+            },
+            "oustaloup" => Backend::Oustaloup {
+                low: self.low,
+                high: self.high.unwrap_or(0.1 * std::f64::consts::PI / self.h),
+                order: self.order,
+            },
+            _ => Backend::Full,
+        };
+        OperatorSpec::new(operation, self.h, 1, samples)
+            .with_method(method)
+            .with_backend(backend)
+    }
 }
 
 /// Runs the subcommand: reads f(t_k), one per line, writes the operator at each t_k.
@@ -33,12 +89,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     if samples.is_empty() {
         return Ok(());
     }
-    let operation = if args.op == "integral" {
-        Operation::Integral(args.alpha)
-    } else {
-        Operation::Derivative(args.alpha)
-    };
-    let mut op = OperatorSpec::new(operation, args.h, 1, samples.len())
+    let mut op = args
+        .spec(samples.len())
         .build()
         .map_err(|e| e.to_string())?;
     let stdout = std::io::stdout();

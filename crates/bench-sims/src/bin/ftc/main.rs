@@ -5,9 +5,11 @@
 //! ftc dynamics --list                                          the model names
 //! ftc fracop --op integral|derivative --alpha A --h H          fractional operator on stdin
 //! ftc reproduce [--out DIR] [--threads N] [--only IDS]         the paper's §6 experiments
+//! ftc bench [--json] [--filter S]                              micro-benchmarks
 //! ```
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod bench;
 mod dynamics;
 mod fracop;
 mod reproduce;
@@ -32,6 +34,8 @@ enum Command {
     Fracop(fracop::Args),
     /// Re-run every experiment of the paper's Section 6 and write figures, metrics and a report.
     Reproduce(reproduce::Args),
+    /// Micro-benchmarks (ns per operation).
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +62,7 @@ fn main() -> ExitCode {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Fracop(args) => fracop::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Bench(args) => bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -18,12 +18,21 @@ pub struct Args {
     /// Only these experiments (comma-separated ids).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// History of the controller's fractional operators: `soe` (sum of exponentials,
+    /// ε = 1e-12, constant cost per step) or `full` (exact direct sum).
+    #[arg(long, default_value = "soe", value_parser = ["soe", "full"])]
+    backend: String,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), String> {
     let start = Instant::now();
-    let mut experiments = section6();
+    let backend = if args.backend == "full" {
+        fracal::Backend::Full
+    } else {
+        fracal::Backend::SOE_DEFAULT
+    };
+    let mut experiments = section6(backend);
     if !args.only.is_empty() {
         let known: Vec<&str> = experiments.iter().map(|e| e.id).collect();
         if let Some(bad) = args.only.iter().find(|id| !known.contains(&id.as_str())) {

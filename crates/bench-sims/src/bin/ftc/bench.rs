@@ -1,0 +1,62 @@
+//! `ftc bench`: the micro-benchmarks, as a table or one JSON object per line.
+
+use bench_sims::bench::{Row, fracal_rows};
+
+/// Arguments of `ftc bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// One JSON object per line (`name`, `ns_per_op`, …) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Only rows whose name contains this.
+    #[arg(long)]
+    filter: Option<String>,
+}
+
+fn print_table(rows: &[Row]) {
+    println!(
+        "{:<28} {:>10} {:>14} {:>16} {:>7}",
+        "name", "history", "ns/op", "bytes/channel", "modes"
+    );
+    for r in rows {
+        println!(
+            "{:<28} {:>10} {:>14.1} {:>16} {:>7}",
+            r.name,
+            r.history.map_or("—".into(), |h| h.to_string()),
+            r.ns_per_op,
+            r.bytes_per_channel.map_or("—".into(), |b| b.to_string()),
+            r.modes.map_or("—".into(), |m| m.to_string())
+        );
+    }
+    // Ratios measured in this run.
+    for r in rows.iter().filter(|r| r.name.starts_with("fracal/full/")) {
+        let soe_name = r.name.replace("/full/", "/soe/");
+        if let Some(s) = rows
+            .iter()
+            .find(|s| s.name == soe_name && s.history == r.history)
+        {
+            println!(
+                "ratio full/soe {:<12} history {:>8}: {:>10.1}x",
+                r.name.trim_start_matches("fracal/full/"),
+                r.history.unwrap_or(0),
+                r.ns_per_op / s.ns_per_op
+            );
+        }
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<(), String> {
+    let mut rows = fracal_rows()?;
+    if let Some(f) = &args.filter {
+        rows.retain(|r| r.name.contains(f.as_str()));
+    }
+    if args.json {
+        for r in &rows {
+            println!("{}", serde_json::to_string(r).map_err(|e| e.to_string())?);
+        }
+    } else {
+        print_table(&rows);
+    }
+    Ok(())
+}

@@ -1,0 +1,150 @@
+//! Oustaloup's recursive approximation of `s^γ`, the control engineer's fractional operator.
+
+use crate::error::{FracalError, Result, nonzero, positive};
+use crate::operator::{Operation, StreamingOperator, check_sample};
+
+/// `s^γ ≈ K Π_{k=−N}^{N} (s + ω'_k)/(s + ω_k)` on the band `[ω_b, ω_h]` (Oustaloup et al.,
+/// IEEE TCAS-I 47(1), 2000), with
+///
+/// ```text
+/// ω'_k = ω_b (ω_h/ω_b)^((k + N + (1 − γ)/2)/(2N + 1)),
+/// ω_k  = ω_b (ω_h/ω_b)^((k + N + (1 + γ)/2)/(2N + 1)),   K = ω_h^γ,
+/// ```
+///
+/// `γ = α` for a derivative and `−α` for an integral; each first-order section is discretised
+/// by the bilinear (Tustin) transform at the step `h`. The filter starts at rest, so on a
+/// causal signal it approximates the Riemann–Liouville operator (the Caputo derivative is the
+/// filter applied to `f − f(0)`). It is accurate only inside the band: about 1e-4 relative
+/// error at best, never exact.
+#[derive(Debug, Clone)]
+pub struct Oustaloup {
+    h: f64,
+    channels: usize,
+    caputo: bool,
+    gain: f64,
+    /// Per section: `(b0, b1, a1)` of `y_n = b0 x_n + b1 x_{n−1} − a1 y_{n−1}`.
+    sections: Vec<(f64, f64, f64)>,
+    /// Per channel and section: `(x_{n−1}, y_{n−1})`.
+    state: Vec<(f64, f64)>,
+    initial: Vec<f64>,
+    n: usize,
+}
+
+impl Oustaloup {
+    /// The filter for `operation` on the band `(low, high)` rad/s with `2 order + 1` sections.
+    ///
+    /// # Errors
+    /// `α` outside (0, 1), a band that is not `0 < low < high < π/h`, or a zero order.
+    pub fn new(
+        operation: Operation,
+        h: f64,
+        channels: usize,
+        (low, high): (f64, f64),
+        order: usize,
+    ) -> Result<Self> {
+        let alpha = positive("alpha", operation.alpha())?;
+        if alpha >= 1.0 {
+            return Err(FracalError::InvalidParameter {
+                name: "alpha",
+                value: alpha,
+                reason: "Oustaloup filters need 0 < alpha < 1",
+            });
+        }
+        let h = positive("h", h)?;
+        let channels = nonzero("channels", channels)?;
+        let order = nonzero("order", order)?;
+        positive("low", low)?;
+        if !(high > low && high < core::f64::consts::PI / h) {
+            return Err(FracalError::InvalidParameter {
+                name: "high",
+                value: high,
+                reason: "must satisfy low < high < π/h",
+            });
+        }
+        let gamma = operation.signed_order();
+        let n = order as f64;
+        let ratio = high / low;
+        let two = 2.0 / h;
+        let sections: Vec<(f64, f64, f64)> = (-(order as i64)..=order as i64)
+            .map(|k| {
+                let k = k as f64;
+                let zero = low * ratio.powf((k + n + (1.0 - gamma) / 2.0) / (2.0 * n + 1.0));
+                let pole = low * ratio.powf((k + n + (1.0 + gamma) / 2.0) / (2.0 * n + 1.0));
+                // (s + zero)/(s + pole) with s = (2/h)(z − 1)/(z + 1).
+                let den = two + pole;
+                ((two + zero) / den, (zero - two) / den, (pole - two) / den)
+            })
+            .collect();
+        Ok(Self {
+            h,
+            channels,
+            caputo: matches!(operation, Operation::CaputoDerivative(_)),
+            gain: high.powf(gamma),
+            state: vec![(0.0, 0.0); sections.len() * channels],
+            sections,
+            initial: vec![0.0; channels],
+            n: 0,
+        })
+    }
+
+    /// The filter's frequency response at `ω` (rad/s): `(re, im)` of `H(e^{iωh})`.
+    pub fn response(&self, omega: f64) -> (f64, f64) {
+        let (c, s) = ((omega * self.h).cos(), (omega * self.h).sin());
+        // H = gain Π (b0 + b1 z⁻¹)/(1 + a1 z⁻¹), z⁻¹ = c − i s.
+        let (mut re, mut im) = (self.gain, 0.0);
+        for &(b0, b1, a1) in &self.sections {
+            let (nr, ni) = (b0 + b1 * c, -b1 * s);
+            let (dr, di) = (1.0 + a1 * c, -a1 * s);
+            let d2 = dr * dr + di * di;
+            let (qr, qi) = ((nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2);
+            (re, im) = (re * qr - im * qi, re * qi + im * qr);
+        }
+        (re, im)
+    }
+}
+
+impl StreamingOperator for Oustaloup {
+    fn channels(&self) -> usize {
+        self.channels
+    }
+
+    fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
+        check_sample(input, output, self.channels, self.n)?;
+        if self.n == 0 {
+            self.initial.copy_from_slice(input);
+        }
+        let k = self.sections.len();
+        for (c, (&raw, out)) in input.iter().zip(output.iter_mut()).enumerate() {
+            let mut x = if self.caputo {
+                raw - self.initial[c]
+            } else {
+                raw
+            };
+            for (&(b0, b1, a1), st) in self
+                .sections
+                .iter()
+                .zip(&mut self.state[c * k..(c + 1) * k])
+            {
+                let y = b0 * x + b1 * st.0 - a1 * st.1;
+                *st = (x, y);
+                x = y;
+            }
+            *out = self.gain * x;
+        }
+        self.n += 1;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.state.fill((0.0, 0.0));
+        self.n = 0;
+    }
+
+    fn len(&self) -> usize {
+        self.n
+    }
+}

@@ -1,0 +1,544 @@
+//! The convolution engine behind every Grünwald–Letnikov and product-integration operator.
+
+use crate::error::{FracalError, Result, nonzero, positive};
+use crate::operator::{Operation, StreamingOperator, check_sample};
+use crate::soe::{self, Target};
+use crate::spec::{Backend, Method, OperatorSpec};
+use crate::special::gamma;
+use crate::weights::{Interp, ProductRule, gl_soe_density, gl_weight_unchecked, gl_weights};
+
+/// The weight rule: GL, or a product rule with start corrections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rule {
+    Gl { nu: f64 },
+    Product(ProductRule),
+}
+
+/// What is done to the input before, or added to the output after, the convolution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Post {
+    None,
+    /// Caputo by GL: the convolution acts on `f − f(0)`.
+    SubtractInitial,
+    /// RL derivative from a Caputo rule: add `f(0) t^−α / Γ(1 − α)`.
+    AddSingularTerm {
+        alpha: f64,
+        c: f64,
+    },
+}
+
+/// The compressed history of the SOE backend.
+#[derive(Debug, Clone, PartialEq)]
+struct ModeState {
+    /// `1 − e^{−λ_i}`, kept directly so that slow modes do not drift.
+    decay: Vec<f64>,
+    /// Output coefficient of each mode, `c_i e^{−λ_i W}`.
+    coef: Vec<f64>,
+    /// Constant mode coefficient `c_0`.
+    constant: f64,
+    /// Mode states, channel-major (`channels × modes`).
+    state: Vec<f64>,
+    /// Running sum of the samples that left the window (the constant mode), per channel.
+    sum: Vec<f64>,
+}
+
+/// A streaming fractional operator: Grünwald–Letnikov or product integration, with a full,
+/// short-memory or sum-of-exponentials history. Build it with [`OperatorSpec`].
+///
+/// Step `n` outputs `h^±α [Σ_{m<W} ω_m f_{n−m} + history + Σ_{j≤2} c_{n,j} f_j]`: the last `W`
+/// samples with exact weights, the older ones either exactly (full), not at all (short
+/// memory) or through the sum of exponentials (SOE), and the product rules' corrections on
+/// the first three samples. Memory is allocated at construction; a step never allocates.
+#[derive(Debug, Clone)]
+pub struct FractionalStream {
+    operation: Operation,
+    method: Method,
+    backend: Backend,
+    h: f64,
+    scale: f64,
+    channels: usize,
+    capacity: usize,
+    rule: Rule,
+    post: Post,
+    /// Exact weights `ω_0 … ω_{W−1}`.
+    weights: Vec<f64>,
+    /// Window length `W`.
+    window: usize,
+    /// Ring buffer newest-first, `channels × (W or 2W)`; mirrored (each sample written twice)
+    /// when it wraps, so that the window is always one contiguous slice.
+    ring: Vec<f64>,
+    mirrored: bool,
+    /// The first three (shifted) samples, for the start corrections: `first[j * channels + c]`.
+    first: Vec<f64>,
+    /// `f(0)` per channel (Caputo by GL, RL singular term).
+    initial: Vec<f64>,
+    modes: Option<ModeState>,
+    n: usize,
+}
+
+fn unsupported(reason: String) -> FracalError {
+    FracalError::Unsupported { reason }
+}
+
+impl FractionalStream {
+    /// Builds the stream for `spec` (which must not name the Oustaloup backend).
+    ///
+    /// # Errors
+    /// Invalid parameters, an unsupported combination, or an unreachable SOE tolerance.
+    pub fn new(spec: &OperatorSpec) -> Result<Self> {
+        let alpha = positive("alpha", spec.operation.alpha())?;
+        let h = positive("h", spec.h)?;
+        let channels = nonzero("channels", spec.channels)?;
+        let capacity = nonzero("capacity", spec.capacity)?;
+        let below_one = alpha < 1.0;
+        let (rule, post) = match (spec.method, spec.operation) {
+            (Method::GrunwaldLetnikov, Operation::CaputoDerivative(_)) if !below_one => {
+                return Err(unsupported("Caputo derivatives need 0 < alpha < 1".into()));
+            }
+            (Method::GrunwaldLetnikov, op) => (
+                Rule::Gl {
+                    nu: op.signed_order(),
+                },
+                if matches!(op, Operation::CaputoDerivative(_)) {
+                    Post::SubtractInitial
+                } else {
+                    Post::None
+                },
+            ),
+            (Method::Rectangle, Operation::Integral(_)) => (
+                Rule::Product(ProductRule::integral(Interp::Rectangle, alpha)),
+                Post::None,
+            ),
+            (Method::Rectangle, _) => {
+                return Err(unsupported(
+                    "the rectangle rule has no derivative (a piecewise-constant signal)".into(),
+                ));
+            }
+            (Method::Trapezoid | Method::Quadratic, op) => {
+                let interp = if spec.method == Method::Trapezoid {
+                    Interp::Linear
+                } else {
+                    Interp::Quadratic
+                };
+                match op {
+                    Operation::Integral(_) => (
+                        Rule::Product(ProductRule::integral(interp, alpha)),
+                        Post::None,
+                    ),
+                    _ if !below_one => {
+                        return Err(unsupported(
+                            "product-rule derivatives need 0 < alpha < 1".into(),
+                        ));
+                    }
+                    Operation::CaputoDerivative(_) => (
+                        Rule::Product(ProductRule::caputo(interp, alpha)),
+                        Post::None,
+                    ),
+                    Operation::Derivative(_) => (
+                        Rule::Product(ProductRule::caputo(interp, alpha)),
+                        Post::AddSingularTerm {
+                            alpha,
+                            c: 1.0 / gamma(1.0 - alpha),
+                        },
+                    ),
+                }
+            }
+        };
+        let (window, mirrored) = match spec.backend {
+            Backend::Full => (capacity, false),
+            Backend::ShortMemory { window } => (nonzero("window", window)?, true),
+            Backend::Soe { window, .. } => (window, true),
+            Backend::Oustaloup { .. } => {
+                return Err(unsupported(
+                    "build the Oustaloup backend with OperatorSpec::build".into(),
+                ));
+            }
+        };
+        let weight = |m: usize| match rule {
+            Rule::Gl { nu } => gl_weight_unchecked(nu, m),
+            Rule::Product(p) => p.weight(m),
+        };
+        let mut weights = vec![0.0; window];
+        match rule {
+            Rule::Gl { nu } => gl_weights(nu, &mut weights)?,
+            Rule::Product(_) => weights
+                .iter_mut()
+                .enumerate()
+                .for_each(|(m, w)| *w = weight(m)),
+        }
+        let modes = match spec.backend {
+            Backend::Soe { tolerance, window } => Some(Self::fit_modes(
+                rule, alpha, tolerance, window, capacity, channels, &weight,
+            )?),
+            _ => None,
+        };
+        let ring_len = if mirrored { 2 * window } else { window };
+        Ok(Self {
+            operation: spec.operation,
+            method: spec.method,
+            backend: spec.backend,
+            h,
+            scale: h.powf(-spec.operation.signed_order()),
+            channels,
+            capacity,
+            rule,
+            post,
+            weights,
+            window,
+            ring: vec![0.0; ring_len * channels],
+            mirrored,
+            first: vec![0.0; 3 * channels],
+            initial: vec![0.0; channels],
+            modes,
+            n: 0,
+        })
+    }
+
+    fn fit_modes(
+        rule: Rule,
+        alpha: f64,
+        tolerance: f64,
+        window: usize,
+        capacity: usize,
+        channels: usize,
+        weight: &dyn Fn(usize) -> f64,
+    ) -> Result<ModeState> {
+        if !(1e-14..=1e-2).contains(&tolerance) {
+            return Err(FracalError::InvalidParameter {
+                name: "tolerance",
+                value: tolerance,
+                reason: "must be in [1e-14, 1e-2]",
+            });
+        }
+        if window < 16 {
+            return Err(FracalError::InvalidSize {
+                name: "window",
+                value: window,
+                reason: "the SOE window must be at least 16",
+            });
+        }
+        let fit = match rule {
+            Rule::Gl { nu } => {
+                if nu <= -1.0 {
+                    return Err(unsupported(
+                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)"
+                            .into(),
+                    ));
+                }
+                if nu >= 0.0 && nu.fract().abs() <= 0.0 {
+                    // Integer-order derivative: the weights vanish beyond lag ν.
+                    None
+                } else if window as f64 <= nu + 1.0 {
+                    return Err(unsupported("the SOE window must exceed the order".into()));
+                } else {
+                    let density = move |s: f64| gl_soe_density(nu, s);
+                    Some(soe::fit(
+                        &Target {
+                            density: &density,
+                            exponent: -(1.0 + nu),
+                            exact: weight,
+                        },
+                        window,
+                        capacity,
+                        tolerance,
+                    )?)
+                }
+            }
+            Rule::Product(p) => {
+                if alpha >= 1.0 {
+                    return Err(unsupported(
+                        "SOE product-rule integrals need alpha < 1 (the kernel must decay)".into(),
+                    ));
+                }
+                let density = move |s: f64| p.soe_density(s);
+                Some(soe::fit(
+                    &Target {
+                        density: &density,
+                        exponent: p.kernel_exponent(),
+                        exact: weight,
+                    },
+                    window,
+                    capacity,
+                    tolerance,
+                )?)
+            }
+        };
+        let (constant, decay, coef) = match fit {
+            None => (0.0, Vec::new(), Vec::new()),
+            Some(m) => {
+                let w = window as f64;
+                let scale_ref = weight(window).abs().max(1e-300);
+                let (mut decay, mut coef) = (Vec::new(), Vec::new());
+                for (&l, &c) in m.lambda.iter().zip(&m.coef) {
+                    let d = -(-l).exp_m1();
+                    let c_out = c * (-l * w).exp();
+                    // Largest possible contribution of this mode for a unit signal: c_out / d.
+                    if (c_out / d).abs() > 1e-3 * tolerance * scale_ref {
+                        decay.push(d);
+                        coef.push(c_out);
+                    }
+                }
+                (m.constant, decay, coef)
+            }
+        };
+        Ok(ModeState {
+            state: vec![0.0; decay.len() * channels],
+            sum: vec![0.0; channels],
+            decay,
+            coef,
+            constant,
+        })
+    }
+
+    /// The operation.
+    pub fn operation(&self) -> Operation {
+        self.operation
+    }
+
+    /// The method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The backend.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// Samples the stream accepts.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// The exact weights `ω_0 … ω_{W−1}` of the window (unscaled: the output multiplies by
+    /// `h^±α`).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Number of exponential modes of the SOE history (0 for other backends), constant mode
+    /// excluded.
+    pub fn modes(&self) -> usize {
+        self.modes.as_ref().map_or(0, |m| m.decay.len())
+    }
+
+    /// Memory held per channel, in bytes (window, history modes, first samples).
+    pub fn bytes_per_channel(&self) -> usize {
+        let ring = if self.mirrored {
+            2 * self.window
+        } else {
+            self.window
+        };
+        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| m.decay.len() + 1))
+    }
+
+    fn pos(&self, n: usize) -> usize {
+        self.window - 1 - (n % self.window)
+    }
+
+    fn ring_len(&self) -> usize {
+        if self.mirrored {
+            2 * self.window
+        } else {
+            self.window
+        }
+    }
+
+    fn start_corrections(&self, n: usize) -> [f64; 3] {
+        let mut c = [0.0; 3];
+        if let Rule::Product(p) = self.rule {
+            p.start_corrections(n, &mut c);
+            if matches!(self.backend, Backend::ShortMemory { .. }) {
+                for (j, cj) in c.iter_mut().enumerate() {
+                    if n >= j + self.window {
+                        *cj = 0.0; // f_j has left the window
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// Appends one sample to the history without computing an output.
+    ///
+    /// # Errors
+    /// As [`StreamingOperator::step`].
+    pub fn push(&mut self, input: &[f64]) -> Result<()> {
+        let ch = self.channels;
+        check_sample(input, input, ch, self.n)?;
+        if self.n >= self.capacity {
+            return Err(FracalError::HistoryFull {
+                capacity: self.capacity,
+            });
+        }
+        let n = self.n;
+        if n == 0 {
+            self.initial.copy_from_slice(input);
+        }
+        let shift = matches!(self.post, Post::SubtractInitial);
+        let (pos, w, len) = (self.pos(n), self.window, self.ring_len());
+        for (c, &raw) in input.iter().enumerate() {
+            let x = if shift { raw - self.initial[c] } else { raw };
+            let ring = &mut self.ring[c * len..(c + 1) * len];
+            if let Some(modes) = self.modes.as_mut() {
+                if n >= w {
+                    let old = ring[pos];
+                    let k = modes.decay.len();
+                    for (y, d) in modes.state[c * k..(c + 1) * k].iter_mut().zip(&modes.decay) {
+                        *y += old - d * *y;
+                    }
+                    modes.sum[c] += old;
+                }
+            }
+            ring[pos] = x;
+            if self.mirrored {
+                ring[pos + w] = x;
+            }
+            if n < 3 {
+                self.first[n * ch + c] = x;
+            }
+        }
+        self.n += 1;
+        Ok(())
+    }
+
+    /// The convolution (without the scale and post term) at the current time, for channel `c`.
+    fn convolve(&self, c: usize, corr: &[f64; 3]) -> f64 {
+        let n = self.n - 1;
+        let len = self.ring_len();
+        let ring = &self.ring[c * len..(c + 1) * len];
+        let pos = self.pos(n);
+        let count = (n + 1).min(self.window);
+        let mut acc = dot(&self.weights[..count], &ring[pos..pos + count]);
+        if let Some(m) = &self.modes {
+            let k = m.decay.len();
+            acc += dot(&m.coef, &m.state[c * k..(c + 1) * k]) + m.constant * m.sum[c];
+        }
+        for (j, cj) in corr.iter().enumerate().take(n.min(2) + 1) {
+            acc += cj * self.first[j * self.channels + c];
+        }
+        acc
+    }
+
+    fn post_term(&self, c: usize, n: usize) -> f64 {
+        match self.post {
+            Post::AddSingularTerm { alpha, c: k } if n > 0 => {
+                self.initial[c] * k * (n as f64 * self.h).powf(-alpha)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Writes the operator's value at the current (last pushed) time into `output`.
+    fn evaluate(&self, output: &mut [f64]) {
+        let n = self.n - 1;
+        let corr = self.start_corrections(n);
+        for (c, y) in output.iter_mut().enumerate() {
+            *y = if n == 0 && matches!(self.post, Post::AddSingularTerm { .. }) {
+                // RL derivative at t = 0 is singular when f(0) ≠ 0: report the GL value.
+                self.scale * self.initial[c]
+            } else {
+                self.scale * self.convolve(c, &corr) + self.post_term(c, n)
+            };
+        }
+    }
+
+    /// The value the next step would output if its input were zero, written to `history`, and
+    /// the weight (scale included) the next input will get: the next output is
+    /// `history + weight · input`. For implicit schemes (the fractional ODE solver). Integrals
+    /// only.
+    ///
+    /// # Errors
+    /// [`FracalError::Unsupported`] for derivatives; [`FracalError::ChannelMismatch`].
+    pub fn predict(&self, history: &mut [f64]) -> Result<f64> {
+        if !matches!(self.operation, Operation::Integral(_)) {
+            return Err(unsupported("predict is for integrals".into()));
+        }
+        if history.len() != self.channels {
+            return Err(FracalError::ChannelMismatch {
+                expected: self.channels,
+                got: history.len(),
+            });
+        }
+        let n1 = self.n; // the next time index
+        let corr = self.start_corrections(n1);
+        let len = self.ring_len();
+        for (c, out) in history.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            if n1 > 0 {
+                let ring = &self.ring[c * len..(c + 1) * len];
+                let pos = self.pos(n1 - 1);
+                // Lags 1 … at the next time are lags 0 … now.
+                let count = n1.min(self.window - 1);
+                acc += dot(&self.weights[1..=count], &ring[pos..pos + count]);
+                if let Some(m) = &self.modes {
+                    let k = m.decay.len();
+                    let entering = if n1 >= self.window {
+                        ring[pos + self.window - 1]
+                    } else {
+                        0.0
+                    };
+                    let state = &m.state[c * k..(c + 1) * k];
+                    for ((y, d), coef) in state.iter().zip(&m.decay).zip(&m.coef) {
+                        acc += coef * (y + entering - d * y);
+                    }
+                    acc += m.constant * (m.sum[c] + entering);
+                }
+            }
+            for (j, cj) in corr.iter().enumerate().take(n1.min(2) + 1) {
+                if j < n1 {
+                    acc += cj * self.first[j * self.channels + c];
+                }
+            }
+            *out = self.scale * acc;
+        }
+        let newest = self.weights[0] + if n1 <= 2 { corr[n1] } else { 0.0 };
+        Ok(self.scale * newest)
+    }
+}
+
+impl StreamingOperator for FractionalStream {
+    fn channels(&self) -> usize {
+        self.channels
+    }
+
+    fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
+        check_sample(input, output, self.channels, self.n)?;
+        self.push(input)?;
+        self.evaluate(output);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.n = 0;
+        self.ring.fill(0.0);
+        self.first.fill(0.0);
+        if let Some(m) = self.modes.as_mut() {
+            m.state.fill(0.0);
+            m.sum.fill(0.0);
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.n
+    }
+}
+
+/// `Σ a_i b_i` with four independent accumulators (a fixed summation order, so the result is
+/// deterministic, and no loop-carried dependency on a single sum).
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
