@@ -15,7 +15,17 @@ use crate::stream::FractionalStream;
 /// | `Quadratic` | product quadratic, order 3 | L1-2-type scheme, order 3 − α (α < 1) |
 ///
 /// Orders are for smooth signals at fixed `t > 0`; a signal with a `t^β` singularity at 0
-/// (such as the solution of a fractional ODE) limits them.
+/// (such as the solution of a fractional ODE) limits them to `1 + β`. Each rule reproduces
+/// polynomials of its interpolation degree exactly (rectangle: constants; trapezoid/L1:
+/// degree 1; quadratic: degree 2), and the RL derivative of `f(0)` is added in closed form.
+///
+/// **At t → 0.** The first output (at `t_0 = 0`) is `h^α f(0)` for the GL integral and 0 for
+/// the product-rule integrals and every Caputo derivative (the exact values). The RL
+/// derivative of a signal with `f(0) ≠ 0` is singular at 0 (`f(0) t^−α / Γ(1−α)`): every
+/// method reports the Grünwald–Letnikov value `h^−α f(0)` there, and the exact singular term
+/// from `t_1` on (product rules) or its discrete analogue (GL). The quadratic rule uses linear
+/// interpolation on the first step until a third sample exists; its accuracy on the first
+/// outputs is therefore second order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
