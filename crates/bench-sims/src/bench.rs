@@ -64,8 +64,7 @@ fn stream_row(
         return Err("not a stream".into());
     };
     for k in 0..history {
-        s.push(&[(k as f64 * 1e-3).sin()])
-            .map_err(|e| e.to_string())?;
+        s.push(&[(k as f64 * 1e-3).sin()]).map_err(|e| e.to_string())?;
     }
     // Steps at this history length: few for the O(n) backend, many for the O(1) one.
     let ops = if matches!(backend, Backend::Full) {
@@ -109,20 +108,8 @@ pub fn fracal_rows() -> Result<Vec<Row>, String> {
         ("derivative", Operation::Derivative(0.5)),
     ] {
         for &history in &HISTORIES {
-            rows.push(stream_row(
-                "full",
-                op_name,
-                operation,
-                Backend::Full,
-                history,
-            )?);
-            rows.push(stream_row(
-                "soe",
-                op_name,
-                operation,
-                Backend::SOE_DEFAULT,
-                history,
-            )?);
+            rows.push(stream_row("full", op_name, operation, Backend::Full, history)?);
+            rows.push(stream_row("soe", op_name, operation, Backend::SOE_DEFAULT, history)?);
         }
     }
     Ok(rows)

@@ -2,9 +2,7 @@
 
 use smc_ftc::fonftsm::{ReachingLaw, SurfaceDerivative};
 
-use crate::scenario::{
-    ControllerKind, LossReading, Readings, Scenario, paper_faults, paper_q0, paper_q0_second,
-};
+use crate::scenario::{ControllerKind, LossReading, Readings, Scenario, paper_faults, paper_q0, paper_q0_second};
 
 /// One experiment: a set of labelled runs that make one or more paper figures.
 #[derive(Debug, Clone)]
@@ -62,15 +60,9 @@ fn backends_experiment() -> Experiment {
     let mut runs = Vec::new();
     for (name, scenario) in [
         ("alpha=0.1", Scenario::paper(0.1, zero.clone(), HORIZON)),
-        (
-            "alpha=0.1+faults",
-            with_faults(Scenario::paper(0.1, zero, HORIZON)),
-        ),
+        ("alpha=0.1+faults", with_faults(Scenario::paper(0.1, zero, HORIZON))),
     ] {
-        runs.push((
-            format!("{name},full"),
-            scenario.with_backend(fracal::Backend::Full),
-        ));
+        runs.push((format!("{name},full"), scenario.with_backend(fracal::Backend::Full)));
         runs.push((
             format!("{name},soe"),
             scenario.with_backend(fracal::Backend::SOE_DEFAULT),
@@ -103,10 +95,7 @@ fn paper_experiments() -> Vec<Experiment> {
             title: "FONFTSM-FTC, α = 0.1, at both initial states of §6.2",
             paper: "§6.2, Figures 3–4",
             runs: vec![
-                (
-                    "q0=-pi/16".into(),
-                    Scenario::paper(0.1, paper_q0(), HORIZON),
-                ),
+                ("q0=-pi/16".into(), Scenario::paper(0.1, paper_q0(), HORIZON)),
                 (
                     "q0=(-pi/12,-pi/9,pi/12)".into(),
                     Scenario::paper(0.1, paper_q0_second(), HORIZON),
@@ -191,22 +180,14 @@ fn paper_experiments() -> Vec<Experiment> {
 
 fn readings_runs() -> Vec<(String, Scenario)> {
     let variants = [
-        (
-            "paper-law",
-            ReachingLaw::Paper,
-            SurfaceDerivative::RiemannLiouville,
-        ),
+        ("paper-law", ReachingLaw::Paper, SurfaceDerivative::RiemannLiouville),
         (
             "standard-law",
             ReachingLaw::Standard,
             SurfaceDerivative::RiemannLiouville,
         ),
         ("caputo", ReachingLaw::Paper, SurfaceDerivative::Caputo),
-        (
-            "standard-law+caputo",
-            ReachingLaw::Standard,
-            SurfaceDerivative::Caputo,
-        ),
+        ("standard-law+caputo", ReachingLaw::Standard, SurfaceDerivative::Caputo),
     ];
     let mut runs = Vec::new();
     for (name, reaching_law, surface) in variants {

@@ -50,11 +50,7 @@ impl Metrics {
             itae: vec![0.0; N],
             peak_torque: vec![0.0; N],
             control_tv: vec![0.0; N],
-            final_estimates: run
-                .samples
-                .last()
-                .map(|s| s.estimates.clone())
-                .unwrap_or_default(),
+            final_estimates: run.samples.last().map(|s| s.estimates.clone()).unwrap_or_default(),
             diverged: run.divergence.is_some(),
             diverged_at: run.divergence.as_ref().map(|d| d.t),
             t_end: run.samples.last().map_or(0.0, |s| s.t),

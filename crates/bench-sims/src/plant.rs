@@ -124,12 +124,9 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
 
 impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for ManipulatorPlant<M, U, N> {
     fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, RobodynError> {
-        let disturbance =
-            self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(&x.q, &x.qd);
+        let disturbance = self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(&x.q, &x.qd);
         let applied = self.applied_torque(t, x, tau);
-        let qdd = self
-            .model
-            .forward_dynamics(&x.q, &x.qd, &(applied - disturbance))?;
+        let qdd = self.model.forward_dynamics(&x.q, &x.qd, &(applied - disturbance))?;
         Ok(State { q: x.qd, qd: qdd })
     }
 
@@ -140,13 +137,10 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for Manipula
         let mut g = Vector::<N>::zeros();
         // Sizes match by construction (`new` checks the fault set has N joints); should
         // that ever fail, the NaN makes `forward_dynamics` report a non-finite torque.
-        match self.faults.fault_torque(
-            t,
-            x.q.as_slice(),
-            x.qd.as_slice(),
-            tau.as_slice(),
-            g.as_mut_slice(),
-        ) {
+        match self
+            .faults
+            .fault_torque(t, x.q.as_slice(), x.qd.as_slice(), tau.as_slice(), g.as_mut_slice())
+        {
             Ok(()) => tau + g,
             Err(_) => Vector::repeat(f64::NAN),
         }

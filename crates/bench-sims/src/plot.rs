@@ -159,14 +159,7 @@ impl Figure {
         };
         for (i, (panel, area)) in self.panels.iter().zip(rows.iter()).enumerate() {
             let last = i + 1 == self.panels.len();
-            draw_panel(
-                panel,
-                area,
-                (x0, x1),
-                self.log_x,
-                last.then_some(self.x_label.as_str()),
-            )
-            .map_err(&err)?;
+            draw_panel(panel, area, (x0, x1), self.log_x, last.then_some(self.x_label.as_str())).map_err(&err)?;
         }
         root.present().map_err(|e| err(e.to_string()))
     }
@@ -193,11 +186,7 @@ fn draw_panel(
     log_x: bool,
     x_label: Option<&str>,
 ) -> core::result::Result<(), String> {
-    let fitted = panel
-        .series
-        .iter()
-        .filter(|s| s.fit)
-        .flat_map(|s| s.y.iter().copied());
+    let fitted = panel.series.iter().filter(|s| s.fit).flat_map(|s| s.y.iter().copied());
     let (y0, y1) = range(fitted, panel.log_y);
     let mut builder = ChartBuilder::on(area);
     builder
@@ -207,9 +196,7 @@ fn draw_panel(
     // The four axis combinations have different coordinate types.
     macro_rules! draw {
         ($xr:expr, $yr:expr) => {{
-            let mut chart = builder
-                .build_cartesian_2d($xr, $yr)
-                .map_err(|e| e.to_string())?;
+            let mut chart = builder.build_cartesian_2d($xr, $yr).map_err(|e| e.to_string())?;
             let (x_span, y_span) = (x1 - x0, y1 - y0);
             let x_fmt = |v: &f64| format_tick(*v, x_span);
             let y_fmt = |v: &f64| format_tick(*v, y_span);
@@ -237,8 +224,7 @@ fn draw_panel(
                     filled: false,
                     stroke_width: 2,
                 };
-                let legend =
-                    move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
+                let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
                 if s.dashed {
                     chart
                         .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))

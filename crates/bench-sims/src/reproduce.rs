@@ -54,12 +54,7 @@ impl HalvingCheck {
         let series = |name: &str, j: usize| -> Option<Vec<f64>> {
             self.refinements
                 .iter()
-                .map(|(_, m)| {
-                    m.named()
-                        .into_iter()
-                        .find(|(n, _)| *n == name)
-                        .map(|(_, v)| v[j])
-                })
+                .map(|(_, m)| m.named().into_iter().find(|(n, _)| *n == name).map(|(_, v)| v[j]))
                 .collect()
         };
         failing
@@ -119,16 +114,12 @@ impl HalvingCheck {
 
     /// The largest change and the metric it belongs to.
     pub fn worst(&self) -> Option<(&'static str, f64)> {
-        self.changes
-            .iter()
-            .copied()
-            .max_by(|a, b| a.1.total_cmp(&b.1))
+        self.changes.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// `true` if the refined run did not diverge and every metric changed by less than 1 %.
     pub fn passed(&self) -> bool {
-        self.refined_diverged_at.is_none()
-            && self.changes.iter().all(|(_, c)| *c < HALVING_TOLERANCE)
+        self.refined_diverged_at.is_none() && self.changes.iter().all(|(_, c)| *c < HALVING_TOLERANCE)
     }
 }
 
@@ -379,8 +370,7 @@ pub fn write_outputs(records: &[ExperimentRecord], out: &Path) -> Result<Summary
     })?;
     std::fs::write(&path, text).map_err(io_error(&path))?;
     let path = out.join("report.md");
-    std::fs::write(&path, crate::report::report_markdown(records, &figures))
-        .map_err(io_error(&path))?;
+    std::fs::write(&path, crate::report::report_markdown(records, &figures)).map_err(io_error(&path))?;
     let runs: Vec<&RunRecord> = records.iter().flat_map(|r| r.runs.iter()).collect();
     let checked: Vec<&HalvingCheck> = runs.iter().filter_map(|r| r.halving.as_ref()).collect();
     Ok(Summary {

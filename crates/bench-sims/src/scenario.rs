@@ -4,9 +4,7 @@ use faults::{Basis, FaultEffect, FaultSet, JointFault, Term, TimeProfile, Variab
 use robodyn::Vector;
 use robodyn::catalog::{self, AnyModel};
 use serde::{Deserialize, Serialize};
-use smc_ftc::fonftsm::{
-    AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative,
-};
+use smc_ftc::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
 use smc_ftc::reference::{PaperTrajectory3, TimeScaleReading};
 use smc_ftc::{ComputedTorque, Controller};
 
@@ -214,9 +212,9 @@ impl Scenario {
                 Box::new(FonftsmFtc::new(config, nominal)?)
             }
             ControllerKind::ComputedTorque => {
-                let omega = self.ctc_omega.ok_or_else(|| {
-                    SimError::Scenario("computed torque needs `ctc_omega`".into())
-                })?;
+                let omega = self
+                    .ctc_omega
+                    .ok_or_else(|| SimError::Scenario("computed torque needs `ctc_omega`".into()))?;
                 Box::new(ComputedTorque::critically_damped(nominal, omega, self.ts)?)
             }
         };

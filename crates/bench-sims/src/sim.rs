@@ -145,11 +145,7 @@ fn diverged<const N: usize>(t: f64, x: &State<N>, reason: String) -> Divergence 
 }
 
 /// Checks a state against NaN/Inf and the bounds.
-fn check_state<const N: usize>(
-    t: f64,
-    x: &State<N>,
-    s: &SimSettings,
-) -> core::result::Result<(), Divergence> {
+fn check_state<const N: usize>(t: f64, x: &State<N>, s: &SimSettings) -> core::result::Result<(), Divergence> {
     if !x.is_finite() {
         return Err(diverged(t, x, "non-finite state".into()));
     }
@@ -157,11 +153,7 @@ fn check_state<const N: usize>(
         return Err(diverged(t, x, format!("|q{}| > {} rad", i + 1, s.q_bound)));
     }
     if let Some(i) = x.qd.iter().position(|v| v.abs() > s.qd_bound) {
-        return Err(diverged(
-            t,
-            x,
-            format!("|q̇{}| > {} rad/s", i + 1, s.qd_bound),
-        ));
+        return Err(diverged(t, x, format!("|q̇{}| > {} rad/s", i + 1, s.qd_bound)));
     }
     Ok(())
 }
@@ -177,11 +169,7 @@ fn rk4<P: Plant<N> + ?Sized, const N: usize>(
     h: f64,
     left_limit: bool,
 ) -> core::result::Result<State<N>, robodyn::RobodynError> {
-    let t_end = if left_limit {
-        (t + h).next_down()
-    } else {
-        t + h
-    };
+    let t_end = if left_limit { (t + h).next_down() } else { t + h };
     let k1 = plant.derivative(t, x, tau)?;
     let k2 = plant.derivative(t + h / 2.0, &x.advanced(&k1, h / 2.0), tau)?;
     let k3 = plant.derivative(t + h / 2.0, &x.advanced(&k2, h / 2.0), tau)?;
@@ -195,12 +183,7 @@ fn rk4<P: Plant<N> + ?Sized, const N: usize>(
 /// The step ends in `(t0, t1]`: the grid `t0 + j h` with every breakpoint inside the interval
 /// added (a breakpoint within a millionth of a step of a grid point replaces it). Each end is
 /// flagged `true` if it is a breakpoint.
-fn step_ends(
-    breakpoints: &[f64],
-    (t0, t1): (f64, f64),
-    n: usize,
-    h: f64,
-) -> impl Iterator<Item = (f64, bool)> + '_ {
+fn step_ends(breakpoints: &[f64], (t0, t1): (f64, f64), n: usize, h: f64) -> impl Iterator<Item = (f64, bool)> + '_ {
     let snap = 1e-6 * h;
     let grid = (1..=n).map(move |j| if j == n { t1 } else { t0 + j as f64 * h });
     let mut inside = breakpoints
@@ -240,8 +223,7 @@ fn integrate<P: Plant<N> + ?Sized, const N: usize>(
     let mut x = x0;
     let mut t = interval.0;
     for (end, at_breakpoint) in step_ends(breakpoints, interval, s.substeps(), s.h) {
-        x = rk4(plant, t, &x, tau, end - t, at_breakpoint)
-            .map_err(|e| diverged(t, &x, format!("plant: {e}")))?;
+        x = rk4(plant, t, &x, tau, end - t, at_breakpoint).map_err(|e| diverged(t, &x, format!("plant: {e}")))?;
         t = end;
         check_state(t, &x, s)?;
     }
@@ -306,10 +288,7 @@ where
         let tau = match controller.control(t, &x.q, &x.qd, &r) {
             Ok(tau) => tau,
             Err(e) if is_numerical(&e) => {
-                return Ok(outcome(
-                    samples,
-                    Some(diverged(t, &x, format!("controller: {e}"))),
-                ));
+                return Ok(outcome(samples, Some(diverged(t, &x, format!("controller: {e}")))));
             }
             Err(e) => return Err(e.into()),
         };

@@ -34,17 +34,11 @@ pub struct Trace {
 
 impl Trace {
     /// Copies the samples of `outcome` and computes its metrics.
-    pub fn from_outcome<const N: usize>(
-        outcome: &RunOutcome<N>,
-        estimate_names: &'static [&'static str],
-    ) -> Self {
+    pub fn from_outcome<const N: usize>(outcome: &RunOutcome<N>, estimate_names: &'static [&'static str]) -> Self {
         let s = &outcome.samples;
-        let column =
-            |f: &dyn Fn(&crate::sim::Sample<N>, usize) -> f64, width: usize| -> Vec<Vec<f64>> {
-                (0..width)
-                    .map(|j| s.iter().map(|x| f(x, j)).collect())
-                    .collect()
-            };
+        let column = |f: &dyn Fn(&crate::sim::Sample<N>, usize) -> f64, width: usize| -> Vec<Vec<f64>> {
+            (0..width).map(|j| s.iter().map(|x| f(x, j)).collect()).collect()
+        };
         let has_surface = s.first().is_some_and(|x| x.surface.is_some());
         let n_est = s.first().map_or(0, |x| x.estimates.len());
         Self {
@@ -72,11 +66,7 @@ impl Trace {
 
     /// Tracking error `e_j(t_k) = q − q_d` (rad) of joint `j`.
     pub fn error(&self, j: usize) -> Vec<f64> {
-        self.q[j]
-            .iter()
-            .zip(&self.q_ref[j])
-            .map(|(q, r)| q - r)
-            .collect()
+        self.q[j].iter().zip(&self.q_ref[j]).map(|(q, r)| q - r).collect()
     }
 
     /// `S` at the first sample.

@@ -61,12 +61,7 @@ fn dynamics_list_and_json() {
             assert!((doc["M"][i][j].as_f64().unwrap() - m[(i, j)]).abs() < 1e-15);
             assert!((doc["C"][i][j].as_f64().unwrap() - c[(i, j)]).abs() < 1e-15);
         }
-        let check = |key: &str, v: Vector<3>| {
-            assert!(
-                (doc[key][i].as_f64().unwrap() - v[i]).abs() < 1e-13,
-                "{key}"
-            )
-        };
+        let check = |key: &str, v: Vector<3>| assert!((doc[key][i].as_f64().unwrap() - v[i]).abs() < 1e-13, "{key}");
         check("Cqd", arm.coriolis_times_qd(&q, &qd));
         check("G", arm.gravity(&q));
         check("tau", arm.inverse_dynamics(&q, &qd, &qdd));
@@ -112,14 +107,7 @@ fn fracop_matches_the_library() {
             Backend::Full,
         ),
         (
-            vec![
-                "--op",
-                "integral",
-                "--method",
-                "quadratic",
-                "--backend",
-                "soe",
-            ],
+            vec!["--op", "integral", "--method", "quadratic", "--backend", "soe"],
             Operation::Integral(0.4),
             Method::Quadratic,
             Backend::SOE_DEFAULT,
@@ -165,11 +153,7 @@ fn fracop_matches_the_library() {
         let mut args = vec!["fracop", "--alpha", "0.4", "--h", "0.01"];
         args.extend(extra.iter().copied());
         let o = ftc(&args, &text);
-        assert!(
-            o.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
         let lines: Vec<f64> = stdout(&o).lines().map(|l| l.parse().unwrap()).collect();
         assert_eq!(lines.len(), input.len(), "one line out per line in");
         let mut op = OperatorSpec::new(operation, 0.01, 1, input.len())
@@ -180,10 +164,7 @@ fn fracop_matches_the_library() {
         let mut y = [0.0];
         for (x, got) in input.iter().zip(&lines) {
             op.step(&[*x], &mut y).unwrap();
-            assert!(
-                (got - y[0]).abs() <= 1e-15 * y[0].abs().max(1.0),
-                "{args:?}"
-            );
+            assert!((got - y[0]).abs() <= 1e-15 * y[0].abs().max(1.0), "{args:?}");
         }
     }
 }
@@ -231,21 +212,14 @@ fn bad_arguments_give_one_line_errors() {
             "1\n",
         ),
         (
-            vec![
-                "fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01",
-            ],
+            vec!["fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01"],
             "1\n",
         ),
         (
-            vec![
-                "fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01",
-            ],
+            vec!["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01"],
             "1\nnot-a-number\n",
         ),
-        (
-            vec!["reproduce", "--only", "nope", "--out", "/nonexistent/x"],
-            "",
-        ),
+        (vec!["reproduce", "--only", "nope", "--out", "/nonexistent/x"], ""),
         (vec!["frobnicate"], ""),
     ];
     for (args, input) in cases {

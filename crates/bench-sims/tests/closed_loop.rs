@@ -72,47 +72,26 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
             q: Vector::<1>::zeros(),
             qd: Vector::<1>::zeros(),
         };
-        let run = simulate(
-            &plant,
-            &mut ctrl,
-            &SetPoint(Vector::<1>::zeros()),
-            x0,
-            settings,
-        )
-        .unwrap();
+        let run = simulate(&plant, &mut ctrl, &SetPoint(Vector::<1>::zeros()), x0, settings).unwrap();
         let last = run.samples.last().unwrap();
         let t = last.t;
         assert_relative_eq!(t, 0.5, epsilon = 1e-12);
         let exact = 0.5 * t * t + (t - onset).powi(2);
         assert_relative_eq!(last.state.q[0], exact, max_relative = 1e-12);
-        assert_relative_eq!(
-            last.state.qd[0],
-            t + 2.0 * (t - onset),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(last.state.qd[0], t + 2.0 * (t - onset), max_relative = 1e-12);
     }
 }
 
 #[test]
 fn divergence_stops_the_run_and_names_time_and_state() {
-    let plant = Mass {
-        onset: 0.0,
-        bias: 0.0,
-    };
+    let plant = Mass { onset: 0.0, bias: 0.0 };
     let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
     let settings = SimSettings::new(1.0);
     let x0 = State {
         q: Vector::<1>::zeros(),
         qd: Vector::<1>::zeros(),
     };
-    let run = simulate(
-        &plant,
-        &mut ctrl,
-        &SetPoint(Vector::<1>::zeros()),
-        x0,
-        settings,
-    )
-    .unwrap();
+    let run = simulate(&plant, &mut ctrl, &SetPoint(Vector::<1>::zeros()), x0, settings).unwrap();
     let d = run.divergence.clone().expect("diverges");
     // |q̇| = 1e6 t passes 1000 rad/s at t = 1 ms, detected at the end of the first RK4 step beyond it.
     assert!(d.t > 1e-3 - 1e-12 && d.t < 1.2e-3, "t = {}", d.t);
@@ -211,28 +190,20 @@ fn metrics_of_a_known_trace() {
         (0.05f64 / 2.0).sqrt(),
         epsilon = 1e-15
     );
-    assert_relative_eq!(
-        m.max_abs_error_after_2s.as_ref().unwrap()[0],
-        0.2,
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(m.max_abs_error_after_2s.as_ref().unwrap()[0], 0.2, epsilon = 1e-15);
     assert_eq!(m.final_estimates, vec![3.0]);
     assert!(!m.diverged && m.diverged_at.is_none());
 }
 
 #[test]
 fn invalid_settings_are_rejected() {
-    let plant = Mass {
-        onset: 0.0,
-        bias: 0.0,
-    };
+    let plant = Mass { onset: 0.0, bias: 0.0 };
     let x0 = State {
         q: Vector::<1>::zeros(),
         qd: Vector::zeros(),
     };
     let r = SetPoint(Vector::<1>::zeros());
-    let bad =
-        |settings, ts| simulate(&plant, &mut Constant { tau: 0.0, ts }, &r, x0, settings).is_err();
+    let bad = |settings, ts| simulate(&plant, &mut Constant { tau: 0.0, ts }, &r, x0, settings).is_err();
     assert!(
         bad(
             SimSettings {
@@ -250,10 +221,7 @@ fn invalid_settings_are_rejected() {
         },
         1e-3
     ));
-    assert!(
-        bad(SimSettings::new(1.0), 2e-3),
-        "controller period differs"
-    );
+    assert!(bad(SimSettings::new(1.0), 2e-3), "controller period differs");
 }
 
 /// The paper's trajectory has the derivatives it claims (central differences).

@@ -36,13 +36,9 @@ fn reproduce_outputs_have_the_documented_shape() {
     let summary = write_outputs(&records, &out).unwrap();
     assert_eq!(summary.runs, 3);
     assert_eq!(summary.diverged, 1);
-    assert_eq!(
-        summary.halving.0, 2,
-        "the two runs that did not diverge were halved"
-    );
+    assert_eq!(summary.halving.0, 2, "the two runs that did not diverge were halved");
 
-    let doc: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     let run = &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1"];
     for key in [
         "rmse",
@@ -53,9 +49,7 @@ fn reproduce_outputs_have_the_documented_shape() {
         "peak_torque",
         "control_tv",
     ] {
-        let v = run[key]
-            .as_array()
-            .unwrap_or_else(|| panic!("{key} is an array"));
+        let v = run[key].as_array().unwrap_or_else(|| panic!("{key} is an array"));
         assert_eq!(v.len(), 3, "{key} per joint");
         assert!(v.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)));
     }
@@ -67,14 +61,9 @@ fn reproduce_outputs_have_the_documented_shape() {
         assert!(!settings[key].is_null(), "settings.{key}");
     }
     assert_eq!(settings["controller"], "fonftsm-ftc");
-    assert!(
-        run["step_halving"]["max_relative_change"]["rmse"]
-            .as_f64()
-            .is_some()
-    );
+    assert!(run["step_halving"]["max_relative_change"]["rmse"].as_f64().is_some());
 
-    let faulty =
-        &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1+faults"]["settings"]["faults"];
+    let faulty = &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1+faults"]["settings"]["faults"];
     assert_eq!(faulty.as_array().unwrap().len(), 2);
 
     let diverged = &doc["experiments"]["alpha_sweep"]["runs"]["alpha=0.1"];

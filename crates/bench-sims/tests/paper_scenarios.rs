@@ -7,16 +7,10 @@ use bench_sims::scenario::{LossReading, Scenario, paper_faults, paper_q0};
 fn paper_setting_diverges_within_milliseconds() {
     for alpha in [0.1, 0.3, 0.6] {
         let run = Scenario::paper(alpha, paper_q0(), 0.5).run().unwrap();
-        let t = run
-            .metrics
-            .diverged_at
-            .expect("the paper's setting diverges at 1 kHz");
+        let t = run.metrics.diverged_at.expect("the paper's setting diverges at 1 kHz");
         assert!(t < 0.05, "α = {alpha}: diverged at {t}");
         let s0 = run.initial_surface().unwrap();
-        assert!(
-            s0.iter().all(|s| (-210.0..-180.0).contains(s)),
-            "S(0) = {s0:?}"
-        );
+        assert!(s0.iter().all(|s| (-210.0..-180.0).contains(s)), "S(0) = {s0:?}");
         assert!(run.metrics.peak_torque.iter().any(|&p| p > 1e5));
     }
 }
@@ -26,10 +20,7 @@ fn started_on_the_reference_alpha_01_tracks_within_a_milliradian() {
     let run = Scenario::paper(0.1, vec![0.0; 3], 3.0).run().unwrap();
     assert!(!run.metrics.diverged);
     let late = run.metrics.max_abs_error_after_2s.as_ref().unwrap();
-    assert!(
-        late.iter().all(|&e| e < 2e-3),
-        "max |e| after 2 s = {late:?}"
-    );
+    assert!(late.iter().all(|&e| e < 2e-3), "max |e| after 2 s = {late:?}");
 }
 
 #[test]
@@ -43,8 +34,5 @@ fn faults_enter_at_their_onsets() {
     let k10 = 10_000;
     assert_eq!(clean.tau[1][..=k10], faulty.tau[1][..=k10]);
     let after = (k10 + 1..clean.t.len()).any(|k| (clean.tau[1][k] - faulty.tau[1][k]).abs() > 1.0);
-    assert!(
-        after,
-        "the additive fault changes the joint-2 torque after 10 s"
-    );
+    assert!(after, "the additive fault changes the joint-2 torque after 10 s");
 }

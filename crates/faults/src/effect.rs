@@ -5,10 +5,7 @@ use crate::error::{FaultError, Result, finite};
 /// A state variable of the arm that an additive fault torque depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "of", content = "joint", rename_all = "snake_case")
-)]
+#[cfg_attr(feature = "serde", serde(tag = "of", content = "joint", rename_all = "snake_case"))]
 pub enum Variable {
     /// The constant 1 (for a bias term).
     One,
@@ -21,10 +18,7 @@ pub enum Variable {
 /// The function applied to the variable of a [`Term`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "fn", content = "p", rename_all = "snake_case")
-)]
+#[cfg_attr(feature = "serde", serde(tag = "fn", content = "p", rename_all = "snake_case"))]
 pub enum Basis {
     /// `x^p` for an integer `p ≥ 0`.
     Power(i32),

@@ -17,14 +17,7 @@ pub trait ActuatorFault {
     ///
     /// # Errors
     /// [`FaultError::DimensionMismatch`] if a slice does not have [`dof`](Self::dof) entries.
-    fn fault_torque(
-        &self,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        out: &mut [f64],
-    ) -> Result<()>;
+    fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()>;
 
     /// Times (s) at which the fault torque may jump, in increasing order; an integrator
     /// should end a step there.
@@ -61,10 +54,7 @@ impl FaultSet {
     pub fn new(dof: usize, faults: Vec<JointFault>) -> Result<Self> {
         for f in &faults {
             if f.joint >= dof {
-                return Err(FaultError::JointOutOfRange {
-                    joint: f.joint,
-                    dof,
-                });
+                return Err(FaultError::JointOutOfRange { joint: f.joint, dof });
             }
             f.profile.validate()?;
             f.effect.validate(dof)?;
@@ -96,20 +86,8 @@ impl ActuatorFault for FaultSet {
         self.dof
     }
 
-    fn fault_torque(
-        &self,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        out: &mut [f64],
-    ) -> Result<()> {
-        for (what, got) in [
-            ("q", q.len()),
-            ("qd", qd.len()),
-            ("tau", tau.len()),
-            ("out", out.len()),
-        ] {
+    fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()> {
+        for (what, got) in [("q", q.len()), ("qd", qd.len()), ("tau", tau.len()), ("out", out.len())] {
             if got != self.dof {
                 return Err(FaultError::DimensionMismatch {
                     what,

@@ -1,10 +1,7 @@
 //! Fault models against their closed forms.
 
 use approx::assert_abs_diff_eq;
-use faults::{
-    ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile,
-    Variable,
-};
+use faults::{ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile, Variable};
 use proptest::prelude::*;
 
 fn paper_fault_vector(loss: f64) -> FaultSet {
@@ -41,17 +38,9 @@ fn paper_fault_vector_at_each_phase() {
     assert_abs_diff_eq!(g.as_slice(), [0.0, 0.0, 0.0].as_slice());
     f.fault_torque(10.0, &q, &qd, &tau, &mut g).unwrap();
     let additive = 20.0 * 0.16 + 15.0 * 0.25 + 25.0 * (-0.4f64).cos();
-    assert_abs_diff_eq!(
-        g.as_slice(),
-        [0.0, additive, 0.0].as_slice(),
-        epsilon = 1e-12
-    );
+    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, 0.0].as_slice(), epsilon = 1e-12);
     f.fault_torque(20.0, &q, &qd, &tau, &mut g).unwrap();
-    assert_abs_diff_eq!(
-        g.as_slice(),
-        [0.0, additive, -6.0].as_slice(),
-        epsilon = 1e-12
-    );
+    assert_abs_diff_eq!(g.as_slice(), [0.0, additive, -6.0].as_slice(), epsilon = 1e-12);
     assert_eq!(f.breakpoints(), vec![10.0, 20.0]);
 }
 
@@ -104,8 +93,7 @@ fn faults_on_one_joint_compose_additively() {
     )
     .unwrap();
     let mut g = [0.0];
-    set.fault_torque(0.5, &[0.0], &[0.0], &[10.0], &mut g)
-        .unwrap();
+    set.fault_torque(0.5, &[0.0], &[0.0], &[10.0], &mut g).unwrap();
     assert_abs_diff_eq!(g[0], 2.0 - 5.0, epsilon = 1e-12);
 }
 
@@ -150,10 +138,7 @@ fn invalid_faults_are_rejected() {
     assert!(matches!(
         bad(vec![JointFault {
             joint: 0,
-            profile: TimeProfile::Incipient {
-                onset: 1.0,
-                rate: 0.0
-            },
+            profile: TimeProfile::Incipient { onset: 1.0, rate: 0.0 },
             effect: FaultEffect::Bias { bias: 1.0 }
         }]),
         FaultError::InvalidParameter { name: "rate", .. }

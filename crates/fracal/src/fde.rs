@@ -65,14 +65,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
     ///
     /// # Errors
     /// `alpha` outside (0, 1), a bad step, an empty `y0`, or a backend error.
-    pub fn new(
-        alpha: f64,
-        h: f64,
-        y0: &[f64],
-        steps: usize,
-        backend: Backend,
-        mut rhs: F,
-    ) -> Result<Self> {
+    pub fn new(alpha: f64, h: f64, y0: &[f64], steps: usize, backend: Backend, mut rhs: F) -> Result<Self> {
         positive("alpha", alpha)?;
         if alpha >= 1.0 {
             return Err(FracalError::InvalidParameter {
@@ -83,8 +76,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
         }
         positive("h", h)?;
         let dim = nonzero("dimension", y0.len())?;
-        let spec =
-            OperatorSpec::new(Operation::Integral(alpha), h, dim, steps + 1).with_backend(backend);
+        let spec = OperatorSpec::new(Operation::Integral(alpha), h, dim, steps + 1).with_backend(backend);
         let mut predictor = FractionalStream::new(&spec.with_method(Method::Rectangle))?;
         let mut corrector = FractionalStream::new(&spec.with_method(Method::Trapezoid))?;
         let mut f = vec![0.0; dim];
@@ -182,13 +174,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
         let w0 = self.corrector.predict(&mut self.history)?;
         match self.method {
             Corrector::Pece => {
-                for (((y, y0), hst), f) in self
-                    .y
-                    .iter_mut()
-                    .zip(&self.y0)
-                    .zip(&self.history)
-                    .zip(&self.f)
-                {
+                for (((y, y0), hst), f) in self.y.iter_mut().zip(&self.y0).zip(&self.history).zip(&self.f) {
                     *y = y0 + hst + w0 * f;
                 }
             }

@@ -5,10 +5,7 @@ use crate::error::Result;
 /// Which operator a stream computes, with its order α > 0 (lower terminal 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "op", content = "alpha", rename_all = "snake_case")
-)]
+#[cfg_attr(feature = "serde", serde(tag = "op", content = "alpha", rename_all = "snake_case"))]
 pub enum Operation {
     /// Riemann–Liouville derivative `D^α f = (d/dt)^⌈α⌉ I^(⌈α⌉−α) f` (paper eq. 1b).
     Derivative(f64),
@@ -71,12 +68,7 @@ pub trait StreamingOperator {
 }
 
 /// Validates one input sample against the stream's channel count.
-pub(crate) fn check_sample(
-    input: &[f64],
-    output: &[f64],
-    channels: usize,
-    sample: usize,
-) -> Result<()> {
+pub(crate) fn check_sample(input: &[f64], output: &[f64], channels: usize, sample: usize) -> Result<()> {
     for got in [input.len(), output.len()] {
         if got != channels {
             return Err(crate::FracalError::ChannelMismatch {
@@ -86,11 +78,7 @@ pub(crate) fn check_sample(
         }
     }
     if let Some((channel, &value)) = input.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(crate::FracalError::NonFiniteInput {
-            sample,
-            channel,
-            value,
-        });
+        return Err(crate::FracalError::NonFiniteInput { sample, channel, value });
     }
     Ok(())
 }

@@ -35,13 +35,7 @@ impl Oustaloup {
     ///
     /// # Errors
     /// `α` outside (0, 1), a band that is not `0 < low < high < π/h`, or a zero order.
-    pub fn new(
-        operation: Operation,
-        h: f64,
-        channels: usize,
-        (low, high): (f64, f64),
-        order: usize,
-    ) -> Result<Self> {
+    pub fn new(operation: Operation, h: f64, channels: usize, (low, high): (f64, f64), order: usize) -> Result<Self> {
         let alpha = positive("alpha", operation.alpha())?;
         if alpha >= 1.0 {
             return Err(FracalError::InvalidParameter {
@@ -119,16 +113,8 @@ impl StreamingOperator for Oustaloup {
         }
         let k = self.sections.len();
         for (c, (&raw, out)) in input.iter().zip(output.iter_mut()).enumerate() {
-            let mut x = if self.caputo {
-                raw - self.initial[c]
-            } else {
-                raw
-            };
-            for (&(b0, b1, a1), st) in self
-                .sections
-                .iter()
-                .zip(&mut self.state[c * k..(c + 1) * k])
-            {
+            let mut x = if self.caputo { raw - self.initial[c] } else { raw };
+            for (&(b0, b1, a1), st) in self.sections.iter().zip(&mut self.state[c * k..(c + 1) * k]) {
                 let y = b0 * x + b1 * st.0 - a1 * st.1;
                 *st = (x, y);
                 x = y;

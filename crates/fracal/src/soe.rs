@@ -56,9 +56,7 @@ fn test_lags(n0: usize, horizon: usize) -> Vec<usize> {
     if horizon > n0 {
         let (a, b) = ((n0 as f64).ln(), (horizon as f64).ln());
         for i in 0..=240 {
-            lags.push(
-                ((a + (b - a) * f64::from(i) / 240.0).exp().round() as usize).clamp(n0, horizon),
-            );
+            lags.push(((a + (b - a) * f64::from(i) / 240.0).exp().round() as usize).clamp(n0, horizon));
         }
     }
     lags.sort_unstable();

@@ -96,9 +96,7 @@ impl FractionalStream {
                 return Err(unsupported("Caputo derivatives need 0 < alpha < 1".into()));
             }
             (Method::GrunwaldLetnikov, op) => (
-                Rule::Gl {
-                    nu: op.signed_order(),
-                },
+                Rule::Gl { nu: op.signed_order() },
                 if matches!(op, Operation::CaputoDerivative(_)) {
                     Post::SubtractInitial
                 } else {
@@ -121,19 +119,11 @@ impl FractionalStream {
                     Interp::Quadratic
                 };
                 match op {
-                    Operation::Integral(_) => (
-                        Rule::Product(ProductRule::integral(interp, alpha)),
-                        Post::None,
-                    ),
+                    Operation::Integral(_) => (Rule::Product(ProductRule::integral(interp, alpha)), Post::None),
                     _ if !below_one => {
-                        return Err(unsupported(
-                            "product-rule derivatives need 0 < alpha < 1".into(),
-                        ));
+                        return Err(unsupported("product-rule derivatives need 0 < alpha < 1".into()));
                     }
-                    Operation::CaputoDerivative(_) => (
-                        Rule::Product(ProductRule::caputo(interp, alpha)),
-                        Post::None,
-                    ),
+                    Operation::CaputoDerivative(_) => (Rule::Product(ProductRule::caputo(interp, alpha)), Post::None),
                     Operation::Derivative(_) => (
                         Rule::Product(ProductRule::caputo(interp, alpha)),
                         Post::AddSingularTerm {
@@ -161,10 +151,7 @@ impl FractionalStream {
         let mut weights = vec![0.0; window];
         match rule {
             Rule::Gl { nu } => gl_weights(nu, &mut weights)?,
-            Rule::Product(_) => weights
-                .iter_mut()
-                .enumerate()
-                .for_each(|(m, w)| *w = weight(m)),
+            Rule::Product(_) => weights.iter_mut().enumerate().for_each(|(m, w)| *w = weight(m)),
         }
         let modes = match spec.backend {
             Backend::Soe { tolerance, window } => Some(Self::fit_modes(
@@ -221,8 +208,7 @@ impl FractionalStream {
             Rule::Gl { nu } => {
                 if nu <= -1.0 {
                     return Err(unsupported(
-                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)"
-                            .into(),
+                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)".into(),
                     ));
                 }
                 if nu >= 0.0 && nu.fract().abs() <= 0.0 {
@@ -324,11 +310,7 @@ impl FractionalStream {
 
     /// Memory held per channel, in bytes (window, history modes, first samples).
     pub fn bytes_per_channel(&self) -> usize {
-        let ring = if self.mirrored {
-            2 * self.window
-        } else {
-            self.window
-        };
+        let ring = if self.mirrored { 2 * self.window } else { self.window };
         8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| m.decay.len() + 1))
     }
 
@@ -337,11 +319,7 @@ impl FractionalStream {
     }
 
     fn ring_len(&self) -> usize {
-        if self.mirrored {
-            2 * self.window
-        } else {
-            self.window
-        }
+        if self.mirrored { 2 * self.window } else { self.window }
     }
 
     fn start_corrections(&self, n: usize) -> [f64; 3] {
@@ -422,9 +400,7 @@ impl FractionalStream {
 
     fn post_term(&self, c: usize, n: usize) -> f64 {
         match self.post {
-            Post::AddSingularTerm { alpha, c: k } if n > 0 => {
-                self.initial[c] * k * (n as f64 * self.h).powf(-alpha)
-            }
+            Post::AddSingularTerm { alpha, c: k } if n > 0 => self.initial[c] * k * (n as f64 * self.h).powf(-alpha),
             _ => 0.0,
         }
     }

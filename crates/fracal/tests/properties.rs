@@ -12,8 +12,7 @@ fn spec(op: Operation, method: Method, h: f64, channels: usize, n: usize) -> Ope
 }
 
 fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
-    (1usize..4, 2usize..200)
-        .prop_flat_map(|(c, n)| prop::collection::vec(prop::collection::vec(-10.0f64..10.0, c), n))
+    (1usize..4, 2usize..200).prop_flat_map(|(c, n)| prop::collection::vec(prop::collection::vec(-10.0f64..10.0, c), n))
 }
 
 fn method_strategy() -> impl Strategy<Value = Method> {
@@ -158,19 +157,12 @@ fn soe_equals_full_pointwise_over_1e5_samples() {
 fn short_memory_error_within_its_bound() {
     let (n, window, h, alpha) = (5000, 500, 1e-3, 0.4);
     let signal: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * 7e-3).cos()]).collect();
-    let s = spec(
-        Operation::Integral(alpha),
-        Method::GrunwaldLetnikov,
-        h,
-        1,
-        n,
-    );
+    let s = spec(Operation::Integral(alpha), Method::GrunwaldLetnikov, h, 1, n);
     let full = run(s, &signal);
     let short = run(s.with_backend(Backend::ShortMemory { window }), &signal);
     // Σ_{m=0}^{n} w_m = Γ(n + 1 + α)/(Γ(1 + α) Γ(n + 1)) for the GL integral weights.
     let partial = |n: usize| {
-        (fracal::ln_gamma(n as f64 + 1.0 + alpha) - fracal::ln_gamma(n as f64 + 1.0)).exp()
-            / gamma(1.0 + alpha)
+        (fracal::ln_gamma(n as f64 + 1.0 + alpha) - fracal::ln_gamma(n as f64 + 1.0)).exp() / gamma(1.0 + alpha)
     };
     for k in 0..n {
         let bound = if k < window {
@@ -198,10 +190,7 @@ fn integral_then_derivative_returns_the_signal() {
         .map(|k| vec![(k as f64 * h).sin() + 0.5 * (k as f64 * h)])
         .collect();
     for alpha in [0.2, 0.5, 0.8] {
-        let integral = run(
-            spec(Operation::Integral(alpha), Method::Quadratic, h, 1, n),
-            &f,
-        );
+        let integral = run(spec(Operation::Integral(alpha), Method::Quadratic, h, 1, n), &f);
         let back = run(
             spec(Operation::Derivative(alpha), Method::Quadratic, h, 1, n),
             &integral,
@@ -220,19 +209,14 @@ fn integral_then_derivative_returns_the_signal() {
 /// Oustaloup's filter follows `(iω)^γ` inside its band and not outside.
 #[test]
 fn oustaloup_frequency_response() {
-    for (op, gamma_) in [
-        (Operation::Derivative(0.5), 0.5),
-        (Operation::Integral(0.3), -0.3),
-    ] {
+    for (op, gamma_) in [(Operation::Derivative(0.5), 0.5), (Operation::Integral(0.3), -0.3)] {
         let backend = Backend::Oustaloup {
             low: 1e-2,
             high: 1e2,
             order: 6,
         };
-        let fracal::Operator::Oustaloup(filter) = OperatorSpec::new(op, 1e-4, 1, 1)
-            .with_backend(backend)
-            .build()
-            .unwrap()
+        let fracal::Operator::Oustaloup(filter) =
+            OperatorSpec::new(op, 1e-4, 1, 1).with_backend(backend).build().unwrap()
         else {
             panic!("an Oustaloup filter")
         };
@@ -260,10 +244,7 @@ fn oustaloup_frequency_response() {
 fn oustaloup_time_domain_in_band() {
     let (h, n) = (1e-3, 20_000);
     let f: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * h).sin()]).collect();
-    let exact = run(
-        spec(Operation::Derivative(0.5), Method::Quadratic, h, 1, n),
-        &f,
-    );
+    let exact = run(spec(Operation::Derivative(0.5), Method::Quadratic, h, 1, n), &f);
     let backend = Backend::Oustaloup {
         low: 1e-3,
         high: 1e3,
@@ -296,10 +277,7 @@ fn errors_are_typed() {
     ));
     assert!(matches!(
         OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0, 10).build(),
-        Err(FracalError::InvalidSize {
-            name: "channels",
-            ..
-        })
+        Err(FracalError::InvalidSize { name: "channels", .. })
     ));
     assert!(matches!(
         OperatorSpec::new(Operation::Derivative(0.5), 1e-3, 1, 10)
@@ -326,10 +304,7 @@ fn errors_are_typed() {
                 window: 64
             })
             .build(),
-        Err(FracalError::InvalidParameter {
-            name: "tolerance",
-            ..
-        })
+        Err(FracalError::InvalidParameter { name: "tolerance", .. })
     ));
     assert!(matches!(
         OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1, 100)
@@ -342,16 +317,11 @@ fn errors_are_typed() {
         Err(FracalError::InvalidParameter { name: "high", .. })
     ));
 
-    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2, 2)
-        .build()
-        .unwrap();
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2, 2).build().unwrap();
     let mut y = [0.0; 2];
     assert_eq!(
         op.step(&[1.0], &mut y),
-        Err(FracalError::ChannelMismatch {
-            expected: 2,
-            got: 1
-        })
+        Err(FracalError::ChannelMismatch { expected: 2, got: 1 })
     );
     assert!(matches!(
         op.step(&[1.0, f64::INFINITY], &mut y),

@@ -5,8 +5,7 @@ mod common;
 
 use common::{last_value, reference};
 use fracal::{
-    Backend, CaputoFde, Corrector, Method, Operation, gamma, gl_weight, gl_weights, ln_gamma,
-    mittag_leffler,
+    Backend, CaputoFde, Corrector, Method, Operation, gamma, gl_weight, gl_weights, ln_gamma, mittag_leffler,
 };
 use num_complex::Complex64;
 
@@ -76,13 +75,7 @@ fn expectation(method: Method, op: Operation, f: &str) -> Expect {
 
 /// The L1 scheme's `h^(2−α)` error term is proportional to `f''(t)`; where that vanishes
 /// (sin(πt/5) at t = 5) the next term, `h²`, leads.
-fn adjust_for_vanishing_curvature(
-    method: Method,
-    op: Operation,
-    f: &str,
-    t: f64,
-    e: Expect,
-) -> Expect {
+fn adjust_for_vanishing_curvature(method: Method, op: Operation, f: &str, t: f64, e: Expect) -> Expect {
     let derivative = !matches!(op, Operation::Integral(_));
     match e {
         Expect::Order(_)
@@ -123,14 +116,10 @@ fn every_method_converges_at_its_theoretical_order() {
                 continue;
             }
             let name = case["f"].as_str().unwrap();
-            let (t, exact) = (
-                case["t"].as_f64().unwrap(),
-                case["value_f64"].as_f64().unwrap(),
-            );
+            let (t, exact) = (case["t"].as_f64().unwrap(), case["value_f64"].as_f64().unwrap());
             let f = signal(name);
             let value = |n| last_value(op, method, Backend::Full, &f, t, n);
-            match adjust_for_vanishing_curvature(method, op, name, t, expectation(method, op, name))
-            {
+            match adjust_for_vanishing_curvature(method, op, name, t, expectation(method, op, name)) {
                 Expect::Exact => {
                     let err = (value(200) - exact).abs();
                     assert!(
@@ -184,10 +173,7 @@ fn quadratic_rule_reaches_1e_8_at_1_khz() {
 
 #[test]
 fn gl_weights_match_reference() {
-    for (file, tol) in [
-        ("fractional_truth.json", 1e-13),
-        ("extra/special.json", 1e-13),
-    ] {
+    for (file, tol) in [("fractional_truth.json", 1e-13), ("extra/special.json", 1e-13)] {
         let truth = reference(file);
         let cases = truth["gl_weights"].as_array().unwrap();
         assert!(!cases.is_empty());
@@ -241,14 +227,8 @@ fn gamma_and_ln_gamma_to_1e_15() {
 fn mittag_leffler_to_1e_14() {
     let truth = reference("fractional_truth.json");
     for case in truth["mittag_leffler"].as_array().unwrap() {
-        let (a, b) = (
-            case["alpha"].as_f64().unwrap(),
-            case["beta"].as_f64().unwrap(),
-        );
-        let z = Complex64::new(
-            case["z_re"].as_f64().unwrap(),
-            case["z_im"].as_f64().unwrap(),
-        );
+        let (a, b) = (case["alpha"].as_f64().unwrap(), case["beta"].as_f64().unwrap());
+        let z = Complex64::new(case["z_re"].as_f64().unwrap(), case["z_im"].as_f64().unwrap());
         let e = Complex64::new(
             case["value_re_f64"].as_f64().unwrap(),
             case["value_im_f64"].as_f64().unwrap(),
@@ -274,10 +254,7 @@ fn fractional_relaxation() {
         );
         let y = case["y_f64"].as_f64().unwrap();
         let ml = fracal::mittag_leffler_real(a, 1.0, -lambda * t.powf(a)).unwrap();
-        assert!(
-            (ml - y).abs() <= 1e-14 * (1.0 + y.abs()),
-            "E_{a}(−λ t^α) = {ml} vs {y}"
-        );
+        assert!((ml - y).abs() <= 1e-14 * (1.0 + y.abs()), "E_{a}(−λ t^α) = {ml} vs {y}");
         let solve = |n: usize, corrector| {
             let rhs = move |_: f64, y: &[f64], dy: &mut [f64]| dy[0] = -lambda * y[0];
             let mut fde = CaputoFde::new(a, t / n as f64, &[1.0], n, Backend::Full, rhs)

@@ -20,6 +20,15 @@ pub enum RobodynError {
         /// The offending value.
         value: f64,
     },
+    /// A model description is invalid (negative mass, non-finite parameter, a robot
+    /// description that is not a serial chain…).
+    #[error("invalid model `{model}`: {reason}")]
+    InvalidModel {
+        /// The model's name (or file).
+        model: String,
+        /// What is wrong, and where.
+        reason: String,
+    },
     /// No built-in model has this name.
     #[error("unknown model `{name}` (known: {known})")]
     UnknownModel {

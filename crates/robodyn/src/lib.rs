@@ -26,9 +26,11 @@
 //! ```
 
 pub mod catalog;
+pub mod chain;
 mod error;
 mod manipulator;
 pub mod models;
+pub mod spatial;
 
 pub use error::{Result, RobodynError};
 pub use manipulator::{Manipulator, Matrix, Vector, check_finite, christoffel_coriolis, solve_spd};

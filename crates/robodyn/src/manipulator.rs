@@ -44,26 +44,38 @@ pub trait Manipulator<const N: usize> {
     /// Gravity torque `G(q)` (N·m).
     fn gravity(&self, q: &Vector<N>) -> Vector<N>;
 
-    /// Inverse dynamics `τ = M q̈ + C q̇ + G` (N·m).
-    fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
-        self.mass_matrix(q) * qdd + self.coriolis_times_qd(q, qd) + self.gravity(q)
+    /// The torque that joint friction applies at velocity `q̇` (N·m; opposes the motion).
+    /// Zero unless the model has friction.
+    fn friction(&self, qd: &Vector<N>) -> Vector<N> {
+        let _ = qd;
+        Vector::zeros()
     }
 
-    /// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − G)` (rad/s²), by a Cholesky solve.
+    /// Inverse dynamics `τ = M q̈ + C q̇ + G − F(q̇)` (N·m).
+    fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
+        self.mass_matrix(q) * qdd + self.coriolis_times_qd(q, qd) + self.gravity(q) - self.friction(qd)
+    }
+
+    /// Forward dynamics `q̈ = M⁻¹ (τ + F(q̇) − C q̇ − G)` (rad/s²), by a Cholesky solve.
     ///
     /// # Errors
     /// [`RobodynError::NonFinite`] if an entry of `q`, `q̇` or `τ` is NaN or infinite;
     /// [`RobodynError::NotPositiveDefinite`] if `M(q)` cannot be factored.
-    fn forward_dynamics(
-        &self,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        tau: &Vector<N>,
-    ) -> Result<Vector<N>> {
+    fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+        self.forward_dynamics_cholesky(q, qd, tau)
+    }
+
+    /// Forward dynamics by a Cholesky solve of `M(q)` (the default of
+    /// [`forward_dynamics`](Manipulator::forward_dynamics); models with a faster algorithm
+    /// override that one and keep this for comparison).
+    ///
+    /// # Errors
+    /// As [`forward_dynamics`](Manipulator::forward_dynamics).
+    fn forward_dynamics_cholesky(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
         check_finite("q", q)?;
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;
-        let rhs = tau - self.coriolis_times_qd(q, qd) - self.gravity(q);
+        let rhs = tau + self.friction(qd) - self.coriolis_times_qd(q, qd) - self.gravity(q);
         solve_spd(&self.mass_matrix(q), &rhs).ok_or_else(|| RobodynError::NotPositiveDefinite {
             q: q.iter().copied().collect(),
         })
@@ -127,11 +139,17 @@ macro_rules! forward_manipulator {
             fn gravity(&self, q: &Vector<N>) -> Vector<N> {
                 (**self).gravity(q)
             }
+            fn friction(&self, qd: &Vector<N>) -> Vector<N> {
+                (**self).friction(qd)
+            }
             fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
                 (**self).inverse_dynamics(q, qd, qdd)
             }
             fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
                 (**self).forward_dynamics(q, qd, tau)
+            }
+            fn forward_dynamics_cholesky(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+                (**self).forward_dynamics_cholesky(q, qd, tau)
             }
         }
     )*};

@@ -14,9 +14,7 @@ fn arm() -> Puma560AkbExplicit {
 fn published_reference_values() {
     let a = arm();
     let m = a.mass_matrix(&Vector::zeros());
-    let expect = Matrix::<3>::new(
-        3.928, -0.1102, -0.134, -0.1102, 6.768, 0.322, -0.134, 0.322, 1.16,
-    );
+    let expect = Matrix::<3>::new(3.928, -0.1102, -0.134, -0.1102, 6.768, 0.322, -0.134, 0.322, 1.16);
     assert_abs_diff_eq!(m, expect, epsilon = 1e-12);
     assert_abs_diff_eq!(
         a.gravity(&Vector::zeros()),
@@ -33,11 +31,7 @@ fn published_reference_values() {
     assert_abs_diff_eq!(m[(1, 1)], 7.443079, epsilon = 5e-7);
     assert_abs_diff_eq!(m[(1, 2)], 0.65954, epsilon = 5e-6);
     let b = a.coriolis_times_qd(&q, &qd);
-    assert_abs_diff_eq!(
-        b,
-        Vector::<3>::new(-0.024754, -0.26652, -0.119768),
-        epsilon = 5e-6
-    );
+    assert_abs_diff_eq!(b, Vector::<3>::new(-0.024754, -0.26652, -0.119768), epsilon = 5e-6);
     assert_abs_diff_eq!(
         a.gravity(&q),
         Vector::<3>::new(0.0, -32.166578, -3.057347),
@@ -54,8 +48,8 @@ fn akb_b(k: &AkbConstants, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
         - 2.0 * k.i12 * (2.0 * q2 + q3).sin()
         + k.i10 * (2.0 * q2 + 2.0 * q3).cos()
         + k.i11 * (2.0 * q2).cos();
-    let b113 = 2.0 * k.i7 * s23 * c23 + 2.0 * k.i5 * c2 * c23 - 2.0 * k.i12 * c2 * s23
-        + k.i10 * (2.0 * q2 + 2.0 * q3).cos();
+    let b113 =
+        2.0 * k.i7 * s23 * c23 + 2.0 * k.i5 * c2 * c23 - 2.0 * k.i12 * c2 * s23 + k.i10 * (2.0 * q2 + 2.0 * q3).cos();
     let b123 = 2.0 * (-k.i8 * s23 + k.i13 * c23);
     let c12 = k.i4 * c2 - k.i8 * s23 - k.i9 * s2 + k.i13 * c23;
     let c13 = -k.i8 * s23 + k.i13 * c23;
@@ -139,13 +133,9 @@ fn energy_balance_along_a_simulated_motion() {
     let a = arm();
     let k = a.constants;
     let tau = Vector::<3>::new(3.0, -20.0, 2.0);
-    let energy =
-        |q: &Vector<3>, qd: &Vector<3>| 0.5 * qd.dot(&(a.mass_matrix(q) * qd)) + potential(&k, q);
+    let energy = |q: &Vector<3>, qd: &Vector<3>| 0.5 * qd.dot(&(a.mass_matrix(q) * qd)) + potential(&k, q);
     let f = |q: &Vector<3>, qd: &Vector<3>| (*qd, a.forward_dynamics(q, qd, &tau).unwrap());
-    let (mut q, mut qd) = (
-        Vector::<3>::new(0.2, -0.4, 0.9),
-        Vector::<3>::new(1.0, -0.5, 0.3),
-    );
+    let (mut q, mut qd) = (Vector::<3>::new(0.2, -0.4, 0.9), Vector::<3>::new(1.0, -0.5, 0.3));
     let (q0, e0) = (q, energy(&q, &qd));
     let h = 1e-4;
     for _ in 0..10_000 {
@@ -191,11 +181,6 @@ fn catalog_lists_and_builds_the_model() {
     let names: Vec<_> = robodyn::catalog::MODELS.iter().map(|m| m.name).collect();
     assert!(names.contains(&"puma560-akb-explicit"));
     assert!(robodyn::catalog::model("nope").is_err());
-    let robodyn::catalog::AnyModel::Dof3(m) =
-        robodyn::catalog::model("puma560-akb-explicit").unwrap();
-    assert_abs_diff_eq!(
-        m.mass_matrix(&Vector::zeros())[(2, 2)],
-        1.16,
-        epsilon = 1e-15
-    );
+    let robodyn::catalog::AnyModel::Dof3(m) = robodyn::catalog::model("puma560-akb-explicit").unwrap();
+    assert_abs_diff_eq!(m.mass_matrix(&Vector::zeros())[(2, 2)], 1.16, epsilon = 1e-15);
 }

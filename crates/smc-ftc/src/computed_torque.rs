@@ -43,12 +43,7 @@ impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
     /// # Errors
     /// As [`ComputedTorque::new`].
     pub fn critically_damped(model: M, omega: f64, ts: f64) -> Result<Self> {
-        Self::new(
-            model,
-            Vector::repeat(omega * omega),
-            Vector::repeat(2.0 * omega),
-            ts,
-        )
+        Self::new(model, Vector::repeat(omega * omega), Vector::repeat(2.0 * omega), ts)
     }
 }
 
@@ -61,22 +56,14 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
         self.clock.ts()
     }
 
-    fn control(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        r: &ReferenceSample<N>,
-    ) -> Result<Vector<N>> {
+    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
         finite_entries("q", q, t)?;
         finite_entries("qd", qd, t)?;
         self.clock.tick(t)?;
         let e = q - r.q;
         let ed = qd - r.qd;
         let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
-        let tau = self.model.mass_matrix(q) * v
-            + self.model.coriolis_times_qd(q, qd)
-            + self.model.gravity(q);
+        let tau = self.model.mass_matrix(q) * v + self.model.coriolis_times_qd(q, qd) + self.model.gravity(q);
         finite_entries("tau", &tau, t)?;
         Ok(tau)
     }

@@ -26,13 +26,7 @@ pub trait Controller<const N: usize> {
     /// # Errors
     /// A non-finite input or output, a `t` that is not the next sample instant, or a failure
     /// of an internal operator (a history built too short for the run).
-    fn control(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        reference: &ReferenceSample<N>,
-    ) -> Result<Vector<N>>;
+    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, reference: &ReferenceSample<N>) -> Result<Vector<N>>;
 
     /// Returns the controller to its state at construction (`t = 0`, initial estimates).
     fn reset(&mut self);

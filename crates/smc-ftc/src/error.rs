@@ -60,11 +60,7 @@ pub(crate) fn positive_entries<const N: usize>(name: &str, v: &robodyn::Vector<N
         .try_for_each(|(i, &x)| positive(format!("{name}[{i}]"), x))
 }
 
-pub(crate) fn finite_entries<const N: usize>(
-    what: &'static str,
-    v: &robodyn::Vector<N>,
-    t: f64,
-) -> Result<()> {
+pub(crate) fn finite_entries<const N: usize>(what: &'static str, v: &robodyn::Vector<N>, t: f64) -> Result<()> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(ControlError::NonFinite {
             what,

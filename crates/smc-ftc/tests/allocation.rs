@@ -41,9 +41,7 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
         let t = k as f64 * ts;
         let r = traj.sample(t);
         let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
-        let tau = ctrl
-            .control(t, &(r.q + wobble), &(r.qd + wobble), &r)
-            .unwrap();
+        let tau = ctrl.control(t, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
         steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
     }
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;

@@ -3,9 +3,7 @@
 use approx::assert_relative_eq;
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
-use smc_ftc::fonftsm::{
-    AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative,
-};
+use smc_ftc::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
 use smc_ftc::reference::{PaperTrajectory3, ReferenceSample, Trajectory};
 use smc_ftc::sig::sig;
 use smc_ftc::{ControlError, Controller};
@@ -66,9 +64,7 @@ fn by_hand(
                 (hist[1] + hist[0] * a) * h.powf(a)
             }
         };
-        out[k] = arm.coriolis_times_qd(&q, &qd) + arm.gravity(&q) + m * r.qdd
-            - integral(&nom_hist)
-            - integral(&f_hist);
+        out[k] = arm.coriolis_times_qd(&q, &qd) + arm.gravity(&q) + m * r.qdd - integral(&nom_hist) - integral(&f_hist);
         let s2 = s.norm_squared();
         beta[0] += h * cfg.gamma[0] * s2;
         beta[1] += h * cfg.gamma[1] * s2 * qn;
@@ -82,23 +78,15 @@ fn first_two_samples_match_the_equations() {
     let traj = PaperTrajectory3::default();
     let refs = [traj.sample(0.0), traj.sample(TS)];
     let states = [
-        (
-            Vector::<3>::new(-0.19, -0.2, 0.15),
-            Vector::<3>::new(0.0, 0.1, -0.2),
-        ),
-        (
-            Vector::<3>::new(-0.185, -0.21, 0.16),
-            Vector::<3>::new(0.3, -0.1, 0.2),
-        ),
+        (Vector::<3>::new(-0.19, -0.2, 0.15), Vector::<3>::new(0.0, 0.1, -0.2)),
+        (Vector::<3>::new(-0.185, -0.21, 0.16), Vector::<3>::new(0.3, -0.1, 0.2)),
     ];
     for alpha in [0.1, 0.3, 0.6] {
         let cfg = config(alpha);
         let expected = by_hand(&cfg, &states, &refs);
         let mut c = controller(cfg);
         for k in 0..2 {
-            let tau = c
-                .control(k as f64 * TS, &states[k].0, &states[k].1, &refs[k])
-                .unwrap();
+            let tau = c.control(k as f64 * TS, &states[k].0, &states[k].1, &refs[k]).unwrap();
             assert_relative_eq!(tau, expected[k], max_relative = 1e-12);
         }
     }
@@ -124,11 +112,7 @@ fn paper_initial_state_gives_the_surface_notes_md_reports() {
 fn readings_are_distinct_options() {
     let r = PaperTrajectory3::default().sample(0.0);
     let q = Vector::<3>::new(-0.1, 0.05, 0.02);
-    let torque = |cfg: FonftsmConfig<3>| {
-        controller(cfg)
-            .control(0.0, &q, &Vector::zeros(), &r)
-            .unwrap()
-    };
+    let torque = |cfg: FonftsmConfig<3>| controller(cfg).control(0.0, &q, &Vector::zeros(), &r).unwrap();
     let paper = torque(config(0.3));
     let standard = torque(FonftsmConfig {
         reaching_law: ReachingLaw::Standard,
@@ -139,10 +123,7 @@ fn readings_are_distinct_options() {
         ..config(0.3)
     });
     assert!((paper - standard).norm() > 1e-3);
-    assert!(
-        (paper - caputo).norm() > 1e-3,
-        "Caputo drops the e(0) t^-α term"
-    );
+    assert!((paper - caputo).norm() > 1e-3, "Caputo drops the e(0) t^-α term");
 
     // Starting on the reference, RL and Caputo coincide.
     let mut rl = controller(config(0.3));
@@ -171,20 +152,12 @@ fn adaptive_modifications() {
             ..config(0.1)
         });
         c.control(0.0, &q, &Vector::zeros(), &r).unwrap();
-        c.control(
-            TS,
-            &q,
-            &Vector::zeros(),
-            &PaperTrajectory3::default().sample(TS),
-        )
-        .unwrap();
+        c.control(TS, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS))
+            .unwrap();
         c.adaptive_estimates().to_vec()
     };
     let plain = run(AdaptiveModification::None);
-    assert!(
-        plain.iter().all(|&b| b > 1.0),
-        "the paper's laws only grow: {plain:?}"
-    );
+    assert!(plain.iter().all(|&b| b > 1.0), "the paper's laws only grow: {plain:?}");
     let dead = run(AdaptiveModification::DeadZone { width: 1e3 });
     assert!(
         dead.iter().all(|&b| (b - 1.0).abs() < 1e-15),
@@ -213,20 +186,8 @@ fn invalid_parameters_are_rejected_by_name() {
             },
             "alpha",
         ),
-        (
-            FonftsmConfig {
-                r: 2.0,
-                ..config(0.1)
-            },
-            "r",
-        ),
-        (
-            FonftsmConfig {
-                r: 1.0,
-                ..config(0.1)
-            },
-            "r",
-        ),
+        (FonftsmConfig { r: 2.0, ..config(0.1) }, "r"),
+        (FonftsmConfig { r: 1.0, ..config(0.1) }, "r"),
         (
             FonftsmConfig {
                 phi: 1.0,
@@ -234,13 +195,7 @@ fn invalid_parameters_are_rejected_by_name() {
             },
             "phi",
         ),
-        (
-            FonftsmConfig {
-                mu: 1.2,
-                ..config(0.1)
-            },
-            "mu",
-        ),
+        (FonftsmConfig { mu: 1.2, ..config(0.1) }, "mu"),
         (
             FonftsmConfig {
                 k1: Vector::<3>::new(1.0, -1.0, 1.0),
@@ -262,13 +217,7 @@ fn invalid_parameters_are_rejected_by_name() {
             },
             "gamma1",
         ),
-        (
-            FonftsmConfig {
-                ts: 0.0,
-                ..config(0.1)
-            },
-            "ts",
-        ),
+        (FonftsmConfig { ts: 0.0, ..config(0.1) }, "ts"),
         (
             FonftsmConfig {
                 adaptation: AdaptiveModification::Sigma { sigma: -1.0 },

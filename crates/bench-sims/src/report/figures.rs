@@ -58,11 +58,8 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
                 .collect();
             if what == Quantity::Tracking {
                 if let Some(longest) = runs.iter().max_by_key(|r| r.trace.t.len()) {
-                    let mut reference = Series::line(
-                        "reference q_d",
-                        longest.trace.t.clone(),
-                        longest.trace.q_ref[j].clone(),
-                    );
+                    let mut reference =
+                        Series::line("reference q_d", longest.trace.t.clone(), longest.trace.q_ref[j].clone());
                     reference.dashed = true;
                     series.push(reference);
                 }
@@ -114,10 +111,7 @@ impl Writer<'_> {
                 Quantity::Torque => "control input",
             };
             let title = format!("Figure {n} ({setting}): {noun}, {}", rec.experiment.id);
-            let caption = format!(
-                "Figure {n}, {noun} — {setting} (experiment `{}`).",
-                rec.experiment.id
-            );
+            let caption = format!("Figure {n}, {noun} — {setting} (experiment `{}`).", rec.experiment.id);
             self.write(
                 &format!("fig{n}_{}", rec.experiment.id),
                 caption,
@@ -136,10 +130,7 @@ fn pick<'a>(rec: &'a ExperimentRecord, labels: &[&str]) -> Vec<&'a RunRecord> {
 }
 
 fn pick_containing<'a>(rec: &'a ExperimentRecord, needle: &str) -> Vec<&'a RunRecord> {
-    rec.runs
-        .iter()
-        .filter(|r| r.label.contains(needle))
-        .collect()
+    rec.runs.iter().filter(|r| r.label.contains(needle)).collect()
 }
 
 fn sampling_figure(rec: &ExperimentRecord) -> Figure {
@@ -151,22 +142,11 @@ fn sampling_figure(rec: &ExperimentRecord) -> Figure {
         .map(|r| r.trace.metrics.diverged_at.unwrap_or(horizon))
         .collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let rmse: Vec<f64> = rec
-        .runs
-        .iter()
-        .map(|r| mean(&r.trace.metrics.rmse))
-        .collect();
+    let rmse: Vec<f64> = rec.runs.iter().map(|r| mean(&r.trace.metrics.rmse)).collect();
     let peak: Vec<f64> = rec
         .runs
         .iter()
-        .map(|r| {
-            r.trace
-                .metrics
-                .peak_torque
-                .iter()
-                .copied()
-                .fold(0.0, f64::max)
-        })
+        .map(|r| r.trace.metrics.peak_torque.iter().copied().fold(0.0, f64::max))
         .collect();
     let points = |label: &str, y: Vec<f64>| {
         let mut s = Series::line(label, ts.clone(), y);
@@ -180,10 +160,7 @@ fn sampling_figure(rec: &ExperimentRecord) -> Figure {
         panels: vec![
             Panel {
                 y_label: "time reached (s)".into(),
-                series: vec![points(
-                    &format!("divergence time ({horizon} s = survived)"),
-                    reached,
-                )],
+                series: vec![points(&format!("divergence time ({horizon} s = survived)"), reached)],
                 log_y: true,
             },
             Panel {
@@ -204,43 +181,23 @@ fn sampling_figure(rec: &ExperimentRecord) -> Figure {
 ///
 /// # Errors
 /// An I/O or plotting failure, naming the file.
-pub fn write_figures(
-    records: &[ExperimentRecord],
-    out: &Path,
-) -> Result<Vec<(&'static str, Vec<FigureFile>)>> {
+pub fn write_figures(records: &[ExperimentRecord], out: &Path) -> Result<Vec<(&'static str, Vec<FigureFile>)>> {
     let dir = out.join("figures");
     std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
     let mut all = Vec::new();
     use Quantity::{Error, Torque, Tracking};
     for rec in records {
-        let mut w = Writer {
-            out,
-            files: Vec::new(),
-        };
+        let mut w = Writer { out, files: Vec::new() };
         let paper = "paper setting";
         let nearest = "nearest non-diverging setting: started on the reference, e(0) = 0";
         match rec.experiment.id {
-            "alpha_sweep" => {
-                w.paper_figures(rec, &pick(rec, &[]), &[(1, Error), (2, Torque)], paper)?
-            }
-            "initial_conditions" => {
-                w.paper_figures(rec, &pick(rec, &[]), &[(3, Tracking), (4, Error)], paper)?
-            }
-            "faults" => w.paper_figures(
-                rec,
-                &pick(rec, &[]),
-                &[(7, Tracking), (8, Error), (9, Torque)],
-                paper,
-            )?,
+            "alpha_sweep" => w.paper_figures(rec, &pick(rec, &[]), &[(1, Error), (2, Torque)], paper)?,
+            "initial_conditions" => w.paper_figures(rec, &pick(rec, &[]), &[(3, Tracking), (4, Error)], paper)?,
+            "faults" => w.paper_figures(rec, &pick(rec, &[]), &[(7, Tracking), (8, Error), (9, Torque)], paper)?,
             "zero_initial_error" => {
                 let sweep = pick(rec, &["alpha=0.1", "alpha=0.3", "alpha=0.6"]);
                 w.paper_figures(rec, &sweep, &[(1, Error), (2, Torque)], nearest)?;
-                w.paper_figures(
-                    rec,
-                    &pick(rec, &["alpha=0.1"]),
-                    &[(3, Tracking), (4, Error)],
-                    nearest,
-                )?;
+                w.paper_figures(rec, &pick(rec, &["alpha=0.1"]), &[(3, Tracking), (4, Error)], nearest)?;
                 w.paper_figures(
                     rec,
                     &pick(rec, &["alpha=0.1+faults"]),
@@ -266,9 +223,7 @@ pub fn write_figures(
                     ("paper_ic", pick_containing(rec, "q0=")),
                     ("zero_ic", pick_containing(rec, "e(0)=0")),
                 ] {
-                    let title = format!(
-                        "Readings of eqs. (14) and (19), α = 0.1 ({suffix}): tracking error"
-                    );
+                    let title = format!("Readings of eqs. (14) and (19), α = 0.1 ({suffix}): tracking error");
                     let caption = format!(
                         "Tracking error under each reading ({}).",
                         if suffix == "paper_ic" {

@@ -14,10 +14,7 @@ fn run_json(run: &RunRecord) -> Value {
         Ok(Value::Object(o)) => o,
         _ => Map::new(),
     };
-    settings.insert(
-        "integrator".into(),
-        json!("rk4-fixed-step, zero-order hold"),
-    );
+    settings.insert("integrator".into(), json!("rk4-fixed-step, zero-order hold"));
     settings.insert(
         "fractional".into(),
         json!({"method": "grunwald-letnikov", "backend": "full"}),
@@ -55,11 +52,7 @@ pub fn metrics_document(records: &[ExperimentRecord]) -> Value {
     let experiments: Map<String, Value> = records
         .iter()
         .map(|rec| {
-            let runs: Map<String, Value> = rec
-                .runs
-                .iter()
-                .map(|r| (r.label.clone(), run_json(r)))
-                .collect();
+            let runs: Map<String, Value> = rec.runs.iter().map(|r| (r.label.clone(), run_json(r))).collect();
             (
                 rec.experiment.id.to_owned(),
                 json!({

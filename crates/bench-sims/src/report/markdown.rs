@@ -118,10 +118,7 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
         .iter()
         .flat_map(|e| e.runs.iter().map(move |r| (e, r)))
         .collect();
-    let diverged: Vec<_> = all
-        .iter()
-        .filter(|(_, r)| r.trace.metrics.diverged)
-        .collect();
+    let diverged: Vec<_> = all.iter().filter(|(_, r)| r.trace.metrics.diverged).collect();
     let _ = writeln!(
         out,
         "## Which runs diverged, when and why\n\n{} of {} runs diverged. For each: the time, what was detected, the \
@@ -143,9 +140,7 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
             m.diverged_at.unwrap_or(f64::NAN),
             cell(d.map_or("", |d| d.reason.as_str())),
             r.trace.initial_surface().map_or("—".into(), |s| list(&s)),
-            r.trace
-                .estimates_after_first_sample()
-                .map_or("—".into(), |s| list(&s)),
+            r.trace.estimates_after_first_sample().map_or("—".into(), |s| list(&s)),
             r.trace.peak_acceleration(5e-3).map_or("—".into(), e3),
             list(&m.peak_torque),
             list(&m.final_estimates),
@@ -174,11 +169,7 @@ fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
             let _ = writeln!(
                 out,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                if j == 0 {
-                    cell(&r.label)
-                } else {
-                    String::new()
-                },
+                if j == 0 { cell(&r.label) } else { String::new() },
                 j + 1,
                 e3(m.rmse[j]),
                 opt(m.rmse_after_2s.as_ref(), j),
@@ -292,22 +283,11 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
             times.join("; ")
         );
     }
-    let Some(zero) = records
-        .iter()
-        .find(|e| e.experiment.id == "zero_initial_error")
-    else {
+    let Some(zero) = records.iter().find(|e| e.experiment.id == "zero_initial_error") else {
         return;
     };
-    let sweep: Vec<&RunRecord> = zero
-        .runs
-        .iter()
-        .filter(|r| r.scenario.faults.is_empty())
-        .collect();
-    let stable: Vec<&RunRecord> = sweep
-        .iter()
-        .copied()
-        .filter(|r| !r.trace.metrics.diverged)
-        .collect();
+    let sweep: Vec<&RunRecord> = zero.runs.iter().filter(|r| r.scenario.faults.is_empty()).collect();
+    let stable: Vec<&RunRecord> = sweep.iter().copied().filter(|r| !r.trace.metrics.diverged).collect();
     for r in sweep.iter().filter(|r| r.trace.metrics.diverged) {
         let _ = writeln!(
             out,
@@ -326,19 +306,10 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
     out.push_str(" lowest |\n|---|");
     out.push_str(&"---|".repeat(stable.len() + 1));
     out.push('\n');
-    let names: Vec<&'static str> = stable[0]
-        .trace
-        .metrics
-        .named()
-        .into_iter()
-        .map(|(n, _)| n)
-        .collect();
+    let names: Vec<&'static str> = stable[0].trace.metrics.named().into_iter().map(|(n, _)| n).collect();
     let mut wins = vec![0usize; stable.len()];
     for name in names {
-        let values: Vec<f64> = stable
-            .iter()
-            .map(|r| metric_mean(&r.trace.metrics, name))
-            .collect();
+        let values: Vec<f64> = stable.iter().map(|r| metric_mean(&r.trace.metrics, name)).collect();
         let best = values
             .iter()
             .enumerate()
@@ -361,9 +332,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
         "\nCount of metrics: {}. The paper's claim that α = 0.1 is best {}.\n",
         verdict.join(", "),
         match stable.iter().zip(&wins).max_by_key(|(_, w)| **w) {
-            Some((r, _))
-                if r.label == "alpha=0.1"
-                    && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
+            Some((r, _)) if r.label == "alpha=0.1" && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
                 "holds here in the count of metrics, in this non-paper setting only".to_owned(),
             Some((r, _)) => format!(
                 "does not hold as a clear win here: {} wins the most metrics (or ties)",
@@ -400,9 +369,7 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
             m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
             e3(mean(&m.rmse)),
             e3(max(&m.peak_torque)),
-            m.max_abs_error_after_2s
-                .as_ref()
-                .map_or("—".into(), |v| e3(max(v))),
+            m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max(v))),
         );
     }
     out.push('\n');
@@ -421,8 +388,7 @@ fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
         let Some(soe) = rec.runs.iter().find(|r| r.label == format!("{stem},soe")) else {
             continue;
         };
-        let check =
-            crate::reproduce::HalvingCheck::compare(&full.trace.metrics, &soe.trace.metrics);
+        let check = crate::reproduce::HalvingCheck::compare(&full.trace.metrics, &soe.trace.metrics);
         let (name, worst) = check.worst().unwrap_or(("—", 0.0));
         let _ = writeln!(out, "| {} | {} | {} |", cell(stem), e3(worst), name);
     }
@@ -430,10 +396,7 @@ fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
 }
 
 /// The whole report.
-pub fn report_markdown(
-    records: &[ExperimentRecord],
-    figures: &[(&'static str, Vec<FigureFile>)],
-) -> String {
+pub fn report_markdown(records: &[ExperimentRecord], figures: &[(&'static str, Vec<FigureFile>)]) -> String {
     let mut out = String::new();
     out.push_str(
         "# FONFTSM-FTC: reproduction of the paper's Section 6\n\n\

@@ -38,10 +38,9 @@ impl Asymptotic {
     fn weight(&self, k: usize) -> f64 {
         let (nu, k) = (self.nu, k as f64);
         let a = nu + 1.0;
-        let log_ratio = (k - nu - 0.5) * (-a / (k + 1.0)).ln_1p() - a * (k + 1.0).ln()
-            + a
-            + stirling_correction(k - nu)
-            - stirling_correction(k + 1.0);
+        let log_ratio =
+            (k - nu - 0.5) * (-a / (k + 1.0)).ln_1p() - a * (k + 1.0).ln() + a + stirling_correction(k - nu)
+                - stirling_correction(k + 1.0);
         self.sign * (log_ratio - self.ln_abs_gamma).exp()
     }
 }

@@ -67,8 +67,7 @@ impl Piece {
                 let p0 = self.c[0] + self.c[1] * v + self.c[2] * v * v;
                 let p1 = self.c[1] + 2.0 * self.c[2] * v;
                 let p2 = 2.0 * self.c[2];
-                -(-lambda * v).exp()
-                    * (p0 / lambda + p1 / (lambda * lambda) + p2 / (lambda * lambda * lambda))
+                -(-lambda * v).exp() * (p0 / lambda + p1 / (lambda * lambda) + p2 / (lambda * lambda * lambda))
             };
             anti(self.b) - anti(self.a)
         }
@@ -213,9 +212,7 @@ impl ProductRule {
     fn direct(&self, m: usize, piece: &Piece) -> f64 {
         match self.kind {
             Kind::Integral => self.c_direct * moment_about(self.alpha - 1.0, m as f64, piece),
-            Kind::Derivative => {
-                self.c_direct * moment_about(-self.alpha, m as f64, &piece.neg_derivative())
-            }
+            Kind::Derivative => self.c_direct * moment_about(-self.alpha, m as f64, &piece.neg_derivative()),
         }
     }
 
@@ -244,14 +241,9 @@ impl ProductRule {
                     continue;
                 }
                 let a = k as f64 - 1.0 - m as f64;
-                let generic = self
-                    .interp
-                    .basis_piece(a)
-                    .map_or(0.0, |p| self.direct(m, &p));
+                let generic = self.interp.basis_piece(a).map_or(0.0, |p| self.direct(m, &p));
                 let actual = if k == n {
-                    self.interp
-                        .first_step_piece(n, m)
-                        .map_or(0.0, |p| self.direct(m, &p))
+                    self.interp.first_step_piece(n, m).map_or(0.0, |p| self.direct(m, &p))
                 } else {
                     0.0
                 };
@@ -273,12 +265,7 @@ impl ProductRule {
     pub(crate) fn soe_density(&self, s: f64) -> f64 {
         let p = self.kernel_exponent();
         let lambda = s.exp();
-        let phi: f64 = self
-            .interp
-            .basis()
-            .iter()
-            .map(|piece| piece.laplace(lambda))
-            .sum();
+        let phi: f64 = self.interp.basis().iter().map(|piece| piece.laplace(lambda)).sum();
         self.c_interior / gamma(-p) * (-p * s).exp() * phi
     }
 }

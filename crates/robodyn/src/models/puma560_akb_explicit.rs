@@ -119,30 +119,18 @@ impl Puma560AkbExplicit {
         let k = &self.constants;
         let t = Trig::new(q);
         // ∂/∂q2 and ∂/∂q3 of M11 (AK&B's b112 and b113).
-        let dm11_2 = -2.0 * k.i3 * t.c2 * t.s2
-            + 2.0 * k.i7 * t.s23 * t.c23
-            + 2.0 * k.i5 * (t.c2 * t.c23 - t.s2 * t.s23)
-            - 2.0 * k.i12 * (t.s2 * t.c23 + t.c2 * t.s23)
-            + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23)
-            + k.i11 * (t.c2 * t.c2 - t.s2 * t.s2);
-        let dm11_3 = 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * t.c2 * t.c23
-            - 2.0 * k.i12 * t.c2 * t.s23
+        let dm11_2 =
+            -2.0 * k.i3 * t.c2 * t.s2 + 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * (t.c2 * t.c23 - t.s2 * t.s23)
+                - 2.0 * k.i12 * (t.s2 * t.c23 + t.c2 * t.s23)
+                + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23)
+                + k.i11 * (t.c2 * t.c2 - t.s2 * t.s2);
+        let dm11_3 = 2.0 * k.i7 * t.s23 * t.c23 + 2.0 * k.i5 * t.c2 * t.c23 - 2.0 * k.i12 * t.c2 * t.s23
             + k.i10 * (t.c23 * t.c23 - t.s23 * t.s23);
         let d13 = -k.i8 * t.s23 + k.i13 * t.c23; // ∂M13/∂q2 = ∂M13/∂q3 = ∂M12/∂q3
         let dm12_2 = k.i4 * t.c2 - k.i8 * t.s23 - k.i9 * t.s2 + k.i13 * t.c23;
         let dm23_3 = k.i5 * t.c3 - k.i12 * t.s3;
         let dm_dq2 = Matrix::<3>::new(dm11_2, dm12_2, d13, dm12_2, 0.0, 0.0, d13, 0.0, 0.0);
-        let dm_dq3 = Matrix::<3>::new(
-            dm11_3,
-            d13,
-            d13,
-            d13,
-            2.0 * dm23_3,
-            dm23_3,
-            d13,
-            dm23_3,
-            0.0,
-        );
+        let dm_dq3 = Matrix::<3>::new(dm11_3, d13, d13, d13, 2.0 * dm23_3, dm23_3, d13, dm23_3, 0.0);
         [Matrix::<3>::zeros(), dm_dq2, dm_dq3]
     }
 }

@@ -22,9 +22,7 @@ impl AdaptiveLaws {
         ];
         match self.modification {
             AdaptiveModification::None => law,
-            AdaptiveModification::Sigma { sigma } => {
-                core::array::from_fn(|i| law[i] - sigma * self.estimates[i])
-            }
+            AdaptiveModification::Sigma { sigma } => core::array::from_fn(|i| law[i] - sigma * self.estimates[i]),
             AdaptiveModification::DeadZone { width } => {
                 if s_norm_sq > width * width {
                     law

@@ -143,10 +143,7 @@ impl<const N: usize> FonftsmConfig<N> {
         for (name, g) in ["gamma0", "gamma1", "gamma_chi"].iter().zip(self.gamma) {
             positive(*name, g)?;
         }
-        for (name, b) in ["beta0_init", "beta1_init", "beta_chi_init"]
-            .iter()
-            .zip(self.beta_init)
-        {
+        for (name, b) in ["beta0_init", "beta1_init", "beta_chi_init"].iter().zip(self.beta_init) {
             if !(b.is_finite() && b >= 0.0) {
                 return bad(name, b, "must be finite and >= 0");
             }

@@ -103,8 +103,8 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
         if c.reaching_law == ReachingLaw::Paper {
             reach.component_mul_assign(&s.abs());
         }
-        let surface_rate = (c.k1 * c.phi).component_mul(&abs_pow(e, c.phi - 1.0))
-            + (c.k2 * c.r).component_mul(&abs_pow(e, c.r - 1.0));
+        let surface_rate =
+            (c.k1 * c.phi).component_mul(&abs_pow(e, c.phi - 1.0)) + (c.k2 * c.r).component_mul(&abs_pow(e, c.r - 1.0));
         reach + surface_rate.component_mul(ed)
     }
 }
@@ -118,13 +118,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         self.config.ts
     }
 
-    fn control(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        r: &ReferenceSample<N>,
-    ) -> Result<Vector<N>> {
+    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
         finite_entries("q", q, t)?;
         finite_entries("qd", qd, t)?;
         self.clock.tick(t)?;
@@ -149,20 +143,16 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
 
         let mut i_nom = Vector::<N>::zeros();
         let mut i_f = Vector::<N>::zeros();
-        self.nominal_integral.step(
-            (m * self.nominal_bracket(&s, &e, &ed)).as_slice(),
-            i_nom.as_mut_slice(),
-        )?;
+        self.nominal_integral
+            .step((m * self.nominal_bracket(&s, &e, &ed)).as_slice(), i_nom.as_mut_slice())?;
         self.fault_integral
             .step((m * s * fault_gain).as_slice(), i_f.as_mut_slice())?;
 
-        let tau_nom =
-            self.model.coriolis_times_qd(q, qd) + self.model.gravity(q) + m * r.qdd - i_nom;
+        let tau_nom = self.model.coriolis_times_qd(q, qd) + self.model.gravity(q) + m * r.qdd - i_nom;
         let tau = tau_nom - i_f;
         finite_entries("tau", &tau, t)?;
 
-        self.adaptive
-            .advance(self.clock.ts(), s.norm_squared(), q_norm);
+        self.adaptive.advance(self.clock.ts(), s.norm_squared(), q_norm);
         self.surface = s;
         Ok(tau)
     }

@@ -31,10 +31,7 @@ fn print_table(rows: &[Row]) {
     // Ratios measured in this run.
     for r in rows.iter().filter(|r| r.name.starts_with("fracal/full/")) {
         let soe_name = r.name.replace("/full/", "/soe/");
-        if let Some(s) = rows
-            .iter()
-            .find(|s| s.name == soe_name && s.history == r.history)
-        {
+        if let Some(s) = rows.iter().find(|s| s.name == soe_name && s.history == r.history) {
             println!(
                 "ratio full/soe {:<12} history {:>8}: {:>10.1}x",
                 r.name.trim_start_matches("fracal/full/"),

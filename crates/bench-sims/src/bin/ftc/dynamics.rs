@@ -32,18 +32,13 @@ pub struct Args {
 fn vector<const N: usize>(what: &str, text: Option<&String>) -> Result<Vector<N>, String> {
     let v = parse_list(what, text.map_or("", String::as_str))?;
     if v.len() != N {
-        return Err(format!(
-            "--{what} has {} values, the model has {N} joints",
-            v.len()
-        ));
+        return Err(format!("--{what} has {} values, the model has {N} joints", v.len()));
     }
     Ok(Vector::<N>::from_column_slice(&v))
 }
 
 fn rows<const N: usize>(m: &Matrix<N>) -> Vec<Vec<f64>> {
-    (0..N)
-        .map(|i| (0..N).map(|j| m[(i, j)]).collect())
-        .collect()
+    (0..N).map(|i| (0..N).map(|j| m[(i, j)]).collect()).collect()
 }
 
 fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(), String> {
@@ -57,8 +52,7 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(),
     let tau = model.inverse_dynamics(&q, &qd, &qdd);
     let vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
     if args.json {
-        let doc =
-            json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau)});
+        let doc = json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau)});
         println!("{doc}");
     } else {
         println!("model {} ({N} joints)", model.name());
@@ -67,21 +61,14 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(),
             for r in rows(mat) {
                 println!(
                     "  {}",
-                    r.iter()
-                        .map(|x| format!("{x:>14.8}"))
-                        .collect::<Vec<_>>()
-                        .join(" ")
+                    r.iter().map(|x| format!("{x:>14.8}")).collect::<Vec<_>>().join(" ")
                 );
             }
         }
         for (name, v) in [("Cqd", &cqd), ("G", &g), ("tau", &tau)] {
             println!(
                 "{name} = {}",
-                vec(v)
-                    .iter()
-                    .map(|x| format!("{x:.8}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                vec(v).iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", ")
             );
         }
     }

@@ -58,9 +58,7 @@ impl Args {
                 tolerance: self.tolerance,
                 window: self.window,
             },
-            "short" => Backend::ShortMemory {
-                window: self.window,
-            },
+            "short" => Backend::ShortMemory { window: self.window },
             "oustaloup" => Backend::Oustaloup {
                 low: self.low,
                 high: self.high.unwrap_or(0.1 * std::f64::consts::PI / self.h),
@@ -89,16 +87,12 @@ pub fn run(args: &Args) -> Result<(), String> {
     if samples.is_empty() {
         return Ok(());
     }
-    let mut op = args
-        .spec(samples.len())
-        .build()
-        .map_err(|e| e.to_string())?;
+    let mut op = args.spec(samples.len()).build().map_err(|e| e.to_string())?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut y = [0.0];
     for (k, &x) in samples.iter().enumerate() {
-        op.step(&[x], &mut y)
-            .map_err(|e| format!("line {}: {e}", k + 1))?;
+        op.step(&[x], &mut y).map_err(|e| format!("line {}: {e}", k + 1))?;
         writeln!(out, "{}", y[0]).map_err(|e| format!("writing stdout: {e}"))?;
     }
     out.flush().map_err(|e| format!("writing stdout: {e}"))

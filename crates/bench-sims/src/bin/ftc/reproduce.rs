@@ -36,10 +36,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     if !args.only.is_empty() {
         let known: Vec<&str> = experiments.iter().map(|e| e.id).collect();
         if let Some(bad) = args.only.iter().find(|id| !known.contains(&id.as_str())) {
-            return Err(format!(
-                "unknown experiment `{bad}` (known: {})",
-                known.join(", ")
-            ));
+            return Err(format!("unknown experiment `{bad}` (known: {})", known.join(", ")));
         }
         experiments.retain(|e| args.only.iter().any(|id| id == e.id));
     }

@@ -1,0 +1,294 @@
+//! Serial chains of revolute and prismatic joints: the model (bodies, joints, inertias,
+//! armature, friction, gravity) and the recursive algorithms on it.
+//!
+//! Every joint moves its body about (revolute) or along (prismatic) the body frame's own
+//! z axis, after a fixed transform from the parent body frame: DH tables of either
+//! convention and URDF files are all brought to this form, so the algorithms only ever see
+//! an axis-aligned motion subspace `S = e_z`.
+
+mod aba;
+mod crba;
+mod dh;
+mod kinematics;
+mod rnea;
+
+use nalgebra::Vector3;
+
+pub use dh::{DhConvention, DhLink, DhTable};
+
+use crate::error::{Result, RobodynError};
+use crate::manipulator::{Manipulator, Matrix, Vector};
+use crate::spatial::{Inertia, Transform, Vec3, rot_z};
+
+/// Revolute or prismatic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointType {
+    /// Rotation about the body's z axis: `θ = q + offset`.
+    Revolute,
+    /// Translation along the body's z axis: `d = q + offset`.
+    Prismatic,
+}
+
+/// One body of a serial chain and the joint that moves it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Name (for messages).
+    pub name: String,
+    /// Fixed pose of the pre-joint frame in the parent body frame.
+    pub pre: Transform,
+    /// Joint type.
+    pub joint: JointType,
+    /// Joint offset: `θ = q + offset` or `d = q + offset`.
+    pub offset: f64,
+    /// The joint's fixed coordinate: `d` of a revolute joint, `θ` of a prismatic one.
+    pub fixed: f64,
+    /// Rigid-body inertia in the body frame.
+    pub inertia: Inertia,
+    /// Reflected rotor inertia `G² Jm` (kg·m²), added to `M_jj`.
+    pub armature: f64,
+    /// Joint-side viscous friction `G² B` (N·m·s/rad).
+    pub viscous: f64,
+    /// Joint-side Coulomb friction `(|G| Tc⁺, |G| Tc⁻)` for positive / negative velocity (N·m;
+    /// `Tc⁻` is negative).
+    pub coulomb: (f64, f64),
+    /// Joint limits (rad or m), if any.
+    pub limits: Option<(f64, f64)>,
+    /// Pose of the conventional link frame (DH frame `j` for standard DH) in the body frame.
+    pub distal: Transform,
+}
+
+impl Body {
+    /// Pose of the body frame in the parent body frame at joint coordinate `q`.
+    #[inline]
+    pub fn pose(&self, q: f64) -> Transform {
+        let (theta, d) = match self.joint {
+            JointType::Revolute => (q + self.offset, self.fixed),
+            JointType::Prismatic => (self.fixed, q + self.offset),
+        };
+        let (s, c) = theta.sin_cos();
+        let pre_e = self.pre.e;
+        Transform {
+            e: pre_e * rot_z(c, s),
+            r: self.pre.r + pre_e.column(2) * d,
+        }
+    }
+
+    /// The torque friction applies to the joint at velocity `qd` (negative for `qd > 0`).
+    pub fn friction(&self, qd: f64) -> f64 {
+        let coulomb = if qd > 0.0 {
+            self.coulomb.0
+        } else if qd < 0.0 {
+            self.coulomb.1
+        } else {
+            0.0
+        };
+        -(self.viscous * qd + coulomb)
+    }
+}
+
+/// A serial manipulator with `N` joints: bodies, gravity, base and tool.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialChain<const N: usize> {
+    name: String,
+    bodies: [Body; N],
+    /// Gravity in the base frame (m/s²).
+    gravity: Vec3,
+    /// Pose of the base frame in the world (kinematics only).
+    base: Transform,
+    /// Pose of the tool frame in the last link frame.
+    tool: Transform,
+}
+
+impl<const N: usize> SerialChain<N> {
+    /// A chain from its bodies.
+    ///
+    /// # Errors
+    /// [`RobodynError::InvalidModel`] if a body has a negative or non-finite mass, armature or
+    /// friction, or an inertia that is not symmetric positive semi-definite about its centre.
+    pub fn new(name: impl Into<String>, bodies: [Body; N], gravity: [f64; 3]) -> Result<Self> {
+        let name = name.into();
+        for b in &bodies {
+            validate_body(&name, b)?;
+        }
+        if gravity.iter().any(|g| !g.is_finite()) {
+            return Err(RobodynError::InvalidModel {
+                model: name,
+                reason: "gravity must be finite".into(),
+            });
+        }
+        Ok(Self {
+            name,
+            bodies,
+            gravity: Vector3::from(gravity),
+            base: Transform::identity(),
+            tool: Transform::identity(),
+        })
+    }
+
+    /// The bodies, base first.
+    pub fn bodies(&self) -> &[Body; N] {
+        &self.bodies
+    }
+
+    /// Gravity in the base frame (m/s²).
+    pub fn gravity_vector(&self) -> [f64; 3] {
+        self.gravity.into()
+    }
+
+    /// The same chain with another gravity vector (base frame, m/s²).
+    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Self {
+        self.gravity = Vector3::from(gravity);
+        self
+    }
+
+    /// The same chain with a base pose (world ← base) and a tool pose (last link ← tool).
+    pub fn with_base_and_tool(mut self, base: Transform, tool: Transform) -> Self {
+        self.base = base;
+        self.tool = tool;
+        self
+    }
+
+    /// The same chain under another name.
+    pub fn renamed(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The rigid-body part only: armature and friction removed.
+    pub fn rigid(&self) -> Self {
+        let mut c = self.clone();
+        for b in &mut c.bodies {
+            b.armature = 0.0;
+            b.viscous = 0.0;
+            b.coulomb = (0.0, 0.0);
+        }
+        c
+    }
+
+    /// The same chain without friction (armature kept).
+    pub fn without_friction(&self) -> Self {
+        let mut c = self.clone();
+        for b in &mut c.bodies {
+            b.viscous = 0.0;
+            b.coulomb = (0.0, 0.0);
+        }
+        c
+    }
+
+    /// The first `M` joints of a longer chain, the rest removed with their masses.
+    ///
+    /// # Errors
+    /// [`RobodynError::InvalidModel`] if `M > L`.
+    pub fn truncated<const L: usize>(chain: &SerialChain<L>, name: impl Into<String>) -> Result<Self> {
+        if N > L {
+            return Err(RobodynError::InvalidModel {
+                model: chain.name.clone(),
+                reason: format!("cannot keep {N} of {L} joints"),
+            });
+        }
+        Ok(Self {
+            name: name.into(),
+            bodies: core::array::from_fn(|j| chain.bodies[j].clone()),
+            gravity: chain.gravity,
+            base: chain.base,
+            tool: Transform::identity(),
+        })
+    }
+
+    /// The first `M` joints of a longer chain with the others locked at `locked` and their
+    /// bodies rigidly attached to body `M` (their armature and friction dropped).
+    ///
+    /// # Errors
+    /// [`RobodynError::InvalidModel`] if `M > L` or `locked` does not have `L − M` entries.
+    pub fn locked<const L: usize>(chain: &SerialChain<L>, locked: &[f64], name: impl Into<String>) -> Result<Self> {
+        let mut c = Self::truncated(chain, name)?;
+        if locked.len() != L - N || N == 0 {
+            return Err(RobodynError::InvalidModel {
+                model: chain.name.clone(),
+                reason: format!(
+                    "locking joints {}..{L} needs {} angles, got {}",
+                    N + 1,
+                    L - N,
+                    locked.len()
+                ),
+            });
+        }
+        // Pose of each locked body in body N−1's frame, and its inertia there.
+        let mut pose = Transform::identity();
+        let mut lumped = c.bodies[N - 1].inertia;
+        for (k, &q) in locked.iter().enumerate() {
+            let body = &chain.bodies[N + k];
+            pose = pose.compose(&body.pose(q));
+            lumped += body.inertia.to_parent(&pose);
+        }
+        c.bodies[N - 1].inertia = lumped;
+        Ok(c)
+    }
+}
+
+fn validate_body(model: &str, b: &Body) -> Result<()> {
+    let bad = |reason: String| {
+        Err(RobodynError::InvalidModel {
+            model: model.to_owned(),
+            reason,
+        })
+    };
+    let i = &b.inertia;
+    if !(i.m.is_finite() && i.m >= 0.0) {
+        return bad(format!("body `{}`: mass {} must be finite and >= 0", b.name, i.m));
+    }
+    for (what, v) in [("armature", b.armature), ("viscous friction", b.viscous)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return bad(format!("body `{}`: {what} {v} must be finite and >= 0", b.name));
+        }
+    }
+    let ic = i.inertia_about_com();
+    if ic.iter().any(|x| !x.is_finite()) || (ic - ic.transpose()).abs().max() > 1e-9 * ic.abs().max().max(1.0) {
+        return bad(format!("body `{}`: inertia must be finite and symmetric", b.name));
+    }
+    let eig = ic.symmetric_eigenvalues();
+    if eig.min() < -1e-9 * eig.max().abs().max(1e-12) {
+        return bad(format!(
+            "body `{}`: inertia about the centre of mass is not positive semi-definite",
+            b.name
+        ));
+    }
+    Ok(())
+}
+
+impl<const N: usize> Manipulator<N> for SerialChain<N> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn mass_matrix(&self, q: &Vector<N>) -> Matrix<N> {
+        self.crba(q)
+    }
+
+    fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
+        self.coriolis_by_polarization(q, qd)
+    }
+
+    fn coriolis_times_qd(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        self.rnea_core(q, qd, &Vector::zeros(), false)
+    }
+
+    fn gravity(&self, q: &Vector<N>) -> Vector<N> {
+        self.gravity_torque(q)
+    }
+
+    fn friction(&self, qd: &Vector<N>) -> Vector<N> {
+        Vector::from_fn(|j, _| self.bodies[j].friction(qd[j]))
+    }
+
+    fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
+        self.rnea(q, qd, qdd)
+    }
+
+    fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
+        crate::manipulator::check_finite("q", q)?;
+        crate::manipulator::check_finite("qd", qd)?;
+        crate::manipulator::check_finite("tau", tau)?;
+        self.aba(q, qd, tau)
+    }
+}
