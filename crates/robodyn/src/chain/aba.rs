@@ -74,7 +74,7 @@ impl<const N: usize> SerialChain<N> {
             let k = axis(j);
             u[j] = ia[j].column(k).into_owned();
             d[j] = u[j][k] + self.bodies[j].armature;
-            if !(d[j] > 0.0) {
+            if d[j].is_nan() || d[j] <= 0.0 {
                 return Err(RobodynError::NotPositiveDefinite {
                     q: q.iter().copied().collect(),
                 });
