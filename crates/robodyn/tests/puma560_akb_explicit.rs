@@ -184,3 +184,63 @@ fn catalog_lists_and_builds_the_model() {
     let robodyn::catalog::AnyModel::Dof3(m) = robodyn::catalog::model("puma560-akb-explicit").unwrap();
     assert_abs_diff_eq!(m.mass_matrix(&Vector::zeros())[(2, 2)], 1.16, epsilon = 1e-15);
 }
+
+/// The AK&B link table built through the general algorithms, wrist locked at zero, against
+/// REFERENCES.md §3.2 "reference values from the toolbox AK&B link table (CRBA, armature
+/// included)", printed to 5–6 digits.
+#[test]
+fn akb_link_table_model_against_its_reference_values() {
+    let dh = robodyn::models::puma560::akb_mdh_3dof_wrist_locked().unwrap();
+    let cases: [([f64; 3], [[f64; 3]; 3], [f64; 3]); 3] = [
+        ([0.0, 0.0, 0.0], [[4.27397, -0.11074, -0.13449], [-0.11074, 6.79669, 0.30529], [-0.13449, 0.30529, 1.17867]], [0.0, -36.98581, 0.24893]),
+        (
+            [0.0, 0.0, std::f64::consts::FRAC_PI_2],
+            [[5.34359, 0.01994, -0.00381], [0.01994, 7.56534, 0.68961], [-0.00381, 0.68961, 1.17867]],
+            [0.0, -45.7172, -8.48246],
+        ),
+        ([0.3, -0.7, 1.1], [[3.883, -0.55191, -0.12536], [-0.55191, 7.47416, 0.64402], [-0.12536, 0.64402, 1.17867]], [0.0, -32.21243, -3.07395]),
+    ];
+    for (q, m, g) in cases {
+        let q = Vector::<3>::from(q);
+        let mm = dh.mass_matrix(&q);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_abs_diff_eq!(mm[(i, j)], m[i][j], epsilon = 6e-4);
+            }
+        }
+        assert_abs_diff_eq!(dh.gravity(&q), Vector::<3>::from(g), epsilon = 6e-4);
+    }
+}
+
+proptest! {
+    /// The closed form with the constants fitted from the link table equals the general
+    /// algorithm on that table, to the 3–4 digits the constants are given with.
+    #[test]
+    fn closed_form_equals_general_algorithm(q in angles(), qd in rates()) {
+        let dh = robodyn::models::puma560::akb_mdh_3dof_wrist_locked().unwrap();
+        let cf = Puma560AkbExplicit { constants: AkbConstants::toolbox_link_table() };
+        prop_assert!((dh.mass_matrix(&q) - cf.mass_matrix(&q)).abs().max() < 2e-3);
+        prop_assert!((dh.gravity(&q) - cf.gravity(&q)).abs().max() < 2e-2);
+        let scale = 1.0 + qd.norm_squared();
+        prop_assert!((dh.coriolis_times_qd(&q, &qd) - cf.coriolis_times_qd(&q, &qd)).abs().max() < 4e-3 * scale);
+    }
+}
+
+/// With AK&B's published constants the closed form is a (documented) different arm: M11 is
+/// about 0.33 kg·m² smaller than the link table's at q = 0, from I1 and I3.
+#[test]
+fn published_constants_differ_from_the_link_table_in_i1_and_i3() {
+    let dh = robodyn::models::puma560::akb_mdh_3dof_wrist_locked().unwrap();
+    let published = arm();
+    let dm = dh.mass_matrix(&Vector::zeros()) - published.mass_matrix(&Vector::zeros());
+    assert!((0.30..0.40).contains(&dm[(0, 0)]), "ΔM11 = {}", dm[(0, 0)]);
+    let k = AkbConstants::default();
+    let t = AkbConstants::toolbox_link_table();
+    assert_abs_diff_eq!(dm[(0, 0)], (t.im1_i1 - k.im1_i1) + (t.i3 - k.i3) + 2.0 * (t.i12 - k.i12), epsilon = 2e-3);
+    // The rigid variant removes the published rotor inertias.
+    let rigid = Puma560AkbExplicit { constants: k.rigid() }.mass_matrix(&Vector::zeros());
+    let full = published.mass_matrix(&Vector::zeros());
+    for (j, a) in AkbConstants::ARMATURE.iter().enumerate() {
+        assert_abs_diff_eq!(full[(j, j)] - rigid[(j, j)], *a, epsilon = 1e-12);
+    }
+}

@@ -25,3 +25,18 @@ impl<const N: usize> SerialChain<N> {
         }
     }
 }
+
+impl<const N: usize> SerialChain<N> {
+    /// Potential energy `P(q) = −Σ_j m_j g · c_j(q)` (J), centres of mass in the base frame;
+    /// `G(q) = ∂P/∂q`.
+    pub fn potential_energy(&self, q: &Vector<N>) -> f64 {
+        let mut pose = crate::spatial::Transform::identity();
+        let mut p = 0.0;
+        for (j, b) in self.bodies.iter().enumerate() {
+            pose = pose.compose(&b.pose(q[j]));
+            let c = pose.point(&b.inertia.com());
+            p -= b.inertia.m * self.gravity.dot(&c);
+        }
+        p
+    }
+}

@@ -246,8 +246,11 @@ fn validate_body(model: &str, b: &Body) -> Result<()> {
     if ic.iter().any(|x| !x.is_finite()) || (ic - ic.transpose()).abs().max() > 1e-9 * ic.abs().max().max(1.0) {
         return bad(format!("body `{}`: inertia must be finite and symmetric", b.name));
     }
+    // Tolerance at the scale of the inertia about the origin (a point mass has I_com = 0 up
+    // to the rounding of the parallel-axis terms).
+    let scale = i.io.abs().max().max(ic.abs().max()).max(1e-12);
     let eig = ic.symmetric_eigenvalues();
-    if eig.min() < -1e-9 * eig.max().abs().max(1e-12) {
+    if eig.min() < -1e-9 * scale {
         return bad(format!(
             "body `{}`: inertia about the centre of mass is not positive semi-definite",
             b.name

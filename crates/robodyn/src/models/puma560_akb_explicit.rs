@@ -72,6 +72,54 @@ impl Default for AkbConstants {
     }
 }
 
+impl AkbConstants {
+    /// The same constants fitted from the toolbox's AK&B link table (`mdl_puma560akb`,
+    /// REFERENCES.md §3.2, right column, 3–4 significant digits).
+    ///
+    /// They agree with the published constants on `I4, I5, I7…I13` and `g1…g4` within AK&B's
+    /// tolerances, but not on `I1` and `I3`: the link table gives `Im1 + I1 = 2.694` against
+    /// the published 2.57 and `I3 = 1.602` against 1.38, so `M11` of the link-table arm is
+    /// about 0.33 kg·m² (8 %) larger at `q = 0`. AK&B measured the explicit-model constants and
+    /// the link parameters separately (the explicit constants fold in effects, such as link 1's
+    /// and the motors' inertias about axis 1, that the link table does not carry); `I6` and
+    /// the armature terms also differ slightly (`Im2 + I2 + I6` 6.819 vs 6.79, `Im3 + I6` 1.179
+    /// vs 1.16).
+    pub fn toolbox_link_table() -> Self {
+        Self {
+            im1_i1: 2.694,
+            im2_i2_i6: 6.819,
+            im3_i6: 1.179,
+            i3: 1.602,
+            i4: 0.690,
+            i5: 0.373,
+            i6: 0.316,
+            i7: 0.301,
+            i8: -0.1345,
+            i9: 0.0238,
+            i10: -0.0215,
+            i11: -0.0142,
+            i12: -0.0110,
+            i13: -0.00381,
+            g1: -37.235,
+            g2: -8.482,
+            g3: 1.024,
+            g4: 0.249,
+        }
+    }
+
+    /// AK&B's published rotor (armature) inertias `Im1, Im2, Im3` (kg·m²), included in
+    /// `im1_i1`, `im2_i2_i6` and `im3_i6`.
+    pub const ARMATURE: [f64; 3] = [1.14, 4.71, 0.827];
+
+    /// The rigid-body part only: the published armature inertias removed from the diagonal.
+    pub fn rigid(mut self) -> Self {
+        self.im1_i1 -= Self::ARMATURE[0];
+        self.im2_i2_i6 -= Self::ARMATURE[1];
+        self.im3_i6 -= Self::ARMATURE[2];
+        self
+    }
+}
+
 /// PUMA 560 joints 1–3, AK&B explicit closed form (`puma560-akb-explicit`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Puma560AkbExplicit {
