@@ -52,6 +52,15 @@ pub trait Uncertainty<const N: usize>: Send + Sync {
     fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
 }
 
+impl<const N: usize, U: Uncertainty<N> + ?Sized> Uncertainty<N> for Box<U> {
+    fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        (**self).friction(q, qd)
+    }
+    fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        (**self).load(q, qd)
+    }
+}
+
 /// No friction, no disturbance.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoUncertainty;

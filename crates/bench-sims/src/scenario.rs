@@ -1,15 +1,19 @@
 //! Scenarios: one closed-loop run described as plain, serializable data.
 
 use faults::{Basis, FaultEffect, FaultSet, JointFault, Term, TimeProfile, Variable};
-use robodyn::Vector;
+use std::sync::Arc;
+
 use robodyn::catalog::{self, AnyModel};
+use robodyn::{Manipulator, Vector};
 use serde::{Deserialize, Serialize};
 use smc_ftc::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
-use smc_ftc::reference::{PaperTrajectory3, TimeScaleReading};
+use smc_ftc::reference::{
+    Feng2002Trajectory, PaperTrajectory3, ReferenceSample, Sinusoid, TimeScaleReading, Trajectory,
+};
 use smc_ftc::{ComputedTorque, Controller};
 
 use crate::error::{Result, SimError};
-use crate::plant::{ManipulatorPlant, NoUncertainty, PaperUncertainty3, State};
+use crate::plant::{ManipulatorPlant, NoUncertainty, PaperUncertainty3, State, Uncertainty};
 use crate::sim::{SimSettings, simulate};
 use crate::trace::Trace;
 
@@ -57,6 +61,24 @@ pub struct Readings {
     pub trajectory: TimeScaleReading,
 }
 
+/// The reference trajectory of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TrajectoryKind {
+    /// The paper's §6.1 trajectory (3 joints).
+    #[default]
+    Paper,
+    /// The two-link benchmark trajectory (REFERENCES.md §2.4, 2 joints).
+    Feng2002,
+    /// `q_d,i = q0_i + amplitude sin(ω t + i π/N)` (any number of joints).
+    Sinusoid {
+        /// Amplitude (rad).
+        amplitude: f64,
+        /// Angular frequency (rad/s).
+        omega: f64,
+    },
+}
+
 /// One closed-loop run, as data (all SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
@@ -78,8 +100,13 @@ pub struct Scenario {
     pub qd0: Vec<f64>,
     /// Actuator faults.
     pub faults: Vec<JointFault>,
-    /// Plant model (a `robodyn::catalog` name); the controller's nominal model is the same.
+    /// Plant model (a `robodyn::catalog` name, with its armature and friction); the
+    /// controller's nominal model is the same model (its friction stays unknown to the
+    /// controller: FONFTSM-FTC uses only `M`, `C q̇` and `G`).
     pub model: String,
+    /// Reference trajectory.
+    #[serde(default)]
+    pub trajectory: TrajectoryKind,
     /// Friction and load.
     pub uncertainty: UncertaintyKind,
     /// Readings of the ambiguous equations.
@@ -144,6 +171,7 @@ impl Scenario {
             q0,
             faults: Vec::new(),
             model: robodyn::models::Puma560AkbExplicit::NAME.to_owned(),
+            trajectory: TrajectoryKind::Paper,
             uncertainty: UncertaintyKind::PaperSection61,
             readings: Readings::default(),
             fractional_method: fracal::Method::GrunwaldLetnikov,
@@ -172,31 +200,31 @@ impl Scenario {
     /// Runs the scenario.
     ///
     /// # Errors
-    /// An invalid scenario (unknown model, wrong vector lengths, bad parameters). A
-    /// divergence is a result, in the returned trace.
+    /// An invalid scenario (unknown model, wrong vector lengths, a trajectory or uncertainty
+    /// that does not fit the model, bad parameters). A divergence is a result, in the trace.
     pub fn run(&self) -> Result<Trace> {
         match catalog::model(&self.model)? {
-            AnyModel::Dof3(model) => self.run_dof3(model),
+            AnyModel::Dof2(m) => self.run_generic::<2>(Arc::from(m)),
+            AnyModel::Dof3(m) => self.run_generic::<3>(Arc::from(m)),
+            AnyModel::Dof6(m) => self.run_generic::<6>(Arc::from(m)),
         }
     }
 
-    fn run_dof3(&self, model: Box<dyn robodyn::Manipulator<3> + Send + Sync>) -> Result<Trace> {
+    fn run_generic<const N: usize>(&self, model: Arc<dyn Manipulator<N> + Send + Sync>) -> Result<Trace> {
         let x0 = State {
-            q: vector3("q0", &self.q0)?,
-            qd: vector3("qd0", &self.qd0)?,
+            q: vector::<N>("q0", &self.q0)?,
+            qd: vector::<N>("qd0", &self.qd0)?,
         };
-        let faults = FaultSet::new(3, self.faults.clone())?;
+        let faults = FaultSet::new(N, self.faults.clone())?;
         let settings = SimSettings {
             ts: self.ts,
             h: self.h,
             horizon: self.horizon,
             ..SimSettings::new(self.horizon)
         };
-        let trajectory = PaperTrajectory3 {
-            reading: self.readings.trajectory,
-        };
-        let nominal = catalog_model3(&self.model)?;
-        let mut controller: Box<dyn Controller<3>> = match self.controller {
+        let trajectory = self.trajectory_for::<N>()?;
+        let nominal = Arc::clone(&model);
+        let mut controller: Box<dyn Controller<N>> = match self.controller {
             ControllerKind::FonftsmFtc => {
                 let alpha = self
                     .alpha
@@ -218,32 +246,98 @@ impl Scenario {
                 Box::new(ComputedTorque::critically_damped(nominal, omega, self.ts)?)
             }
         };
-        let outcome = match self.uncertainty {
-            UncertaintyKind::None => {
-                let plant = ManipulatorPlant::new(model, NoUncertainty, faults)?;
-                simulate(&plant, controller.as_mut(), &trajectory, x0, settings)?
-            }
+        let uncertainty: Box<dyn Uncertainty<N> + Send + Sync> = match self.uncertainty {
+            UncertaintyKind::None => Box::new(NoUncertainty),
+            UncertaintyKind::PaperSection61 if N == 3 => Box::new(Joints3(PaperUncertainty3)),
             UncertaintyKind::PaperSection61 => {
-                let plant = ManipulatorPlant::new(model, PaperUncertainty3, faults)?;
-                simulate(&plant, controller.as_mut(), &trajectory, x0, settings)?
+                return Err(SimError::Scenario(format!(
+                    "the §6.1 uncertainty is for 3 joints, `{}` has {N}",
+                    self.model
+                )));
             }
         };
+        let plant = ManipulatorPlant::new(model, uncertainty, faults)?;
+        let outcome = simulate(&plant, controller.as_mut(), trajectory.as_ref(), x0, settings)?;
         Ok(Trace::from_outcome(&outcome, controller.estimate_names()))
     }
-}
 
-fn catalog_model3(name: &str) -> Result<Box<dyn robodyn::Manipulator<3> + Send + Sync>> {
-    match catalog::model(name)? {
-        AnyModel::Dof3(m) => Ok(m),
+    fn trajectory_for<const N: usize>(&self) -> Result<Box<dyn Trajectory<N>>> {
+        match self.trajectory {
+            TrajectoryKind::Paper if N == 3 => Ok(Box::new(Joints3(PaperTrajectory3 {
+                reading: self.readings.trajectory,
+            }))),
+            TrajectoryKind::Feng2002 if N == 2 => Ok(Box::new(Joints2(Feng2002Trajectory))),
+            TrajectoryKind::Sinusoid { amplitude, omega } => {
+                if !(amplitude.is_finite() && omega.is_finite() && omega > 0.0) {
+                    return Err(SimError::Scenario(
+                        "a sinusoid needs a finite amplitude and omega > 0".into(),
+                    ));
+                }
+                let q0 = vector::<N>("q0", &self.q0)?;
+                Ok(Box::new(Sinusoid {
+                    offset: q0,
+                    amplitude: Vector::repeat(amplitude),
+                    omega,
+                }))
+            }
+            other => Err(SimError::Scenario(format!(
+                "trajectory {other:?} does not fit `{}` ({N} joints)",
+                self.model
+            ))),
+        }
     }
 }
 
-fn vector3(what: &str, v: &[f64]) -> Result<Vector<3>> {
-    if v.len() != 3 {
+/// A 3-joint trajectory or uncertainty seen as one of `N` joints (checked `N == 3` before).
+struct Joints3<T>(T);
+/// A 2-joint trajectory seen as one of `N` joints (checked `N == 2` before).
+struct Joints2<T>(T);
+
+fn widen<const M: usize, const N: usize>(v: &Vector<M>) -> Vector<N> {
+    Vector::from_fn(|i, _| v[i])
+}
+
+fn narrow<const N: usize, const M: usize>(v: &Vector<N>) -> Vector<M> {
+    Vector::from_fn(|i, _| v[i])
+}
+
+impl<const N: usize, T: Trajectory<3>> Trajectory<N> for Joints3<T> {
+    fn sample(&self, t: f64) -> ReferenceSample<N> {
+        let r = self.0.sample(t);
+        ReferenceSample {
+            q: widen(&r.q),
+            qd: widen(&r.qd),
+            qdd: widen(&r.qdd),
+        }
+    }
+}
+
+impl<const N: usize, T: Trajectory<2>> Trajectory<N> for Joints2<T> {
+    fn sample(&self, t: f64) -> ReferenceSample<N> {
+        let r = self.0.sample(t);
+        ReferenceSample {
+            q: widen(&r.q),
+            qd: widen(&r.qd),
+            qdd: widen(&r.qdd),
+        }
+    }
+}
+
+impl<const N: usize, U: Uncertainty<3>> Uncertainty<N> for Joints3<U> {
+    fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        widen(&self.0.friction(&narrow(q), &narrow(qd)))
+    }
+    fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        widen(&self.0.load(&narrow(q), &narrow(qd)))
+    }
+}
+
+fn vector<const N: usize>(what: &str, v: &[f64]) -> Result<Vector<N>> {
+    if v.len() != N {
         return Err(SimError::Scenario(format!(
-            "`{what}` has {} entries, the model has 3 joints",
+            "`{what}` has {} entries, the model has {N} joints",
             v.len()
         )));
     }
-    Ok(Vector::<3>::from_column_slice(v))
+    Ok(Vector::<N>::from_column_slice(v))
 }

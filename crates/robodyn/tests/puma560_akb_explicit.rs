@@ -181,8 +181,16 @@ fn catalog_lists_and_builds_the_model() {
     let names: Vec<_> = robodyn::catalog::MODELS.iter().map(|m| m.name).collect();
     assert!(names.contains(&"puma560-akb-explicit"));
     assert!(robodyn::catalog::model("nope").is_err());
-    let robodyn::catalog::AnyModel::Dof3(m) = robodyn::catalog::model("puma560-akb-explicit").unwrap();
+    let robodyn::catalog::AnyModel::Dof3(m) = robodyn::catalog::model("puma560-akb-explicit").unwrap() else {
+        panic!("a 3-joint model")
+    };
     assert_abs_diff_eq!(m.mass_matrix(&Vector::zeros())[(2, 2)], 1.16, epsilon = 1e-15);
+    for info in robodyn::catalog::MODELS {
+        for rigid in [false, true] {
+            let model = robodyn::catalog::model_with(info.name, rigid).unwrap();
+            assert_eq!(model.dof(), info.dof, "{}", info.name);
+        }
+    }
 }
 
 /// The AK&B link table built through the general algorithms, wrist locked at zero, against
@@ -192,13 +200,33 @@ fn catalog_lists_and_builds_the_model() {
 fn akb_link_table_model_against_its_reference_values() {
     let dh = robodyn::models::puma560::akb_mdh_3dof_wrist_locked().unwrap();
     let cases: [([f64; 3], [[f64; 3]; 3], [f64; 3]); 3] = [
-        ([0.0, 0.0, 0.0], [[4.27397, -0.11074, -0.13449], [-0.11074, 6.79669, 0.30529], [-0.13449, 0.30529, 1.17867]], [0.0, -36.98581, 0.24893]),
+        (
+            [0.0, 0.0, 0.0],
+            [
+                [4.27397, -0.11074, -0.13449],
+                [-0.11074, 6.79669, 0.30529],
+                [-0.13449, 0.30529, 1.17867],
+            ],
+            [0.0, -36.98581, 0.24893],
+        ),
         (
             [0.0, 0.0, std::f64::consts::FRAC_PI_2],
-            [[5.34359, 0.01994, -0.00381], [0.01994, 7.56534, 0.68961], [-0.00381, 0.68961, 1.17867]],
+            [
+                [5.34359, 0.01994, -0.00381],
+                [0.01994, 7.56534, 0.68961],
+                [-0.00381, 0.68961, 1.17867],
+            ],
             [0.0, -45.7172, -8.48246],
         ),
-        ([0.3, -0.7, 1.1], [[3.883, -0.55191, -0.12536], [-0.55191, 7.47416, 0.64402], [-0.12536, 0.64402, 1.17867]], [0.0, -32.21243, -3.07395]),
+        (
+            [0.3, -0.7, 1.1],
+            [
+                [3.883, -0.55191, -0.12536],
+                [-0.55191, 7.47416, 0.64402],
+                [-0.12536, 0.64402, 1.17867],
+            ],
+            [0.0, -32.21243, -3.07395],
+        ),
     ];
     for (q, m, g) in cases {
         let q = Vector::<3>::from(q);
@@ -236,7 +264,11 @@ fn published_constants_differ_from_the_link_table_in_i1_and_i3() {
     assert!((0.30..0.40).contains(&dm[(0, 0)]), "ΔM11 = {}", dm[(0, 0)]);
     let k = AkbConstants::default();
     let t = AkbConstants::toolbox_link_table();
-    assert_abs_diff_eq!(dm[(0, 0)], (t.im1_i1 - k.im1_i1) + (t.i3 - k.i3) + 2.0 * (t.i12 - k.i12), epsilon = 2e-3);
+    assert_abs_diff_eq!(
+        dm[(0, 0)],
+        (t.im1_i1 - k.im1_i1) + (t.i3 - k.i3) + 2.0 * (t.i12 - k.i12),
+        epsilon = 2e-3
+    );
     // The rigid variant removes the published rotor inertias.
     let rigid = Puma560AkbExplicit { constants: k.rigid() }.mass_matrix(&Vector::zeros());
     let full = published.mass_matrix(&Vector::zeros());

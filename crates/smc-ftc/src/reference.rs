@@ -82,3 +82,45 @@ impl<const N: usize> Trajectory<N> for SetPoint<N> {
         }
     }
 }
+
+/// The reference of the two-link benchmark lineage (Feng, Yu & Man 2002; REFERENCES.md §2.4):
+///
+/// ```text
+/// q_d1 = 1.25 − (7/5) e^{−t} + (7/20) e^{−4t},   q_d2 = 1.25 + e^{−t} − (1/4) e^{−4t}
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Feng2002Trajectory;
+
+impl Trajectory<2> for Feng2002Trajectory {
+    fn sample(&self, t: f64) -> ReferenceSample<2> {
+        let (e1, e4) = ((-t).exp(), (-4.0 * t).exp());
+        ReferenceSample {
+            q: Vector::<2>::new(1.25 - 1.4 * e1 + 0.35 * e4, 1.25 + e1 - 0.25 * e4),
+            qd: Vector::<2>::new(1.4 * e1 - 1.4 * e4, -e1 + e4),
+            qdd: Vector::<2>::new(-1.4 * e1 + 5.6 * e4, e1 - 4.0 * e4),
+        }
+    }
+}
+
+/// `q_d,i = offset_i + amplitude_i sin(ω t + φ_i)` with `φ_i = i π/N` (any number of joints).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sinusoid<const N: usize> {
+    /// Centre of each joint's oscillation (rad).
+    pub offset: Vector<N>,
+    /// Amplitude (rad).
+    pub amplitude: Vector<N>,
+    /// Angular frequency ω (rad/s).
+    pub omega: f64,
+}
+
+impl<const N: usize> Trajectory<N> for Sinusoid<N> {
+    fn sample(&self, t: f64) -> ReferenceSample<N> {
+        let w = self.omega;
+        let phase = |i: usize| w * t + i as f64 * core::f64::consts::PI / N as f64;
+        ReferenceSample {
+            q: Vector::from_fn(|i, _| self.offset[i] + self.amplitude[i] * phase(i).sin()),
+            qd: Vector::from_fn(|i, _| self.amplitude[i] * w * phase(i).cos()),
+            qdd: Vector::from_fn(|i, _| -self.amplitude[i] * w * w * phase(i).sin()),
+        }
+    }
+}

@@ -185,7 +185,13 @@ impl Puma560AkbExplicit {
 
 impl Manipulator<3> for Puma560AkbExplicit {
     fn name(&self) -> &str {
-        Self::NAME
+        if self.constants == AkbConstants::default() {
+            Self::NAME
+        } else if self.constants == AkbConstants::toolbox_link_table() {
+            "puma560-akb-explicit-toolbox-constants"
+        } else {
+            "puma560-akb-explicit (modified constants)"
+        }
     }
 
     fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {

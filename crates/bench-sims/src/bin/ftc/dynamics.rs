@@ -24,9 +24,12 @@ pub struct Args {
     /// Joint accelerations (rad/s²), comma-separated.
     #[arg(long, allow_hyphen_values = true, required_unless_present = "list")]
     qdd: Option<String>,
-    /// One JSON object with keys M, C, Cqd, G, tau.
+    /// One JSON object with keys M, C, Cqd, G, tau (and friction).
     #[arg(long)]
     json: bool,
+    /// Drop the model's armature (reflected rotor inertia) and friction: the rigid-body part.
+    #[arg(long)]
+    rigid: bool,
 }
 
 fn vector<const N: usize>(what: &str, text: Option<&String>) -> Result<Vector<N>, String> {
@@ -50,9 +53,10 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(),
     let cqd = model.coriolis_times_qd(&q, &qd);
     let g = model.gravity(&q);
     let tau = model.inverse_dynamics(&q, &qd, &qdd);
+    let friction = model.friction(&qd);
     let vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
     if args.json {
-        let doc = json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau)});
+        let doc = json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau), "friction": vec(&friction)});
         println!("{doc}");
     } else {
         println!("model {} ({N} joints)", model.name());
@@ -65,7 +69,7 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(),
                 );
             }
         }
-        for (name, v) in [("Cqd", &cqd), ("G", &g), ("tau", &tau)] {
+        for (name, v) in [("Cqd", &cqd), ("G", &g), ("friction", &friction), ("tau", &tau)] {
             println!(
                 "{name} = {}",
                 vec(v).iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", ")
@@ -84,7 +88,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         return Ok(());
     }
     let name = args.model.as_deref().unwrap_or_default();
-    match catalog::model(name).map_err(|e| e.to_string())? {
+    match catalog::model_with(name, args.rigid).map_err(|e| e.to_string())? {
+        AnyModel::Dof2(m) => report::<2>(m.as_ref(), args),
         AnyModel::Dof3(m) => report::<3>(m.as_ref(), args),
+        AnyModel::Dof6(m) => report::<6>(m.as_ref(), args),
     }
 }
