@@ -199,7 +199,9 @@ fn catalog_lists_and_builds_the_model() {
 #[test]
 fn akb_link_table_model_against_its_reference_values() {
     let dh = robodyn::models::puma560::akb_mdh_3dof_wrist_locked().unwrap();
-    let cases: [([f64; 3], [[f64; 3]; 3], [f64; 3]); 3] = [
+    // (q, M, G)
+    type Case = ([f64; 3], [[f64; 3]; 3], [f64; 3]);
+    let cases: [Case; 3] = [
         (
             [0.0, 0.0, 0.0],
             [
