@@ -31,6 +31,8 @@ mod error;
 mod manipulator;
 pub mod models;
 pub mod spatial;
+#[cfg(feature = "urdf")]
+pub mod urdf;
 
 pub use error::{Result, RobodynError};
 pub use manipulator::{Manipulator, Matrix, Vector, check_finite, christoffel_coriolis, solve_spd};

@@ -1,0 +1,327 @@
+//! Serial chains from URDF robot descriptions (feature `urdf`).
+//!
+//! Revolute, continuous and prismatic joints become joints of the chain; fixed joints are
+//! merged into their parent body (their links' inertia added to it, their transforms folded
+//! into the next joint). The description must be a single chain from its root link: a link
+//! with two child joints, or floating, planar or spherical joints, are rejected with an error
+//! that names the link or joint.
+
+use std::collections::HashMap;
+
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+
+use crate::chain::{Body, JointType, SerialChain};
+use crate::error::{Result, RobodynError};
+use crate::spatial::{Inertia, Transform};
+
+fn invalid(model: &str, reason: String) -> RobodynError {
+    RobodynError::InvalidModel {
+        model: model.to_owned(),
+        reason,
+    }
+}
+
+fn pose(p: &urdf_rs::Pose) -> Transform {
+    let [r, pi, y] = p.rpy.0;
+    Transform {
+        e: *Rotation3::from_euler_angles(r, pi, y).matrix(),
+        r: Vector3::from(p.xyz.0),
+    }
+}
+
+fn rotation(e: Matrix3<f64>) -> Transform {
+    Transform { e, r: Vector3::zeros() }
+}
+
+/// A rotation taking `e_z` to the unit vector `axis`.
+fn z_to(axis: &Vector3<f64>) -> Matrix3<f64> {
+    let z = Vector3::z();
+    let k = z.cross(axis);
+    if k.norm() < 1e-12 {
+        return if axis.z > 0.0 {
+            Matrix3::identity()
+        } else {
+            *Rotation3::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI).matrix()
+        };
+    }
+    let angle = z.dot(axis).clamp(-1.0, 1.0).acos();
+    *Rotation3::from_axis_angle(&Unit::new_normalize(k), angle).matrix()
+}
+
+/// A link's inertia in its own frame.
+fn link_inertia(link: &urdf_rs::Link) -> Inertia {
+    let i = &link.inertial;
+    let t = pose(&i.origin);
+    let m = i.inertia.clone();
+    let local = Matrix3::new(m.ixx, m.ixy, m.ixz, m.ixy, m.iyy, m.iyz, m.ixz, m.iyz, m.izz);
+    Inertia::from_com(i.mass.value, &Vector3::zeros(), &local).to_parent(&t)
+}
+
+/// The number of movable joints (revolute, continuous, prismatic) in a URDF description.
+///
+/// # Errors
+/// As [`chain_from_urdf`].
+pub fn urdf_dof(xml: &str) -> Result<usize> {
+    let robot = parse(xml)?;
+    Ok(walk(&robot)?.path.iter().filter(|step| movable(&step.joint)).count())
+}
+
+fn parse(xml: &str) -> Result<urdf_rs::Robot> {
+    urdf_rs::read_from_string(xml).map_err(|e| invalid("urdf", format!("malformed URDF: {e}")))
+}
+
+fn movable(j: &urdf_rs::Joint) -> bool {
+    matches!(
+        j.joint_type,
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Prismatic
+    )
+}
+
+/// One joint of the main chain, with the fixed side branches hanging from its child link:
+/// `(pose in the child link frame, link name)`.
+struct Step {
+    joint: urdf_rs::Joint,
+    attached: Vec<(Transform, String)>,
+}
+
+/// The chain from the root link: the main path of joints, and the fixed side branches of the
+/// root (which do not move and are ignored).
+struct Walk {
+    path: Vec<Step>,
+}
+
+struct Tree<'a> {
+    name: &'a str,
+    children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+}
+
+impl<'a> Tree<'a> {
+    fn kids(&self, link: &str) -> &[&'a urdf_rs::Joint] {
+        self.children.get(link).map(Vec::as_slice).unwrap_or_default()
+    }
+
+    fn check_joint(&self, j: &urdf_rs::Joint) -> Result<()> {
+        if !movable(j) && j.joint_type != urdf_rs::JointType::Fixed {
+            return Err(invalid(
+                self.name,
+                format!(
+                    "joint `{}`: type {:?} is not supported (revolute, continuous, prismatic, fixed)",
+                    j.name, j.joint_type
+                ),
+            ));
+        }
+        if j.mimic.is_some() {
+            return Err(invalid(
+                self.name,
+                format!("joint `{}`: mimic joints are not supported", j.name),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether the subtree below joint `j` contains a movable joint (depth-limited against
+    /// cycles).
+    fn moves(&self, j: &urdf_rs::Joint, depth: usize) -> Result<bool> {
+        if depth > self.children.values().map(Vec::len).sum::<usize>() {
+            return Err(invalid(
+                self.name,
+                format!("joint `{}`: the description has a cycle", j.name),
+            ));
+        }
+        self.check_joint(j)?;
+        if movable(j) {
+            return Ok(true);
+        }
+        for k in self.kids(&j.child.link) {
+            if self.moves(k, depth + 1)? {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Every link of the fixed subtree below `j`, with its pose in `base`'s frame.
+    fn fixed_links(&self, j: &urdf_rs::Joint, base: Transform, out: &mut Vec<(Transform, String)>) {
+        let t = base.compose(&pose(&j.origin));
+        out.push((t, j.child.link.clone()));
+        for k in self.kids(&j.child.link) {
+            self.fixed_links(k, t, out);
+        }
+    }
+}
+
+/// Follows the chain from the root; errors for anything that is not a serial chain.
+fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
+    let name = if robot.name.is_empty() {
+        "urdf"
+    } else {
+        robot.name.as_str()
+    };
+    let mut tree = Tree {
+        name,
+        children: HashMap::new(),
+    };
+    for j in &robot.joints {
+        tree.children.entry(j.parent.link.as_str()).or_default().push(j);
+    }
+    let child_links: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !child_links.contains(l))
+        .collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => return Err(invalid(name, "no root link (every link is some joint's child)".into())),
+        many => {
+            return Err(invalid(
+                name,
+                format!("not a single tree: root links {}", many.join(", ")),
+            ));
+        }
+    };
+    let mut path: Vec<Step> = Vec::new();
+    let mut at = root.to_owned();
+    loop {
+        let kids = tree.kids(&at);
+        let mut onward = Vec::new();
+        let mut attached = Vec::new();
+        for j in kids {
+            if tree.moves(j, 0)? {
+                onward.push(*j);
+            } else if kids.len() == 1 {
+                // A lone fixed joint (a flange, a tool) continues the chain: the last link of
+                // such a path is the tool frame.
+                tree.check_joint(j)?;
+                onward.push(*j);
+            } else {
+                tree.fixed_links(j, Transform::identity(), &mut attached);
+            }
+        }
+        if let Some(last) = path.last_mut() {
+            last.attached = attached;
+        }
+        match onward.as_slice() {
+            [] => break,
+            [j] => {
+                if path.len() >= robot.joints.len() {
+                    return Err(invalid(
+                        name,
+                        format!("joint `{}`: the description has a cycle", j.name),
+                    ));
+                }
+                path.push(Step {
+                    joint: (*j).clone(),
+                    attached: Vec::new(),
+                });
+                at = j.child.link.clone();
+            }
+            many => {
+                let names: Vec<&str> = many.iter().map(|j| j.name.as_str()).collect();
+                return Err(invalid(
+                    name,
+                    format!(
+                        "not a serial chain: link `{at}` has {} moving branches ({})",
+                        many.len(),
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(Walk { path })
+}
+
+/// The serial chain described by a URDF document, with `N` movable joints and gravity
+/// `[0, 0, −9.81]` in the root link's frame.
+///
+/// Joint `damping` and `friction` (`<dynamics>`) become viscous and Coulomb friction; joint
+/// limits are kept for revolute and prismatic joints. URDF carries no rotor inertia.
+///
+/// # Errors
+/// [`RobodynError::InvalidModel`] for malformed XML or a description that is not a serial
+/// chain (naming the link or joint); [`RobodynError::DimensionMismatch`] if it does not have
+/// `N` movable joints.
+pub fn chain_from_urdf<const N: usize>(xml: &str) -> Result<SerialChain<N>> {
+    let robot = parse(xml)?;
+    let name = if robot.name.is_empty() {
+        "urdf".to_owned()
+    } else {
+        robot.name.clone()
+    };
+    let path = walk(&robot)?.path;
+    let count = path.iter().filter(|s| movable(&s.joint)).count();
+    if count != N {
+        return Err(RobodynError::DimensionMismatch {
+            what: "URDF movable joints",
+            expected: N,
+            got: count,
+        });
+    }
+    let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let link = |n: &str| {
+        links
+            .get(n)
+            .copied()
+            .ok_or_else(|| invalid(&name, format!("link `{n}` does not exist")))
+    };
+    let mut bodies: Vec<Body> = Vec::with_capacity(N);
+    // Pose of the current link frame in the current body frame (root: identity).
+    let mut link_in_body = Transform::identity();
+    for step in &path {
+        let j = &step.joint;
+        let child = link(&j.child.link)?;
+        let origin = link_in_body.compose(&pose(&j.origin));
+        if movable(j) {
+            let axis = Vector3::from(j.axis.xyz.0);
+            if axis.norm() <= 1e-12 || !axis.norm().is_finite() {
+                return Err(invalid(&name, format!("joint `{}`: zero or non-finite axis", j.name)));
+            }
+            let ra = z_to(&axis.normalize());
+            let pre = origin.compose(&rotation(ra));
+            let to_body = rotation(ra.transpose()); // pose of the link frame in the body frame
+            let (joint, limits) = match j.joint_type {
+                urdf_rs::JointType::Prismatic => (JointType::Prismatic, Some((j.limit.lower, j.limit.upper))),
+                urdf_rs::JointType::Revolute => (JointType::Revolute, Some((j.limit.lower, j.limit.upper))),
+                _ => (JointType::Revolute, None),
+            };
+            let (damping, friction) = j.dynamics.as_ref().map_or((0.0, 0.0), |d| (d.damping, d.friction));
+            bodies.push(Body {
+                name: j.child.link.clone(),
+                pre,
+                joint,
+                offset: 0.0,
+                fixed: 0.0,
+                inertia: link_inertia(child).to_parent(&to_body),
+                armature: 0.0,
+                viscous: damping,
+                coulomb: (friction, -friction),
+                limits,
+                distal: to_body,
+            });
+            link_in_body = to_body;
+        } else {
+            // Fixed joint on the main chain: the child link is part of the current body.
+            link_in_body = origin;
+            if let Some(b) = bodies.last_mut() {
+                b.inertia += link_inertia(child).to_parent(&link_in_body);
+            }
+        }
+        // Fixed side branches of the child link.
+        for (t, n) in &step.attached {
+            let placed = link_in_body.compose(t);
+            if let Some(b) = bodies.last_mut() {
+                b.inertia += link_inertia(link(n)?).to_parent(&placed);
+            }
+        }
+    }
+    let tool = match bodies.last() {
+        Some(b) => b.distal.inverse().compose(&link_in_body),
+        None => Transform::identity(),
+    };
+    let array: [Body; N] = bodies
+        .try_into()
+        .map_err(|_| invalid(&name, "joint count changed while building".into()))?;
+    Ok(SerialChain::new(name, array, [0.0, 0.0, -9.81])?.with_base_and_tool(Transform::identity(), tool))
+}
