@@ -5,6 +5,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use fracal::{Backend, Method, Operation, Operator, OperatorSpec, StreamingOperator};
+use robodyn::chain::SerialChain;
+use robodyn::{Manipulator, Vector};
 use serde::Serialize;
 
 /// One benchmark result.
@@ -23,6 +25,10 @@ pub struct Row {
     /// Exponential modes of an SOE history.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modes: Option<usize>,
+    /// The same operation in Pinocchio 4.1 (C++, -O3 -march=native) on this kind of machine
+    /// (ns), where known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pinocchio_ns: Option<f64>,
 }
 
 /// Median of `repeats` timings of `ops` calls of `f`, in ns per call.
@@ -93,6 +99,7 @@ fn stream_row(
             s.bytes_per_channel()
         }),
         modes: (!matches!(backend, Backend::Full)).then(|| s.modes()),
+        pinocchio_ns: None,
     })
 }
 
@@ -112,5 +119,132 @@ pub fn fracal_rows() -> Result<Vec<Row>, String> {
             rows.push(stream_row("soe", op_name, operation, Backend::SOE_DEFAULT, history)?);
         }
     }
+    Ok(rows)
+}
+
+/// Pinocchio 4.1 reference timings (ns), 6-DOF / 3-DOF PUMA 560 (the measurements).
+fn pinocchio(algorithm: &str, dof: usize) -> Option<f64> {
+    let (six, three) = match algorithm {
+        "rnea" => (667.0, 346.0),
+        "crba" => (306.0, 141.0),
+        "aba" => (1398.0, 667.0),
+        "gravity" => (427.0, 226.0),
+        "nle" => (725.0, 367.0),
+        _ => return None,
+    };
+    match dof {
+        6 => Some(six),
+        3 => Some(three),
+        _ => None,
+    }
+}
+
+/// Pseudo-random states within ±`scale` (a fixed sequence: the same in every run).
+fn states<const N: usize>(count: usize, scale: f64, seed: u64) -> Vec<Vector<N>> {
+    let mut x = seed | 1;
+    (0..count)
+        .map(|_| {
+            Vector::from_fn(|_, _| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                ((x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
+            })
+        })
+        .collect()
+}
+
+fn chain_rows<const N: usize>(model: &str, chain: &SerialChain<N>) -> Vec<Row> {
+    const STATES: usize = 64;
+    let (q, qd, qdd) = (
+        states::<N>(STATES, 2.0, 1),
+        states::<N>(STATES, 2.0, 2),
+        states::<N>(STATES, 5.0, 3),
+    );
+    let tau: Vec<Vector<N>> = (0..STATES)
+        .map(|i| chain.inverse_dynamics(&q[i], &qd[i], &qdd[i]))
+        .collect();
+    let ops = 20_000;
+    let mut rows = Vec::new();
+    let mut push = |algorithm: &str, ns: f64| {
+        rows.push(Row {
+            name: format!("robodyn/{algorithm}/{model}"),
+            ns_per_op: ns,
+            history: None,
+            bytes_per_channel: None,
+            modes: None,
+            pinocchio_ns: pinocchio(algorithm, N),
+        });
+    };
+    let mut i = 0usize;
+    let mut next = || {
+        i = (i + 1) % STATES;
+        i
+    };
+    push(
+        "rnea",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.rnea(black_box(&q[k]), &qd[k], &qdd[k]));
+        }),
+    );
+    push(
+        "crba",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.crba(black_box(&q[k])));
+        }),
+    );
+    push(
+        "aba",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.aba(black_box(&q[k]), &qd[k], &tau[k]).ok());
+        }),
+    );
+    push(
+        "fd-cholesky",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.forward_dynamics_cholesky(black_box(&q[k]), &qd[k], &tau[k]).ok());
+        }),
+    );
+    push(
+        "gravity",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.gravity_torque(black_box(&q[k])));
+        }),
+    );
+    push(
+        "nle",
+        time_per_op(7, ops, || {
+            let k = next();
+            black_box(chain.nonlinear_effects(black_box(&q[k]), &qd[k]));
+        }),
+    );
+    push(
+        "coriolis",
+        time_per_op(7, ops / 4, || {
+            let k = next();
+            black_box(chain.coriolis_matrix(black_box(&q[k]), &qd[k]));
+        }),
+    );
+    rows
+}
+
+/// The robodyn benchmarks: RNEA, CRBA, ABA, Cholesky forward dynamics, gravity, nonlinear
+/// effects `C q̇ + G` and the Coriolis matrix on the PUMA 560 (consensus parameters, rigid
+/// bodies), 6-DOF and links 1–3, with Pinocchio's timings beside them.
+///
+/// # Errors
+/// A failure to build a model (a bug).
+pub fn robodyn_rows() -> Result<Vec<Row>, String> {
+    let six = robodyn::models::puma560::rtb_6dof().map_err(|e| e.to_string())?.rigid();
+    let three = robodyn::models::puma560::rtb_3dof_links123()
+        .map_err(|e| e.to_string())?
+        .rigid();
+    let mut rows = chain_rows("puma560-6dof", &six);
+    rows.extend(chain_rows("puma560-3dof", &three));
     Ok(rows)
 }

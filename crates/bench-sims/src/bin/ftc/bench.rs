@@ -1,6 +1,6 @@
 //! `ftc bench`: the micro-benchmarks, as a table or one JSON object per line.
 
-use bench_sims::bench::{Row, fracal_rows};
+use bench_sims::bench::{Row, fracal_rows, robodyn_rows};
 
 /// Arguments of `ftc bench`.
 #[derive(clap::Args)]
@@ -15,17 +15,19 @@ pub struct Args {
 
 fn print_table(rows: &[Row]) {
     println!(
-        "{:<28} {:>10} {:>14} {:>16} {:>7}",
-        "name", "history", "ns/op", "bytes/channel", "modes"
+        "{:<34} {:>10} {:>12} {:>14} {:>6} {:>11} {:>9}",
+        "name", "history", "ns/op", "bytes/channel", "modes", "pinocchio", "ratio"
     );
     for r in rows {
         println!(
-            "{:<28} {:>10} {:>14.1} {:>16} {:>7}",
+            "{:<34} {:>10} {:>12.1} {:>14} {:>6} {:>11} {:>9}",
             r.name,
             r.history.map_or("—".into(), |h| h.to_string()),
             r.ns_per_op,
             r.bytes_per_channel.map_or("—".into(), |b| b.to_string()),
-            r.modes.map_or("—".into(), |m| m.to_string())
+            r.modes.map_or("—".into(), |m| m.to_string()),
+            r.pinocchio_ns.map_or("—".into(), |p| format!("{p:.0}")),
+            r.pinocchio_ns.map_or("—".into(), |p| format!("{:.2}", r.ns_per_op / p)),
         );
     }
     // Ratios measured in this run.
@@ -45,6 +47,7 @@ fn print_table(rows: &[Row]) {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), String> {
     let mut rows = fracal_rows()?;
+    rows.extend(robodyn_rows()?);
     if let Some(f) = &args.filter {
         rows.retain(|r| r.name.contains(f.as_str()));
     }
