@@ -41,17 +41,47 @@ fn with_faults(mut s: Scenario) -> Scenario {
 }
 
 /// Every experiment `cargo xtask reproduce` runs, in report order, with the controller's
-/// fractional operators on `backend` (the `backends` experiment runs both the full history
-/// and the SOE history, to show they give the same metrics).
-pub fn section6(backend: fracal::Backend) -> Vec<Experiment> {
+/// fractional operators on `backend` and `model` as plant and nominal model (the `backends`
+/// experiment runs both the full and the SOE history; the `models` experiment runs the
+/// closed form and the two link-table PUMAs).
+pub fn section6(backend: fracal::Backend, model: &str) -> Vec<Experiment> {
     let mut all = paper_experiments();
     for e in &mut all {
         for (_, s) in &mut e.runs {
             *s = s.with_backend(backend);
+            s.model = model.to_owned();
         }
     }
     all.push(backends_experiment());
+    all.push(models_experiment(backend));
     all
+}
+
+/// The models the paper's §6 plant could be: the AK&B closed form and the PUMA 560 built from
+/// link tables through the general algorithms.
+pub const PUMA_MODELS: [&str; 3] = [
+    "puma560-akb-explicit",
+    "puma560-akb-mdh-3dof-wrist-locked",
+    "puma560-rtb-3dof-wrist-locked",
+];
+
+/// α = 0.1 from the reference (e(0) = 0), 20 s, on each PUMA model.
+fn models_experiment(backend: fracal::Backend) -> Experiment {
+    let runs = PUMA_MODELS
+        .iter()
+        .map(|&m| {
+            let mut s = Scenario::paper(0.1, vec![0.0; 3], HORIZON).with_backend(backend);
+            s.model = m.to_owned();
+            (m.to_owned(), s)
+        })
+        .collect();
+    Experiment {
+        id: "models",
+        title: "α = 0.1 started on the reference, on the closed-form and the link-table PUMA 560 models",
+        paper: "not in the paper: how much the choice of PUMA model matters",
+        runs,
+        step_halving: false,
+    }
 }
 
 /// Zero-initial-error runs with the full history and with the SOE history.

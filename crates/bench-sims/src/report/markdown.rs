@@ -68,18 +68,38 @@ fn fractional_description(records: &[ExperimentRecord]) -> String {
 }
 
 fn setup(out: &mut String, records: &[ExperimentRecord]) {
+    let mut models: Vec<&str> = Vec::new();
+    for r in records
+        .iter()
+        .filter(|e| e.experiment.id != "models")
+        .flat_map(|e| e.runs.iter())
+    {
+        if !models.contains(&r.scenario.model.as_str()) {
+            models.push(&r.scenario.model);
+        }
+    }
+    let described: Vec<String> = models
+        .iter()
+        .map(|m| {
+            let d = robodyn::catalog::MODELS
+                .iter()
+                .find(|i| i.name == *m)
+                .map_or("", |i| i.description);
+            format!("`{m}` ({d})")
+        })
+        .collect();
     let _ = writeln!(
         out,
-        "Fractional operators of every run except the `backends` experiment: {}. The `backends` experiment \
+        "Plant and nominal model of every run except the `models` experiment: {}.\n\n\
+         Fractional operators of every run except the `backends` experiment: {}. The `backends` experiment \
          shows the full and SOE histories give the same metrics.\n",
+        described.join("; "),
         fractional_description(records)
     );
     out.push_str(
         "## Setup\n\n\
-         - **Plant**: PUMA 560 joints 1–3, Armstrong–Khatib–Burdick explicit closed form with the \
-         published constants (`puma560-akb-explicit`, armature included, wrist at zero, g = 9.81 m/s²), \
-         plus the §6.1 friction F and load W as printed; the controller's nominal model is the same \
-         closed form without F and W.\n\
+         - **Plant**: see above, plus the §6.1 friction F and load W as printed; the controller's nominal \
+         model is the same model without F and W.\n\
          - **Controller**: FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them, §6.2 gains: \
          k1 = 1800 I, k2 = 200 I, r = l/q = 1.05, φ = 1.5, K = 10 I, μ = 0.9, Γ0 = Γ1 = Γχ = 5, \
          β̂(0) = 1. D^α and D^−α are streaming operators at the control period (see above for \

@@ -22,6 +22,10 @@ pub struct Args {
     /// ε = 1e-12, constant cost per step) or `full` (exact direct sum).
     #[arg(long, default_value = "soe", value_parser = ["soe", "full"])]
     backend: String,
+    /// Plant and nominal model of the paper's experiments (a 3-joint model of `ftc dynamics
+    /// --list`, e.g. the link-table arm `puma560-akb-mdh-3dof-wrist-locked`).
+    #[arg(long, default_value = "puma560-akb-explicit")]
+    model: String,
 }
 
 /// Runs the subcommand.
@@ -32,7 +36,18 @@ pub fn run(args: &Args) -> Result<(), String> {
     } else {
         fracal::Backend::SOE_DEFAULT
     };
-    let mut experiments = section6(backend);
+    match robodyn::catalog::model(&args.model) {
+        Ok(m) if m.dof() == 3 => {}
+        Ok(m) => {
+            return Err(format!(
+                "--model {}: the paper's experiments need 3 joints, it has {}",
+                args.model,
+                m.dof()
+            ));
+        }
+        Err(e) => return Err(e.to_string()),
+    }
+    let mut experiments = section6(backend, &args.model);
     if !args.only.is_empty() {
         let known: Vec<&str> = experiments.iter().map(|e| e.id).collect();
         if let Some(bad) = args.only.iter().find(|id| !known.contains(&id.as_str())) {
