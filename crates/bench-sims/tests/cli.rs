@@ -170,6 +170,82 @@ fn fracop_matches_the_library() {
 }
 
 #[test]
+fn dynamics_reaches_every_model_and_urdf_files() {
+    for info in robodyn::catalog::MODELS {
+        let zeros = vec!["0"; info.dof].join(",");
+        for rigid in [false, true] {
+            let mut args = vec![
+                "dynamics", "--model", info.name, "--q", &zeros, "--qd", &zeros, "--qdd", &zeros, "--json",
+            ];
+            if rigid {
+                args.push("--rigid");
+            }
+            let o = ftc(&args, "");
+            assert!(
+                o.status.success(),
+                "{}: {}",
+                info.name,
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+            assert_eq!(doc["M"].as_array().unwrap().len(), info.dof);
+        }
+    }
+    // --rigid drops the armature: M11 of the consensus PUMA falls by G1² Jm1.
+    let m11 = |rigid: bool| {
+        let mut args = vec![
+            "dynamics",
+            "--model",
+            "puma560-rtb-6dof",
+            "--q",
+            "0,0,0,0,0,0",
+            "--qd",
+            "0,0,0,0,0,0",
+            "--qdd",
+            "0,0,0,0,0,0",
+            "--json",
+        ];
+        if rigid {
+            args.push("--rigid");
+        }
+        let doc: Value = serde_json::from_str(stdout(&ftc(&args, "")).trim()).unwrap();
+        doc["M"][0][0].as_f64().unwrap()
+    };
+    assert!((m11(false) - m11(true) - 62.6111f64.powi(2) * 200e-6).abs() < 1e-12);
+
+    let dir = std::env::temp_dir().join(format!("ftc-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("pendulum.urdf");
+    std::fs::write(
+        &path,
+        r#"<robot name="pendulum"><link name="base"/><joint name="j" type="continuous"><parent link="base"/><child link="bob"/><axis xyz="1 0 0"/></joint>
+        <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link></robot>"#,
+    )
+    .unwrap();
+    let o = ftc(
+        &[
+            "dynamics",
+            "--urdf",
+            path.to_str().unwrap(),
+            "--q",
+            "0",
+            "--qd",
+            "0",
+            "--qdd",
+            "1",
+            "--json",
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    // A 2 kg point mass 1 m from the axis: M = 2, hanging straight down: no gravity torque.
+    assert!((doc["M"][0][0].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert!(doc["G"][0].as_f64().unwrap().abs() < 1e-12);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bad_arguments_give_one_line_errors() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
@@ -221,6 +297,24 @@ fn bad_arguments_give_one_line_errors() {
         ),
         (vec!["reproduce", "--only", "nope", "--out", "/nonexistent/x"], ""),
         (vec!["frobnicate"], ""),
+        (
+            vec![
+                "dynamics",
+                "--urdf",
+                "/nonexistent.urdf",
+                "--q",
+                "0",
+                "--qd",
+                "0",
+                "--qdd",
+                "0",
+            ],
+            "",
+        ),
+        (
+            vec!["reproduce", "--model", "puma560-rtb-6dof", "--out", "/nonexistent/x"],
+            "",
+        ),
     ];
     for (args, input) in cases {
         let o = ftc(&args, input);

@@ -13,8 +13,12 @@ pub struct Args {
     #[arg(long)]
     list: bool,
     /// Model name (see --list).
-    #[arg(long, required_unless_present = "list")]
+    #[arg(long, required_unless_present_any = ["list", "urdf"], conflicts_with = "urdf")]
     model: Option<String>,
+    /// A URDF robot description (a serial chain of up to 7 movable joints) instead of a
+    /// named model; gravity −9.81 along the root link's z.
+    #[arg(long)]
+    urdf: Option<std::path::PathBuf>,
     /// Joint positions (rad), comma-separated.
     #[arg(long, allow_hyphen_values = true, required_unless_present = "list")]
     q: Option<String>,
@@ -86,6 +90,23 @@ pub fn run(args: &Args) -> Result<(), String> {
             println!("{}", m.name);
         }
         return Ok(());
+    }
+    if let Some(path) = &args.urdf {
+        let xml = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let dof = robodyn::urdf::urdf_dof(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        macro_rules! urdf_report {
+            ($($n:literal),*) => {
+                match dof {
+                    $($n => {
+                        let chain = robodyn::urdf::chain_from_urdf::<$n>(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+                        let chain = if args.rigid { chain.rigid() } else { chain };
+                        report::<$n>(&chain, args)
+                    })*
+                    other => Err(format!("{}: {other} movable joints (1 to 7 are supported)", path.display())),
+                }
+            };
+        }
+        return urdf_report!(1, 2, 3, 4, 5, 6, 7);
     }
     let name = args.model.as_deref().unwrap_or_default();
     match catalog::model_with(name, args.rigid).map_err(|e| e.to_string())? {
