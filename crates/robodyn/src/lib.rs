@@ -1,13 +1,17 @@
 //! # robodyn — dynamics of serial manipulators
 //!
-//! Joint-space rigid-body dynamics `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` behind one small trait,
-//! [`Manipulator`], with fixed-size (`const N`) vectors and matrices so that every call is
-//! allocation-free.
+//! Joint-space rigid-body dynamics `M(q) q̈ + C(q, q̇) q̇ + G(q) − F(q̇) = τ` behind one small
+//! trait, [`Manipulator`], with fixed-size (`const N`) vectors and matrices so that every call
+//! is allocation-free.
 //!
-//! * [`Manipulator`]: `M`, `C`, `C q̇`, `G`, inverse and forward dynamics.
-//! * [`models`]: built-in models, each named after its parameter set — the PUMA 560
-//!   Armstrong–Khatib–Burdick explicit closed form ([`models::Puma560AkbExplicit`]).
-//! * [`catalog`]: the built-in models by name, for run-time choice.
+//! * [`Manipulator`]: `M`, `C` (Christoffel), `C q̇`, `G`, friction, inverse and forward
+//!   dynamics.
+//! * [`chain`]: serial chains from DH tables ([`chain::DhTable`], both conventions) with the
+//!   recursive algorithms: RNEA, CRBA, ABA, gravity, Coriolis matrix, kinematics.
+//! * [`models`]: the built-in models, each named after its parameter set; [`catalog`]: the same
+//!   by name, for run-time choice.
+//! * `urdf` (feature `urdf`): serial chains from URDF files.
+//! * [`spatial`]: the compact spatial algebra behind the algorithms.
 //!
 //! ## Example
 //!
@@ -24,6 +28,10 @@
 //! assert!(qdd.norm() < 1e-12);
 //! # Ok::<(), robodyn::RobodynError>(())
 //! ```
+//!
+//! ## Features
+//!
+//! * `urdf` (off by default): URDF loading through `urdf-rs`.
 
 pub mod catalog;
 pub mod chain;
