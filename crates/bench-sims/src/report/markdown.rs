@@ -257,8 +257,8 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
     out.push_str(
         "Runs that fail were refined further (Ts/4, Ts/8, h = Ts/10 each time). For each failing metric, at \
          the joint where it changed most: its values, the observed order of convergence \
-         log2(|m(Ts) − m(Ts/2)| / |m(Ts/2) − m(Ts/4)|) from the three finest, and the Richardson estimate of \
-         its Ts → 0 limit, with how far the 1 ms value is from it.\n\n\
+         log2(|m(Ts/2) − m(Ts/4)| / |m(Ts/4) − m(Ts/8)|) from the three finest, and the Richardson estimate of \
+         its Ts → 0 limit, with how far the value at Ts is from it.\n\n\
          | experiment | run | metric | joint | Ts, Ts/2, Ts/4, Ts/8 | observed order | limit | value at Ts vs limit |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
