@@ -45,11 +45,13 @@ pub struct Force {
 
 impl Motion {
     /// The zero motion.
+    #[inline(always)]
     pub fn zero() -> Self {
         Self::default()
     }
 
     /// `self + k · other`.
+    #[inline(always)]
     pub fn add_scaled(&self, other: &Motion, k: f64) -> Motion {
         Motion {
             w: self.w + other.w * k,
@@ -58,6 +60,7 @@ impl Motion {
     }
 
     /// Motion cross product `self × m`.
+    #[inline(always)]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
         Motion {
             w: self.w.cross(&m.w),
@@ -66,6 +69,7 @@ impl Motion {
     }
 
     /// Force cross product `self ×* f`.
+    #[inline(always)]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
             n: self.w.cross(&f.n) + self.v.cross(&f.f),
@@ -76,6 +80,7 @@ impl Motion {
 
 impl Force {
     /// The zero force.
+    #[inline(always)]
     pub fn zero() -> Self {
         Self::default()
     }
@@ -83,6 +88,7 @@ impl Force {
 
 impl core::ops::Add for Motion {
     type Output = Motion;
+    #[inline(always)]
     fn add(self, o: Motion) -> Motion {
         Motion {
             w: self.w + o.w,
@@ -93,6 +99,7 @@ impl core::ops::Add for Motion {
 
 impl core::ops::Add for Force {
     type Output = Force;
+    #[inline(always)]
     fn add(self, o: Force) -> Force {
         Force {
             n: self.n + o.n,
@@ -102,6 +109,7 @@ impl core::ops::Add for Force {
 }
 
 impl core::ops::AddAssign for Force {
+    #[inline(always)]
     fn add_assign(&mut self, o: Force) {
         self.n += o.n;
         self.f += o.f;
@@ -110,6 +118,7 @@ impl core::ops::AddAssign for Force {
 
 impl core::ops::Sub for Force {
     type Output = Force;
+    #[inline(always)]
     fn sub(self, o: Force) -> Force {
         Force {
             n: self.n - o.n,
@@ -129,6 +138,7 @@ pub struct Transform {
 }
 
 impl Default for Transform {
+    #[inline(always)]
     fn default() -> Self {
         Self::identity()
     }
@@ -136,6 +146,7 @@ impl Default for Transform {
 
 impl Transform {
     /// The identity.
+    #[inline(always)]
     pub fn identity() -> Self {
         Self {
             e: Mat3::identity(),
@@ -144,6 +155,7 @@ impl Transform {
     }
 
     /// `self · other` (other's pose expressed through self).
+    #[inline(always)]
     pub fn compose(&self, other: &Transform) -> Transform {
         Transform {
             e: self.e * other.e,
@@ -152,6 +164,7 @@ impl Transform {
     }
 
     /// The inverse transform.
+    #[inline(always)]
     pub fn inverse(&self) -> Transform {
         let et = self.e.transpose();
         Transform {
@@ -161,11 +174,13 @@ impl Transform {
     }
 
     /// A point given in child coordinates, in parent coordinates.
+    #[inline(always)]
     pub fn point(&self, p: &Vec3) -> Vec3 {
         self.e * p + self.r
     }
 
     /// Motion in parent coordinates → child coordinates.
+    #[inline(always)]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
         let et = self.e.transpose();
         Motion {
@@ -175,6 +190,7 @@ impl Transform {
     }
 
     /// Force in child coordinates → parent coordinates.
+    #[inline(always)]
     pub fn force_to_parent(&self, f: &Force) -> Force {
         let fp = self.e * f.f;
         Force {
@@ -184,6 +200,7 @@ impl Transform {
     }
 
     /// As a row-major 4 × 4 homogeneous matrix.
+    #[inline(always)]
     pub fn to_homogeneous(&self) -> [[f64; 4]; 4] {
         let mut m = [[0.0; 4]; 4];
         for (i, row) in m.iter_mut().take(3).enumerate() {
@@ -212,6 +229,7 @@ pub struct Inertia {
 
 impl Inertia {
     /// From mass, centre of mass `c` and inertia `i_com` about the centre of mass.
+    #[inline(always)]
     pub fn from_com(m: f64, c: &Vec3, i_com: &Mat3) -> Self {
         let parallel = (Mat3::identity() * c.norm_squared() - c * c.transpose()) * m;
         Self {
@@ -222,11 +240,13 @@ impl Inertia {
     }
 
     /// Centre of mass (undefined for a massless body: returns the origin).
+    #[inline(always)]
     pub fn com(&self) -> Vec3 {
         if self.m > 0.0 { self.h / self.m } else { Vec3::zeros() }
     }
 
     /// Rotational inertia about the centre of mass.
+    #[inline(always)]
     pub fn inertia_about_com(&self) -> Mat3 {
         if self.m > 0.0 {
             let c = self.com();
@@ -237,6 +257,7 @@ impl Inertia {
     }
 
     /// Momentum `I · (w, v)`: angular `io w + h × v`, linear `m v + w × h`.
+    #[inline(always)]
     pub fn apply(&self, m: &Motion) -> Force {
         Force {
             n: self.io * m.w + self.h.cross(&m.v),
@@ -245,6 +266,7 @@ impl Inertia {
     }
 
     /// This inertia (given in child coordinates) expressed in parent coordinates.
+    #[inline(always)]
     pub fn to_parent(&self, x: &Transform) -> Inertia {
         let eh = x.e * self.h;
         let r = x.r;
@@ -261,6 +283,7 @@ impl Inertia {
 
 impl core::ops::Add for Inertia {
     type Output = Inertia;
+    #[inline(always)]
     fn add(self, o: Inertia) -> Inertia {
         Inertia {
             m: self.m + o.m,
@@ -271,6 +294,7 @@ impl core::ops::Add for Inertia {
 }
 
 impl core::ops::AddAssign for Inertia {
+    #[inline(always)]
     fn add_assign(&mut self, o: Inertia) {
         self.m += o.m;
         self.h += o.h;

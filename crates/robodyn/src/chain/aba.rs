@@ -1,43 +1,27 @@
 //! The articulated-body algorithm for forward dynamics.
 
-use nalgebra::{Matrix6, Vector6};
-
-use super::SerialChain;
-use super::rnea::joint_motion;
+use super::frame::Articulated;
+use super::rnea::{joint_force, joint_motion};
+use super::{JointType, SerialChain};
 use crate::error::{Result, RobodynError};
 use crate::manipulator::Vector;
-use crate::spatial::{Force, Inertia, Motion, Transform, Vec3, skew};
+use crate::spatial::{Force, Motion, Vec3};
 
-type M6 = Matrix6<f64>;
-type V6 = Vector6<f64>;
-
-fn inertia6(i: &Inertia) -> M6 {
-    let hx = skew(&i.h);
-    let mut m = M6::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.io);
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
-    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx.transpose());
-    m.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(nalgebra::Matrix3::identity() * i.m));
-    m
-}
-
-/// The 6 × 6 motion transform parent → child, `[[Eᵀ, 0], [−Eᵀ r×, Eᵀ]]`.
-fn motion_matrix(x: &Transform) -> M6 {
-    let et = x.e.transpose();
-    let mut m = M6::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&et);
-    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-et * skew(&x.r)));
-    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&et);
-    m
-}
-
-fn motion6(m: &Motion) -> V6 {
-    V6::new(m.w.x, m.w.y, m.w.z, m.v.x, m.v.y, m.v.z)
-}
-
-fn force6(f: &Force) -> V6 {
-    V6::new(f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z)
+/// `U = I_A S`: the column of the articulated inertia along the joint axis.
+#[inline(always)]
+fn axis_column(ia: &Articulated, joint: JointType) -> Force {
+    match joint {
+        // S = (e_z, 0): n = A e_z, f = Bᵀ e_z.
+        JointType::Revolute => Force {
+            n: ia.a.column(2).into(),
+            f: ia.b.row(2).transpose(),
+        },
+        // S = (0, e_z): n = B e_z, f = C e_z.
+        JointType::Prismatic => Force {
+            n: ia.b.column(2).into(),
+            f: ia.c.column(2).into(),
+        },
+    }
 }
 
 impl<const N: usize> SerialChain<N> {
@@ -48,58 +32,63 @@ impl<const N: usize> SerialChain<N> {
     /// # Errors
     /// [`RobodynError::NotPositiveDefinite`] if an articulated joint inertia is not positive.
     pub fn aba(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
-        let x = self.poses(q);
-        let xm: [M6; N] = core::array::from_fn(|j| motion_matrix(&x[j]));
-        let mut c = [V6::zeros(); N];
-        let mut ia = [M6::zeros(); N];
-        let mut pa = [V6::zeros(); N];
+        let x = self.frames(q);
+        let mut c = [Motion::zero(); N];
+        let mut ia = [Articulated::default(); N];
+        let mut pa = [Force::zero(); N];
         let mut v_parent = Motion::zero();
         for j in 0..N {
             let b = &self.bodies[j];
             let vj = joint_motion(b.joint, qd[j]);
             let v = x[j].motion_to_child(&v_parent) + vj;
-            c[j] = motion6(&v.cross_motion(&vj));
-            ia[j] = inertia6(&b.inertia);
-            pa[j] = force6(&v.cross_force(&b.inertia.apply(&v)));
+            c[j] = v.cross_motion(&vj);
+            ia[j] = Articulated::from_inertia(&b.inertia);
+            pa[j] = v.cross_force(&b.inertia.apply(&v));
             v_parent = v;
         }
-        let axis = |j: usize| match self.bodies[j].joint {
-            super::JointType::Revolute => 2,
-            super::JointType::Prismatic => 5,
-        };
-        let mut u = [V6::zeros(); N];
+        let mut u = [Force::zero(); N];
         let mut d = [0.0; N];
         let mut uu = [0.0; N];
         for j in (0..N).rev() {
-            let k = axis(j);
-            u[j] = ia[j].column(k).into_owned();
-            d[j] = u[j][k] + self.bodies[j].armature;
+            let b = &self.bodies[j];
+            u[j] = axis_column(&ia[j], b.joint);
+            d[j] = joint_force(b.joint, &u[j]) + b.armature;
             if d[j].is_nan() || d[j] <= 0.0 {
                 return Err(RobodynError::NotPositiveDefinite {
                     q: q.iter().copied().collect(),
                 });
             }
-            uu[j] = tau[j] + self.bodies[j].friction(qd[j]) - pa[j][k];
+            uu[j] = tau[j] + b.friction(qd[j]) - joint_force(b.joint, &pa[j]);
             if j > 0 {
-                let ia_a = ia[j] - u[j] * u[j].transpose() / d[j];
-                let pa_a = pa[j] + ia_a * c[j] + u[j] * (uu[j] / d[j]);
-                let xt = xm[j].transpose();
-                ia[j - 1] += xt * ia_a * xm[j];
-                pa[j - 1] += xt * pa_a;
+                let (un, uf) = (u[j].n, u[j].f);
+                let inv = 1.0 / d[j];
+                let reduced = Articulated {
+                    a: ia[j].a - un * un.transpose() * inv,
+                    b: ia[j].b - un * uf.transpose() * inv,
+                    c: ia[j].c - uf * uf.transpose() * inv,
+                };
+                let ic = reduced.apply(&c[j]);
+                let pa_a = Force {
+                    n: pa[j].n + ic.n + un * (uu[j] * inv),
+                    f: pa[j].f + ic.f + uf * (uu[j] * inv),
+                };
+                let up = x[j].articulated_to_parent(&reduced);
+                ia[j - 1] += up;
+                let fp = x[j].force_to_parent(&pa_a);
+                pa[j - 1] += fp;
             }
         }
         let mut qdd = Vector::<N>::zeros();
-        let mut a_parent = motion6(&Motion {
+        let mut a_parent = Motion {
             w: Vec3::zeros(),
             v: -self.gravity,
-        });
+        };
         for j in 0..N {
-            let k = axis(j);
-            let a_prime = xm[j] * a_parent + c[j];
-            qdd[j] = (uu[j] - u[j].dot(&a_prime)) / d[j];
-            let mut a = a_prime;
-            a[k] += qdd[j];
-            a_parent = a;
+            let b = &self.bodies[j];
+            let a_prime = x[j].motion_to_child(&a_parent) + c[j];
+            let ua = u[j].n.dot(&a_prime.w) + u[j].f.dot(&a_prime.v);
+            qdd[j] = (uu[j] - ua) / d[j];
+            a_parent = a_prime + joint_motion(b.joint, qdd[j]);
         }
         Ok(qdd)
     }

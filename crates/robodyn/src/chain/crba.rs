@@ -8,10 +8,10 @@ impl<const N: usize> SerialChain<N> {
     /// `M(q)` by the composite-rigid-body algorithm (Walker & Orin 1982; Featherstone 2008,
     /// Table 6.2), armature on the diagonal. `O(N²)`, allocation-free.
     pub fn crba(&self, q: &Vector<N>) -> Matrix<N> {
-        let x = self.poses(q);
+        let x = self.frames(q);
         let mut composite: [_; N] = core::array::from_fn(|j| self.bodies[j].inertia);
         for j in (1..N).rev() {
-            let up = composite[j].to_parent(&x[j]);
+            let up = x[j].inertia_to_parent(&composite[j]);
             composite[j - 1] += up;
         }
         let mut m = Matrix::<N>::zeros();

@@ -9,6 +9,7 @@
 mod aba;
 mod crba;
 mod dh;
+mod frame;
 mod kinematics;
 mod rnea;
 
@@ -91,6 +92,8 @@ impl Body {
 pub struct SerialChain<const N: usize> {
     name: String,
     bodies: [Body; N],
+    /// Each body's pre-rotation, classified for the fast transforms.
+    pre_rot: [frame::PreRot; N],
     /// Gravity in the base frame (m/s²).
     gravity: Vec3,
     /// Pose of the base frame in the world (kinematics only).
@@ -116,9 +119,11 @@ impl<const N: usize> SerialChain<N> {
                 reason: "gravity must be finite".into(),
             });
         }
+        let pre_rot = core::array::from_fn(|j| frame::PreRot::classify(&bodies[j].pre.e));
         Ok(Self {
             name,
             bodies,
+            pre_rot,
             gravity: Vector3::from(gravity),
             base: Transform::identity(),
             tool: Transform::identity(),
@@ -189,6 +194,7 @@ impl<const N: usize> SerialChain<N> {
         Ok(Self {
             name: name.into(),
             bodies: core::array::from_fn(|j| chain.bodies[j].clone()),
+            pre_rot: core::array::from_fn(|j| chain.pre_rot[j]),
             gravity: chain.gravity,
             base: chain.base,
             tool: Transform::identity(),
@@ -257,6 +263,28 @@ fn validate_body(model: &str, b: &Body) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+impl<const N: usize> SerialChain<N> {
+    /// The joint transforms at `q`, in the specialised form of [`frame::JointFrame`].
+    #[inline]
+    pub(crate) fn frames(&self, q: &Vector<N>) -> [frame::JointFrame<'_>; N] {
+        core::array::from_fn(|j| {
+            let b = &self.bodies[j];
+            let (theta, d) = match b.joint {
+                JointType::Revolute => (q[j] + b.offset, b.fixed),
+                JointType::Prismatic => (b.fixed, q[j] + b.offset),
+            };
+            let (s, c) = theta.sin_cos();
+            frame::JointFrame {
+                rot: &self.pre_rot[j],
+                r: b.pre.r,
+                c,
+                s,
+                d,
+            }
+        })
+    }
 }
 
 impl<const N: usize> Manipulator<N> for SerialChain<N> {

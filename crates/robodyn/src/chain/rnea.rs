@@ -1,9 +1,10 @@
 //! Recursive Newton–Euler inverse dynamics, gravity and velocity-product torques, and the
 //! Christoffel Coriolis matrix.
 
+use super::frame::JointFrame;
 use super::{JointType, SerialChain};
 use crate::manipulator::{Matrix, Vector};
-use crate::spatial::{Force, Motion, Transform, Vec3};
+use crate::spatial::{Force, Motion, Vec3};
 
 /// The joint's motion subspace `S q̇` in body coordinates.
 #[inline]
@@ -30,18 +31,8 @@ pub(super) fn joint_force(joint: JointType, f: &Force) -> f64 {
 }
 
 impl<const N: usize> SerialChain<N> {
-    /// The body poses at `q`.
-    #[inline]
-    pub(super) fn poses(&self, q: &Vector<N>) -> [Transform; N] {
-        let mut x = [Transform::identity(); N];
-        for (j, xj) in x.iter_mut().enumerate() {
-            *xj = self.bodies[j].pose(q[j]);
-        }
-        x
-    }
-
-    /// RNEA on precomputed poses: `M q̈ + C q̇ (+ G)`, armature included, no friction.
-    fn rnea_with_poses(&self, x: &[Transform; N], qd: &Vector<N>, qdd: &Vector<N>, gravity: bool) -> Vector<N> {
+    /// RNEA on precomputed joint transforms: `M q̈ + C q̇ (+ G)`, armature included, no friction.
+    fn rnea_with_frames(&self, x: &[JointFrame<'_>; N], qd: &Vector<N>, qdd: &Vector<N>, gravity: bool) -> Vector<N> {
         let mut f = [Force::zero(); N];
         let mut v_parent = Motion::zero();
         let mut a_parent = Motion {
@@ -72,7 +63,7 @@ impl<const N: usize> SerialChain<N> {
 
     /// `M q̈ + C q̇ (+ G if gravity)`, armature included, friction excluded.
     pub(super) fn rnea_core(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>, gravity: bool) -> Vector<N> {
-        self.rnea_with_poses(&self.poses(q), qd, qdd, gravity)
+        self.rnea_with_frames(&self.frames(q), qd, qdd, gravity)
     }
 
     /// Inverse dynamics by the recursive Newton–Euler algorithm (Luh, Walker & Paul 1980;
@@ -88,14 +79,13 @@ impl<const N: usize> SerialChain<N> {
 
     /// Gravity torque `G(q)`: the RNEA with `q̇ = q̈ = 0` (velocities skipped).
     pub fn gravity_torque(&self, q: &Vector<N>) -> Vector<N> {
+        let x = self.frames(q);
         let mut f = [Force::zero(); N];
-        let mut x = [Transform::identity(); N];
         let mut a_parent = Motion {
             w: Vec3::zeros(),
             v: -self.gravity,
         };
         for j in 0..N {
-            x[j] = self.bodies[j].pose(q[j]);
             let a = x[j].motion_to_child(&a_parent);
             f[j] = self.bodies[j].inertia.apply(&a);
             a_parent = a;
@@ -121,16 +111,16 @@ impl<const N: usize> SerialChain<N> {
     /// `C e_j = ½ [b(q̇ + e_j) − b(q̇) − b(e_j)]`. `2N + 1` velocity passes on shared poses.
     /// `Ṁ − 2C` is skew-symmetric.
     pub fn coriolis_by_polarization(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
-        let x = self.poses(q);
+        let x = self.frames(q);
         let zero = Vector::<N>::zeros();
-        let b_qd = self.rnea_with_poses(&x, qd, &zero, false);
+        let b_qd = self.rnea_with_frames(&x, qd, &zero, false);
         let mut c = Matrix::<N>::zeros();
         for j in 0..N {
             let mut e = Vector::<N>::zeros();
             e[j] = 1.0;
-            let b_e = self.rnea_with_poses(&x, &e, &zero, false);
+            let b_e = self.rnea_with_frames(&x, &e, &zero, false);
             e += qd;
-            let b_sum = self.rnea_with_poses(&x, &e, &zero, false);
+            let b_sum = self.rnea_with_frames(&x, &e, &zero, false);
             c.set_column(j, &((b_sum - b_qd - b_e) * 0.5));
         }
         c
