@@ -276,7 +276,7 @@ impl JointFrame<'_> {
 
     /// As a general transform (for kinematics).
     #[cfg_attr(not(test), allow(dead_code))]
-    pub(crate) fn to_transform(&self) -> Transform {
+    pub(crate) fn as_transform(&self) -> Transform {
         let e_pre = match self.rot {
             PreRot::General(e) => *e,
             other => Mat3::from_columns(&[other.mul(&Vec3::x()), other.mul(&Vec3::y()), other.mul(&Vec3::z())]),
@@ -366,7 +366,7 @@ mod tests {
                 s: 1.3f64.sin(),
                 d: -0.35,
             };
-            let t = x.to_transform();
+            let t = x.as_transform();
             let (a, b) = (x.motion_to_child(&m), t.motion_to_child(&m));
             assert!((a.w - b.w).norm() < 1e-14 && (a.v - b.v).norm() < 1e-14, "{:?}", x.rot);
             let (a, b) = (x.force_to_parent(&f), t.force_to_parent(&f));
