@@ -123,6 +123,79 @@ impl PreRot {
     }
 }
 
+/// The fixed pre-translation of a joint, classified once when the chain is built (DH
+/// translations are along x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum PreTrans {
+    Zero,
+    /// `(a, 0, 0)`.
+    X(f64),
+    General(Vec3),
+}
+
+impl PreTrans {
+    pub(crate) fn classify(r: &Vec3) -> Self {
+        if r.y.abs() <= 0.0 && r.z.abs() <= 0.0 {
+            if r.x.abs() <= 0.0 {
+                PreTrans::Zero
+            } else {
+                PreTrans::X(r.x)
+            }
+        } else {
+            PreTrans::General(*r)
+        }
+    }
+
+    #[inline(always)]
+    fn vector(&self) -> Vec3 {
+        match *self {
+            PreTrans::Zero => Vec3::zeros(),
+            PreTrans::X(a) => Vec3::new(a, 0.0, 0.0),
+            PreTrans::General(r) => r,
+        }
+    }
+
+    /// `w × r`.
+    #[inline(always)]
+    fn cross_from(&self, w: &Vec3) -> Vec3 {
+        match *self {
+            PreTrans::Zero => Vec3::zeros(),
+            PreTrans::X(a) => Vec3::new(0.0, w.z * a, -w.y * a),
+            PreTrans::General(r) => w.cross(&r),
+        }
+    }
+
+    /// `r × f`.
+    #[inline(always)]
+    fn cross(&self, f: &Vec3) -> Vec3 {
+        match *self {
+            PreTrans::Zero => Vec3::zeros(),
+            PreTrans::X(a) => Vec3::new(0.0, -a * f.z, a * f.y),
+            PreTrans::General(r) => r.cross(f),
+        }
+    }
+
+    /// The parallel-axis shift of an inertia by this translation.
+    #[inline(always)]
+    fn shift(&self, i: &Inertia) -> Inertia {
+        match *self {
+            PreTrans::Zero => *i,
+            PreTrans::X(a) => {
+                let (m, h, io) = (i.m, i.h, i.io);
+                let g = 2.0 * h.x * a + m * a * a;
+                let (yy, zz) = (io[(1, 1)] + g, io[(2, 2)] + g);
+                let (xy, xz, yz) = (io[(0, 1)] - a * h.y, io[(0, 2)] - a * h.z, io[(1, 2)]);
+                Inertia {
+                    m,
+                    h: Vec3::new(h.x + m * a, h.y, h.z),
+                    io: Mat3::new(io[(0, 0)], xy, xz, xy, yy, yz, xz, yz, zz),
+                }
+            }
+            PreTrans::General(r) => translate(i, &r),
+        }
+    }
+}
+
 /// `Rz(θ) v` for cosine `c`, sine `s`.
 #[inline(always)]
 fn rz(c: f64, s: f64, v: &Vec3) -> Vec3 {
@@ -194,7 +267,7 @@ fn translate_z(i: &Inertia, d: f64) -> Inertia {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct JointFrame<'a> {
     pub rot: &'a PreRot,
-    pub r: Vec3,
+    pub r: &'a PreTrans,
     pub c: f64,
     pub s: f64,
     pub d: f64,
@@ -205,7 +278,7 @@ impl JointFrame<'_> {
     #[inline(always)]
     pub(crate) fn motion_to_child(&self, m: &Motion) -> Motion {
         let w1 = self.rot.mul_t(&m.w);
-        let v1 = self.rot.mul_t(&(m.v + m.w.cross(&self.r)));
+        let v1 = self.rot.mul_t(&(m.v + self.r.cross_from(&m.w)));
         // + w1 × (0, 0, d)
         let v1 = Vec3::new(v1.x + w1.y * self.d, v1.y - w1.x * self.d, v1.z);
         Motion {
@@ -242,7 +315,7 @@ impl JointFrame<'_> {
             h: self.rot.mul(&pre.h),
             io: self.rot.conj_sym(&pre.io),
         };
-        translate(&turned, &self.r)
+        self.r.shift(&turned)
     }
 
     /// Rotates a 3 × 3 block by the whole rotation `P Rz`.
@@ -263,7 +336,7 @@ impl JointFrame<'_> {
         let a = self.conj_block(&ia.a, true);
         let b = self.conj_block(&ia.b, false);
         let c = self.conj_block(&ia.c, true);
-        let t = self.r + self.rot.mul(&Vec3::new(0.0, 0.0, self.d));
+        let t = self.r.vector() + self.rot.mul(&Vec3::new(0.0, 0.0, self.d));
         let tx = crate::spatial::skew(&t);
         let bt = b * tx;
         let ct = c * tx;
@@ -284,7 +357,7 @@ impl JointFrame<'_> {
         let ez = Mat3::new(self.c, -self.s, 0.0, self.s, self.c, 0.0, 0.0, 0.0, 1.0);
         Transform {
             e: e_pre * ez,
-            r: self.r + e_pre.column(2) * self.d,
+            r: self.r.vector() + e_pre.column(2) * self.d,
         }
     }
 }
@@ -327,7 +400,7 @@ impl core::ops::AddAssign for Articulated {
 mod tests {
     use super::*;
 
-    fn frames() -> Vec<(PreRot, Vec3)> {
+    fn frames() -> Vec<(PreRot, PreTrans)> {
         let general = *nalgebra::Rotation3::from_euler_angles(0.3, -1.1, 2.0).matrix();
         let (c, s) = (0.7f64.cos(), 0.7f64.sin());
         [
@@ -338,7 +411,14 @@ mod tests {
             PreRot::General(general),
         ]
         .into_iter()
-        .map(|rot| (rot, Vec3::new(0.4, -0.2, 0.9)))
+        .flat_map(|rot| {
+            [
+                PreTrans::Zero,
+                PreTrans::X(0.4),
+                PreTrans::General(Vec3::new(0.4, -0.2, 0.9)),
+            ]
+            .map(|r| (rot, r))
+        })
         .collect()
     }
 
@@ -361,7 +441,7 @@ mod tests {
         for (rot, r) in frames() {
             let x = JointFrame {
                 rot: &rot,
-                r,
+                r: &r,
                 c: 1.3f64.cos(),
                 s: 1.3f64.sin(),
                 d: -0.35,

@@ -92,8 +92,9 @@ impl Body {
 pub struct SerialChain<const N: usize> {
     name: String,
     bodies: [Body; N],
-    /// Each body's pre-rotation, classified for the fast transforms.
+    /// Each body's pre-rotation and pre-translation, classified for the fast transforms.
     pre_rot: [frame::PreRot; N],
+    pre_trans: [frame::PreTrans; N],
     /// Gravity in the base frame (m/s²).
     gravity: Vec3,
     /// Pose of the base frame in the world (kinematics only).
@@ -120,10 +121,12 @@ impl<const N: usize> SerialChain<N> {
             });
         }
         let pre_rot = core::array::from_fn(|j| frame::PreRot::classify(&bodies[j].pre.e));
+        let pre_trans = core::array::from_fn(|j| frame::PreTrans::classify(&bodies[j].pre.r));
         Ok(Self {
             name,
             bodies,
             pre_rot,
+            pre_trans,
             gravity: Vector3::from(gravity),
             base: Transform::identity(),
             tool: Transform::identity(),
@@ -195,6 +198,7 @@ impl<const N: usize> SerialChain<N> {
             name: name.into(),
             bodies: core::array::from_fn(|j| chain.bodies[j].clone()),
             pre_rot: core::array::from_fn(|j| chain.pre_rot[j]),
+            pre_trans: core::array::from_fn(|j| chain.pre_trans[j]),
             gravity: chain.gravity,
             base: chain.base,
             tool: Transform::identity(),
@@ -278,7 +282,7 @@ impl<const N: usize> SerialChain<N> {
             let (s, c) = theta.sin_cos();
             frame::JointFrame {
                 rot: &self.pre_rot[j],
-                r: b.pre.r,
+                r: &self.pre_trans[j],
                 c,
                 s,
                 d,
