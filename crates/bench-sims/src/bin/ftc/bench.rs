@@ -46,6 +46,12 @@ fn print_table(rows: &[Row]) {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), String> {
+    // Warm up (CPU frequency, caches) for a fraction of a second before measuring.
+    let start = std::time::Instant::now();
+    let mut x = 0.0f64;
+    while start.elapsed() < std::time::Duration::from_millis(300) {
+        x = std::hint::black_box(x.mul_add(1.000_000_1, 1e-9));
+    }
     let mut rows = fracal_rows()?;
     rows.extend(robodyn_rows()?);
     if let Some(f) = &args.filter {
