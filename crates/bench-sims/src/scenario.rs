@@ -248,7 +248,7 @@ impl Scenario {
         };
         let uncertainty: Box<dyn Uncertainty<N> + Send + Sync> = match self.uncertainty {
             UncertaintyKind::None => Box::new(NoUncertainty),
-            UncertaintyKind::PaperSection61 if N == 3 => Box::new(Joints3(PaperUncertainty3)),
+            UncertaintyKind::PaperSection61 if N == 3 => Box::new(Embed::<3, _>(PaperUncertainty3)),
             UncertaintyKind::PaperSection61 => {
                 return Err(SimError::Scenario(format!(
                     "the §6.1 uncertainty is for 3 joints, `{}` has {N}",
@@ -263,10 +263,10 @@ impl Scenario {
 
     fn trajectory_for<const N: usize>(&self) -> Result<Box<dyn Trajectory<N>>> {
         match self.trajectory {
-            TrajectoryKind::Paper if N == 3 => Ok(Box::new(Joints3(PaperTrajectory3 {
+            TrajectoryKind::Paper if N == 3 => Ok(Box::new(Embed::<3, _>(PaperTrajectory3 {
                 reading: self.readings.trajectory,
             }))),
-            TrajectoryKind::Feng2002 if N == 2 => Ok(Box::new(Joints2(Feng2002Trajectory))),
+            TrajectoryKind::Feng2002 if N == 2 => Ok(Box::new(Embed::<2, _>(Feng2002Trajectory))),
             TrajectoryKind::Sinusoid { amplitude, omega } => {
                 if !(amplitude.is_finite() && omega.is_finite() && omega > 0.0) {
                     return Err(SimError::Scenario(
@@ -288,10 +288,9 @@ impl Scenario {
     }
 }
 
-/// A 3-joint trajectory or uncertainty seen as one of `N` joints (checked `N == 3` before).
-struct Joints3<T>(T);
-/// A 2-joint trajectory seen as one of `N` joints (checked `N == 2` before).
-struct Joints2<T>(T);
+/// An `M`-joint trajectory or uncertainty seen as one of `N` joints (the callers check
+/// `N == M` before building one).
+struct Embed<const M: usize, T>(T);
 
 fn widen<const M: usize, const N: usize>(v: &Vector<M>) -> Vector<N> {
     Vector::from_fn(|i, _| v[i])
@@ -301,7 +300,7 @@ fn narrow<const N: usize, const M: usize>(v: &Vector<N>) -> Vector<M> {
     Vector::from_fn(|i, _| v[i])
 }
 
-impl<const N: usize, T: Trajectory<3>> Trajectory<N> for Joints3<T> {
+impl<const M: usize, const N: usize, T: Trajectory<M>> Trajectory<N> for Embed<M, T> {
     fn sample(&self, t: f64) -> ReferenceSample<N> {
         let r = self.0.sample(t);
         ReferenceSample {
@@ -312,18 +311,7 @@ impl<const N: usize, T: Trajectory<3>> Trajectory<N> for Joints3<T> {
     }
 }
 
-impl<const N: usize, T: Trajectory<2>> Trajectory<N> for Joints2<T> {
-    fn sample(&self, t: f64) -> ReferenceSample<N> {
-        let r = self.0.sample(t);
-        ReferenceSample {
-            q: widen(&r.q),
-            qd: widen(&r.qd),
-            qdd: widen(&r.qdd),
-        }
-    }
-}
-
-impl<const N: usize, U: Uncertainty<3>> Uncertainty<N> for Joints3<U> {
+impl<const M: usize, const N: usize, U: Uncertainty<M>> Uncertainty<N> for Embed<M, U> {
     fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
         widen(&self.0.friction(&narrow(q), &narrow(qd)))
     }
