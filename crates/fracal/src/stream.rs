@@ -342,13 +342,18 @@ impl FractionalStream {
     /// # Errors
     /// As [`StreamingOperator::step`].
     pub fn push(&mut self, input: &[f64]) -> Result<()> {
-        let ch = self.channels;
-        check_sample(input, input, ch, self.n)?;
+        check_sample(input, input, self.channels, self.n)?;
+        self.push_checked(input)
+    }
+
+    /// [`push`](Self::push) for a sample whose length and values were already checked.
+    fn push_checked(&mut self, input: &[f64]) -> Result<()> {
         if self.n >= self.capacity {
             return Err(FracalError::HistoryFull {
                 capacity: self.capacity,
             });
         }
+        let ch = self.channels;
         let n = self.n;
         if n == 0 {
             self.initial.copy_from_slice(input);
@@ -484,7 +489,7 @@ impl StreamingOperator for FractionalStream {
 
     fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
         check_sample(input, output, self.channels, self.n)?;
-        self.push(input)?;
+        self.push_checked(input)?;
         self.evaluate(output);
         Ok(())
     }
