@@ -7,12 +7,14 @@
 //!   outputs in `target/reproduce/` by default. Extra arguments go to `ftc reproduce`.
 //! * `cargo xtask bench [--json] [--filter S]`: the micro-benchmarks (`ftc bench`), ns per
 //!   operation measured in one run; `--json` prints one object per line.
+//! * `cargo xtask regress [ARGS…]`: the latest reproduce run's `metrics.json` against
+//!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full]\n       cargo xtask bench [--json] [--filter S]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("reproduce") => reproduce(&args[1..]),
         Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
+        Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;

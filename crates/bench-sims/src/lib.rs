@@ -26,6 +26,7 @@ pub mod metrics;
 mod parallel;
 pub mod plant;
 pub mod plot;
+pub mod regression;
 pub mod report;
 pub mod reproduce;
 pub mod scenario;

@@ -102,3 +102,31 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(csv.lines().count(), 1 + 2501, "one row per ms");
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn regression_check_detects_changes() {
+    use bench_sims::regression::{check, reference_from};
+    let metrics = serde_json::json!({"experiments": {"e": {"runs": {
+        "stable": {"diverged": false, "diverged_at": null, "rmse": [1e-3, 2e-3], "max_abs_error_after_2s": [3e-3, 4e-3],
+                   "peak_torque": [10.0, 20.0], "final_estimates": [1.5]},
+        "blown": {"diverged": true, "diverged_at": 0.0042, "rmse": [0.2, 0.3]}
+    }}}});
+    let reference = reference_from(&metrics, 1e-6);
+    assert!(check(&metrics, &reference).is_empty());
+    assert!(
+        reference["experiments"]["e"]["blown"].get("rmse").is_none(),
+        "diverged runs keep only the divergence"
+    );
+    let mut changed = metrics.clone();
+    changed["experiments"]["e"]["runs"]["stable"]["rmse"][1] = serde_json::json!(2.001e-3);
+    changed["experiments"]["e"]["runs"]["blown"]["diverged_at"] = serde_json::json!(0.0043);
+    let diffs = check(&changed, &reference);
+    assert_eq!(diffs.len(), 2, "{diffs:?}");
+    assert!(diffs[0].contains("rmse[1]") || diffs[1].contains("rmse[1]"));
+    let mut missing = metrics.clone();
+    missing["experiments"]["e"]["runs"]
+        .as_object_mut()
+        .unwrap()
+        .remove("blown");
+    assert_eq!(check(&missing, &reference), vec!["e/blown: missing".to_owned()]);
+}

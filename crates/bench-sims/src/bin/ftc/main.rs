@@ -6,12 +6,14 @@
 //! ftc fracop --op integral|derivative --alpha A --h H          fractional operator on stdin
 //! ftc reproduce [--out DIR] [--threads N] [--only IDS]         the paper's §6 experiments
 //! ftc bench [--json] [--filter S]                              micro-benchmarks
+//! ftc regress [--metrics F] [--reference F] [--write]          regression check of a reproduce run
 //! ```
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod bench;
 mod dynamics;
 mod fracop;
+mod regress;
 mod reproduce;
 
 use std::process::ExitCode;
@@ -36,6 +38,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Micro-benchmarks (ns per operation).
     Bench(bench::Args),
+    /// Check a reproduce run's metrics against the committed reference numbers.
+    Regress(regress::Args),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +67,7 @@ fn main() -> ExitCode {
         Command::Fracop(args) => fracop::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Regress(args) => regress::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

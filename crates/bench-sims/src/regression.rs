@@ -1,0 +1,76 @@
+//! Regression checks: key numbers of a `metrics.json` held against committed reference values.
+//!
+//! For every run the reference keeps `diverged`, `diverged_at`, and — for runs that do not
+//! diverge — `rmse`, `max_abs_error_after_2s`, `peak_torque` and `final_estimates`. A check
+//! passes when booleans and nulls are equal and every number agrees to a relative tolerance.
+
+use serde_json::{Map, Value, json};
+
+/// The fields held for runs that do not diverge.
+const STABLE_FIELDS: [&str; 4] = ["rmse", "max_abs_error_after_2s", "peak_torque", "final_estimates"];
+
+/// Builds the reference document from a `metrics.json` document.
+pub fn reference_from(metrics: &Value, tolerance: f64) -> Value {
+    let mut experiments = Map::new();
+    if let Some(exps) = metrics["experiments"].as_object() {
+        for (id, e) in exps {
+            let mut runs = Map::new();
+            for (label, r) in e["runs"].as_object().into_iter().flatten() {
+                let mut kept = Map::new();
+                kept.insert("diverged".into(), r["diverged"].clone());
+                kept.insert("diverged_at".into(), r["diverged_at"].clone());
+                if r["diverged"] == Value::Bool(false) {
+                    for f in STABLE_FIELDS {
+                        kept.insert(f.into(), r[f].clone());
+                    }
+                }
+                runs.insert(label.clone(), Value::Object(kept));
+            }
+            experiments.insert(id.clone(), Value::Object(runs));
+        }
+    }
+    json!({ "tolerance_rel": tolerance, "experiments": experiments })
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()) || (a - b).abs() <= 1e-300
+}
+
+fn compare(path: &str, want: &Value, got: &Value, tol: f64, out: &mut Vec<String>) {
+    match (want, got) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64().unwrap_or(f64::NAN), b.as_f64().unwrap_or(f64::NAN));
+            if !close(a, b, tol) {
+                out.push(format!("{path}: {b} (reference {a})"));
+            }
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                compare(&format!("{path}[{i}]"), x, y, tol, out);
+            }
+        }
+        (a, b) if a == b => {}
+        (a, b) => out.push(format!("{path}: {b} (reference {a})")),
+    }
+}
+
+/// The differences between a `metrics.json` document and the reference (empty: passes).
+/// Experiments or runs in the reference but missing from the metrics are differences; new
+/// ones are not.
+pub fn check(metrics: &Value, reference: &Value) -> Vec<String> {
+    let tol = reference["tolerance_rel"].as_f64().unwrap_or(1e-6);
+    let mut out = Vec::new();
+    for (id, runs) in reference["experiments"].as_object().into_iter().flatten() {
+        for (label, fields) in runs.as_object().into_iter().flatten() {
+            let got = &metrics["experiments"][id]["runs"][label];
+            if got.is_null() {
+                out.push(format!("{id}/{label}: missing"));
+                continue;
+            }
+            for (field, want) in fields.as_object().into_iter().flatten() {
+                compare(&format!("{id}/{label}/{field}"), want, &got[field], tol, &mut out);
+            }
+        }
+    }
+    out
+}
