@@ -246,6 +246,45 @@ fn dynamics_reaches_every_model_and_urdf_files() {
 }
 
 #[test]
+fn scenario_files_round_trip() {
+    let example = ftc(&["run", "--example"], "");
+    assert!(example.status.success());
+    let mut scenario: Value = serde_json::from_str(&stdout(&example)).unwrap();
+    assert_eq!(scenario["controller"], "fonftsm-ftc");
+    scenario["horizon"] = serde_json::json!(0.5);
+    let dir = std::env::temp_dir().join(format!("ftc-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.json");
+    std::fs::write(&path, scenario.to_string()).unwrap();
+    let csv = dir.join("t.csv");
+    let o = ftc(
+        &[
+            "run",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(metrics["diverged"], Value::Bool(false));
+    assert!(metrics["rmse"][0].as_f64().unwrap() < 1e-3);
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 1 + 501);
+    // The paper's initial state diverges, and the divergence is reported.
+    scenario["q0"] = serde_json::json!([-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]);
+    std::fs::write(&path, scenario.to_string()).unwrap();
+    let o = ftc(&["run", "--scenario", path.to_str().unwrap()], "");
+    let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(metrics["diverged"], Value::Bool(true));
+    assert!(metrics["divergence"]["reason"].as_str().unwrap().contains("rad/s"));
+    std::fs::write(&path, "{\"controller\": \"nope\"}").unwrap();
+    assert!(!ftc(&["run", "--scenario", path.to_str().unwrap()], "").status.success());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bad_arguments_give_one_line_errors() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (

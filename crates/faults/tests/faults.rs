@@ -172,3 +172,25 @@ fn invalid_faults_are_rejected() {
         })
     ));
 }
+
+/// Fault descriptions survive a JSON round trip (feature `serde`), so scenario files can
+/// carry them.
+#[cfg(feature = "serde")]
+#[test]
+fn serde_round_trip() {
+    let set = paper_fault_vector(0.75);
+    let text = serde_json::to_string(set.faults()).unwrap();
+    assert!(
+        text.contains("loss_of_effectiveness") && text.contains("additive"),
+        "{text}"
+    );
+    let back: Vec<JointFault> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, set.faults());
+    let incipient = JointFault {
+        joint: 0,
+        profile: TimeProfile::Incipient { onset: 1.0, rate: 2.0 },
+        effect: FaultEffect::Bias { bias: 0.5 },
+    };
+    let text = serde_json::to_string(&incipient).unwrap();
+    assert_eq!(serde_json::from_str::<JointFault>(&text).unwrap(), incipient);
+}

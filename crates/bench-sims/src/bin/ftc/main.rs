@@ -7,6 +7,7 @@
 //! ftc reproduce [--out DIR] [--threads N] [--only IDS]         the paper's §6 experiments
 //! ftc bench [--json] [--filter S]                              micro-benchmarks
 //! ftc regress [--metrics F] [--reference F] [--write]          regression check of a reproduce run
+//! ftc run --scenario FILE.json [--csv F] | --example           one scenario from a file
 //! ```
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
@@ -15,6 +16,7 @@ mod dynamics;
 mod fracop;
 mod regress;
 mod reproduce;
+mod run;
 
 use std::process::ExitCode;
 
@@ -40,6 +42,8 @@ enum Command {
     Bench(bench::Args),
     /// Check a reproduce run's metrics against the committed reference numbers.
     Regress(regress::Args),
+    /// Run one scenario from a JSON file and print its metrics.
+    Run(run::Args),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Regress(args) => regress::run(&args),
+        Command::Run(args) => run::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
