@@ -1,6 +1,8 @@
 //! Laws of mechanics for the general serial-chain algorithms, over random configurations and
 //! random chains (revolute and prismatic, both DH conventions).
 
+mod common;
+
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use robodyn::chain::{DhConvention, DhLink, DhTable, JointType, SerialChain};
@@ -135,21 +137,12 @@ fn energy_balance_along_a_simulated_motion() {
     let arm = puma560::rtb_6dof().unwrap().without_friction();
     let tau = Vector::<6>::new(3.0, -20.0, 2.0, 0.1, -0.05, 0.02);
     let energy = |q: &Vector<6>, qd: &Vector<6>| 0.5 * qd.dot(&(arm.mass_matrix(q) * qd)) + arm.potential_energy(q);
-    let f = |q: &Vector<6>, qd: &Vector<6>| (*qd, arm.forward_dynamics(q, qd, &tau).unwrap());
-    let (mut q, mut qd) = (
+    let (q0, qd0) = (
         Vector::<6>::new(0.2, -0.4, 0.9, 0.3, 0.5, -0.2),
         Vector::<6>::new(1.0, -0.5, 0.3, 0.2, -0.1, 0.4),
     );
-    let (q0, e0) = (q, energy(&q, &qd));
-    let h = 1e-4;
-    for _ in 0..5_000 {
-        let (k1q, k1v) = f(&q, &qd);
-        let (k2q, k2v) = f(&(q + k1q * (h / 2.0)), &(qd + k1v * (h / 2.0)));
-        let (k3q, k3v) = f(&(q + k2q * (h / 2.0)), &(qd + k2v * (h / 2.0)));
-        let (k4q, k4v) = f(&(q + k3q * h), &(qd + k3v * h));
-        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
-        qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
-    }
+    let e0 = energy(&q0, &qd0);
+    let (q, qd) = common::simulate_constant_torque(&arm, &tau, (q0, qd0), 1e-4, 5_000);
     let work = tau.dot(&(q - q0));
     assert!((q - q0).norm() > 0.3, "the arm moved");
     assert!((energy(&q, &qd) - e0 - work).abs() < 1e-7 * (1.0 + work.abs()));

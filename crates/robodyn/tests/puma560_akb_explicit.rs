@@ -1,5 +1,7 @@
 //! The AK&B explicit closed form against REFERENCES.md §3.2 and the laws of mechanics.
 
+mod common;
+
 use approx::assert_abs_diff_eq;
 use proptest::prelude::*;
 use robodyn::models::{AkbConstants, Puma560AkbExplicit};
@@ -134,18 +136,9 @@ fn energy_balance_along_a_simulated_motion() {
     let k = a.constants;
     let tau = Vector::<3>::new(3.0, -20.0, 2.0);
     let energy = |q: &Vector<3>, qd: &Vector<3>| 0.5 * qd.dot(&(a.mass_matrix(q) * qd)) + potential(&k, q);
-    let f = |q: &Vector<3>, qd: &Vector<3>| (*qd, a.forward_dynamics(q, qd, &tau).unwrap());
-    let (mut q, mut qd) = (Vector::<3>::new(0.2, -0.4, 0.9), Vector::<3>::new(1.0, -0.5, 0.3));
-    let (q0, e0) = (q, energy(&q, &qd));
-    let h = 1e-4;
-    for _ in 0..10_000 {
-        let (k1q, k1v) = f(&q, &qd);
-        let (k2q, k2v) = f(&(q + k1q * (h / 2.0)), &(qd + k1v * (h / 2.0)));
-        let (k3q, k3v) = f(&(q + k2q * (h / 2.0)), &(qd + k2v * (h / 2.0)));
-        let (k4q, k4v) = f(&(q + k3q * h), &(qd + k3v * h));
-        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
-        qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
-    }
+    let (q0, qd0) = (Vector::<3>::new(0.2, -0.4, 0.9), Vector::<3>::new(1.0, -0.5, 0.3));
+    let e0 = energy(&q0, &qd0);
+    let (q, qd) = common::simulate_constant_torque(&a, &tau, (q0, qd0), 1e-4, 10_000);
     let gained = energy(&q, &qd) - e0;
     let work = tau.dot(&(q - q0));
     assert!((q - q0).norm() > 0.5, "the arm moved");
