@@ -44,6 +44,12 @@ pub trait Manipulator<const N: usize> {
     /// Gravity torque `G(q)` (N·m).
     fn gravity(&self, q: &Vector<N>) -> Vector<N>;
 
+    /// `C(q, q̇) q̇ + G(q)` (N·m), the torque that holds the motion against Coriolis,
+    /// centrifugal and gravity terms. Models that can compute both in one pass override it.
+    fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        self.coriolis_times_qd(q, qd) + self.gravity(q)
+    }
+
     /// The torque that joint friction applies at velocity `q̇` (N·m; opposes the motion).
     /// Zero unless the model has friction.
     fn friction(&self, qd: &Vector<N>) -> Vector<N> {
@@ -53,7 +59,7 @@ pub trait Manipulator<const N: usize> {
 
     /// Inverse dynamics `τ = M q̈ + C q̇ + G − F(q̇)` (N·m).
     fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
-        self.mass_matrix(q) * qdd + self.coriolis_times_qd(q, qd) + self.gravity(q) - self.friction(qd)
+        self.mass_matrix(q) * qdd + self.nonlinear_effects(q, qd) - self.friction(qd)
     }
 
     /// Forward dynamics `q̈ = M⁻¹ (τ + F(q̇) − C q̇ − G)` (rad/s²), by a Cholesky solve.
@@ -75,7 +81,7 @@ pub trait Manipulator<const N: usize> {
         check_finite("q", q)?;
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;
-        let rhs = tau + self.friction(qd) - self.coriolis_times_qd(q, qd) - self.gravity(q);
+        let rhs = tau + self.friction(qd) - self.nonlinear_effects(q, qd);
         solve_spd(&self.mass_matrix(q), &rhs).ok_or_else(|| RobodynError::NotPositiveDefinite {
             q: q.iter().copied().collect(),
         })
@@ -145,6 +151,9 @@ macro_rules! forward_manipulator {
             }
             fn friction(&self, qd: &Vector<N>) -> Vector<N> {
                 (**self).friction(qd)
+            }
+            fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+                (**self).nonlinear_effects(q, qd)
             }
             fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
                 (**self).inverse_dynamics(q, qd, qdd)

@@ -63,7 +63,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
         let e = q - r.q;
         let ed = qd - r.qd;
         let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
-        let tau = self.model.mass_matrix(q) * v + self.model.coriolis_times_qd(q, qd) + self.model.gravity(q);
+        let tau = self.model.mass_matrix(q) * v + self.model.nonlinear_effects(q, qd);
         finite_entries("tau", &tau, t)?;
         Ok(tau)
     }

@@ -316,6 +316,10 @@ impl<const N: usize> Manipulator<N> for SerialChain<N> {
         Vector::from_fn(|j, _| self.bodies[j].friction(qd[j]))
     }
 
+    fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        self.rnea_core(q, qd, &Vector::zeros(), true)
+    }
+
     fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
         self.rnea(q, qd, qdd)
     }

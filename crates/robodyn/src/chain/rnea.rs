@@ -101,11 +101,6 @@ impl<const N: usize> SerialChain<N> {
         tau
     }
 
-    /// Velocity-product torque plus gravity, `C q̇ + G` (Pinocchio's "nonlinear effects").
-    pub fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
-        self.rnea_core(q, qd, &Vector::zeros(), true)
-    }
-
     /// The Christoffel Coriolis matrix, `C_ij = Σ_k Γ_ijk q̇_k`, by polarization of the
     /// velocity-product torque `b(x) = C(q, x) x` (quadratic in `x`):
     /// `C e_j = ½ [b(q̇ + e_j) − b(q̇) − b(e_j)]`. `2N + 1` velocity passes on shared poses.

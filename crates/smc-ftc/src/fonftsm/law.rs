@@ -148,7 +148,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         self.fault_integral
             .step((m * s * fault_gain).as_slice(), i_f.as_mut_slice())?;
 
-        let tau_nom = self.model.coriolis_times_qd(q, qd) + self.model.gravity(q) + m * r.qdd - i_nom;
+        let tau_nom = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom;
         let tau = tau_nom - i_f;
         finite_entries("tau", &tau, t)?;
 
