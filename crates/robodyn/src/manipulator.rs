@@ -59,7 +59,7 @@ pub trait Manipulator<const N: usize> {
 
     /// Inverse dynamics `τ = M q̈ + C q̇ + G − F(q̇)` (N·m).
     fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>) -> Vector<N> {
-        self.mass_matrix(q) * qdd + self.nonlinear_effects(q, qd) - self.friction(qd)
+        self.mass_matrix(q) * qdd + self.coriolis_times_qd(q, qd) + self.gravity(q) - self.friction(qd)
     }
 
     /// Forward dynamics `q̈ = M⁻¹ (τ + F(q̇) − C q̇ − G)` (rad/s²), by a Cholesky solve.
@@ -81,7 +81,7 @@ pub trait Manipulator<const N: usize> {
         check_finite("q", q)?;
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;
-        let rhs = tau + self.friction(qd) - self.nonlinear_effects(q, qd);
+        let rhs = tau + self.friction(qd) - self.coriolis_times_qd(q, qd) - self.gravity(q);
         solve_spd(&self.mass_matrix(q), &rhs).ok_or_else(|| RobodynError::NotPositiveDefinite {
             q: q.iter().copied().collect(),
         })
