@@ -63,7 +63,8 @@ fn stream_row(
     } else {
         SOE_HORIZON
     };
-    let spec = OperatorSpec::new(operation, 1e-3, 1, capacity)
+    let spec = OperatorSpec::new(operation, 1e-3, 1)
+        .with_backend(Backend::full(capacity))
         .with_method(Method::GrunwaldLetnikov)
         .with_backend(backend);
     let Operator::Stream(mut s) = spec.build().map_err(|e| e.to_string())? else {

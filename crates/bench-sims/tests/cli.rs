@@ -156,7 +156,8 @@ fn fracop_matches_the_library() {
         assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
         let lines: Vec<f64> = stdout(&o).lines().map(|l| l.parse().unwrap()).collect();
         assert_eq!(lines.len(), input.len(), "one line out per line in");
-        let mut op = OperatorSpec::new(operation, 0.01, 1, input.len())
+        let mut op = OperatorSpec::new(operation, 0.01, 1)
+            .with_backend(Backend::full(input.len()))
             .with_method(method)
             .with_backend(backend)
             .build()

@@ -58,6 +58,9 @@ pub enum FracalError {
         /// Best achieved.
         achieved: f64,
     },
+    /// [`undo`](crate::StreamingOperator::undo) was called with no step to revert.
+    #[error("nothing to undo: no step since construction, reset or the last undo")]
+    NothingToUndo,
     /// A sample is NaN or infinite.
     #[error("non-finite input {value} at sample {sample}, channel {channel}")]
     NonFiniteInput {

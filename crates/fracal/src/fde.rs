@@ -32,7 +32,8 @@ pub enum Corrector {
 /// ```
 /// use fracal::{Backend, CaputoFde};
 /// // Relaxation ᶜD^0.5 y = −y, y(0) = 1: y = E_0.5(−t^0.5).
-/// let mut fde = CaputoFde::new(0.5, 1e-3, &[1.0], 1000, Backend::Full, |_, y: &[f64], dy: &mut [f64]| dy[0] = -y[0])?;
+/// let backend = Backend::Full { capacity: 1001 };
+/// let mut fde = CaputoFde::new(0.5, 1e-3, &[1.0], backend, |_, y: &[f64], dy: &mut [f64]| dy[0] = -y[0])?;
 /// for _ in 0..1000 {
 ///     fde.step()?;
 /// }
@@ -60,12 +61,13 @@ pub struct CaputoFde<F> {
 }
 
 impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
-    /// A solver of order `alpha` with step `h` from `y0`, for up to `steps` steps, keeping the
-    /// history of `f` with `backend`. `rhs(t, y, out)` writes `f(t, y)` into `out`.
+    /// A solver of order `alpha` with step `h` from `y0`, keeping the history of `f` with
+    /// `backend` (a full history of capacity `n + 1` allows `n` steps; the other backends
+    /// have no limit). `rhs(t, y, out)` writes `f(t, y)` into `out`.
     ///
     /// # Errors
     /// `alpha` outside (0, 1), a bad step, an empty `y0`, or a backend error.
-    pub fn new(alpha: f64, h: f64, y0: &[f64], steps: usize, backend: Backend, mut rhs: F) -> Result<Self> {
+    pub fn new(alpha: f64, h: f64, y0: &[f64], backend: Backend, mut rhs: F) -> Result<Self> {
         positive("alpha", alpha)?;
         if alpha >= 1.0 {
             return Err(FracalError::InvalidParameter {
@@ -76,7 +78,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
         }
         positive("h", h)?;
         let dim = nonzero("dimension", y0.len())?;
-        let spec = OperatorSpec::new(Operation::Integral(alpha), h, dim, steps + 1).with_backend(backend);
+        let spec = OperatorSpec::new(Operation::Integral(alpha), h, dim).with_backend(backend);
         let mut predictor = FractionalStream::new(&spec.with_method(Method::Rectangle))?;
         let mut corrector = FractionalStream::new(&spec.with_method(Method::Trapezoid))?;
         let mut f = vec![0.0; dim];

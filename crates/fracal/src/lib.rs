@@ -22,8 +22,8 @@
 //! use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 //!
 //! let h = 1e-3;
-//! let spec = OperatorSpec::new(Operation::Derivative(0.5), h, 1, 10_001).with_method(Method::Trapezoid);
-//! let mut full = spec.build()?;
+//! let spec = OperatorSpec::new(Operation::Derivative(0.5), h, 1).with_method(Method::Trapezoid);
+//! let mut full = spec.with_backend(Backend::full(10_001)).build()?;
 //! let mut soe = spec.with_backend(Backend::SOE_DEFAULT).build()?;
 //! let (mut a, mut b) = ([0.0], [0.0]);
 //! for k in 0..=10_000 {

@@ -55,6 +55,16 @@ pub trait StreamingOperator {
     /// state is unchanged when an error is returned.
     fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()>;
 
+    /// Reverts the last successful [`step`](StreamingOperator::step) exactly, leaving the
+    /// operator as it was before it (one level). A caller that steps several operators as
+    /// one transaction (a controller step) undoes the ones already stepped when a later one
+    /// fails. Costs `O(channels)`: nothing is copied on the step itself.
+    ///
+    /// # Errors
+    /// [`FracalError::NothingToUndo`](crate::FracalError::NothingToUndo) if there was no
+    /// step since construction, the last reset or the last undo.
+    fn undo(&mut self) -> Result<()>;
+
     /// Forgets the history: the next sample is again `t = 0`.
     fn reset(&mut self);
 

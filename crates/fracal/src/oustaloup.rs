@@ -24,9 +24,13 @@ pub struct Oustaloup {
     gain: f64,
     /// Per section: `(b0, b1, a1)` of `y_n = b0 x_n + b1 x_{n−1} − a1 y_{n−1}`.
     sections: Vec<(f64, f64, f64)>,
-    /// Per channel and section: `(x_{n−1}, y_{n−1})`.
-    state: Vec<(f64, f64)>,
+    /// Per channel and section: `(x_{n−1}, y_{n−1})`, double-buffered: a step writes the
+    /// other buffer and flips, so that an undo is a flip back.
+    state: [Vec<(f64, f64)>; 2],
+    active: usize,
     initial: Vec<f64>,
+    /// One level of undo is available.
+    armed: bool,
     n: usize,
 }
 
@@ -34,7 +38,8 @@ impl Oustaloup {
     /// The filter for `operation` on the band `(low, high)` rad/s with `2 order + 1` sections.
     ///
     /// # Errors
-    /// `α` outside (0, 1), a band that is not `0 < low < high < π/h`, or a zero order.
+    /// `α` outside (0, 1), a band that is not `0 < low < high < π/h`, or an order that is
+    /// zero or above [`Backend::MAX_OUSTALOUP_ORDER`](crate::Backend::MAX_OUSTALOUP_ORDER).
     pub fn new(operation: Operation, h: f64, channels: usize, (low, high): (f64, f64), order: usize) -> Result<Self> {
         let alpha = positive("alpha", operation.alpha())?;
         if alpha >= 1.0 {
@@ -47,6 +52,20 @@ impl Oustaloup {
         let h = positive("h", h)?;
         let channels = nonzero("channels", channels)?;
         let order = nonzero("order", order)?;
+        if order > crate::Backend::MAX_OUSTALOUP_ORDER {
+            return Err(FracalError::InvalidSize {
+                name: "order",
+                value: order,
+                reason: "the Oustaloup order must be at most 64",
+            });
+        }
+        if channels > crate::Backend::MAX_SHORT_ELEMENTS {
+            return Err(FracalError::InvalidSize {
+                name: "channels",
+                value: channels,
+                reason: "at most 2^24 channels",
+            });
+        }
         positive("low", low)?;
         if !(high > low && high < core::f64::consts::PI / h) {
             return Err(FracalError::InvalidParameter {
@@ -74,9 +93,14 @@ impl Oustaloup {
             channels,
             caputo: matches!(operation, Operation::CaputoDerivative(_)),
             gain: high.powf(gamma),
-            state: vec![(0.0, 0.0); sections.len() * channels],
+            state: [
+                vec![(0.0, 0.0); sections.len() * channels],
+                vec![(0.0, 0.0); sections.len() * channels],
+            ],
+            active: 0,
             sections,
             initial: vec![0.0; channels],
+            armed: false,
             n: 0,
         })
     }
@@ -112,21 +136,46 @@ impl StreamingOperator for Oustaloup {
             self.initial.copy_from_slice(input);
         }
         let k = self.sections.len();
+        let (a, b) = self.state.split_at_mut(1);
+        let (cur, next) = if self.active == 0 {
+            (&a[0], &mut b[0])
+        } else {
+            (&b[0], &mut a[0])
+        };
         for (c, (&raw, out)) in input.iter().zip(output.iter_mut()).enumerate() {
             let mut x = if self.caputo { raw - self.initial[c] } else { raw };
-            for (&(b0, b1, a1), st) in self.sections.iter().zip(&mut self.state[c * k..(c + 1) * k]) {
+            let range = c * k..(c + 1) * k;
+            for ((&(b0, b1, a1), st), st_next) in self.sections.iter().zip(&cur[range.clone()]).zip(&mut next[range]) {
                 let y = b0 * x + b1 * st.0 - a1 * st.1;
-                *st = (x, y);
+                *st_next = (x, y);
                 x = y;
             }
             *out = self.gain * x;
         }
+        self.active ^= 1;
+        self.armed = true;
         self.n += 1;
         Ok(())
     }
 
+    fn undo(&mut self) -> Result<()> {
+        if !self.armed {
+            return Err(FracalError::NothingToUndo);
+        }
+        self.armed = false;
+        self.active ^= 1;
+        self.n -= 1;
+        if self.n == 0 {
+            self.initial.fill(0.0);
+        }
+        Ok(())
+    }
+
     fn reset(&mut self) {
-        self.state.fill((0.0, 0.0));
+        self.state.iter_mut().for_each(|s| s.fill((0.0, 0.0)));
+        self.active = 0;
+        self.initial.fill(0.0);
+        self.armed = false;
         self.n = 0;
     }
 

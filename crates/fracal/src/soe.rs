@@ -51,8 +51,10 @@ pub(crate) struct Target<'a> {
     pub exact: &'a dyn Fn(usize) -> f64,
 }
 
-fn test_lags(n0: usize, horizon: usize) -> Vec<usize> {
-    let mut lags: Vec<usize> = (n0..(n0 + 64).min(horizon + 1)).collect();
+fn test_lags(n0: usize, horizon: u64) -> Vec<usize> {
+    // The horizon is at most 2^53 (checked by the caller), so it fits usize and f64 exactly.
+    let horizon = usize::try_from(horizon).unwrap_or(usize::MAX);
+    let mut lags: Vec<usize> = (n0..(n0 + 64).min(horizon.saturating_add(1))).collect();
     if horizon > n0 {
         let (a, b) = ((n0 as f64).ln(), (horizon as f64).ln());
         for i in 0..=240 {
@@ -64,7 +66,7 @@ fn test_lags(n0: usize, horizon: usize) -> Vec<usize> {
     lags
 }
 
-fn build(target: &Target<'_>, n0: usize, horizon: usize, tol: f64, ds: f64) -> Modes {
+fn build(target: &Target<'_>, n0: usize, horizon: u64, tol: f64, ds: f64) -> Modes {
     let p = target.exponent;
     let delta = (0.1 * tol).powf(1.0 / (1.0 - p));
     let s_lump = (delta / horizon.max(1) as f64).ln();
@@ -99,7 +101,7 @@ fn build(target: &Target<'_>, n0: usize, horizon: usize, tol: f64, ds: f64) -> M
 /// # Errors
 /// [`FracalError::SoeTolerance`] if even a fine node spacing does not reach `tol` (for
 /// instance a tolerance near machine precision).
-pub(crate) fn fit(target: &Target<'_>, n0: usize, horizon: usize, tol: f64) -> Result<Modes> {
+pub(crate) fn fit(target: &Target<'_>, n0: usize, horizon: u64, tol: f64) -> Result<Modes> {
     let lags = test_lags(n0, horizon);
     let exact: Vec<f64> = lags.iter().map(|&m| (target.exact)(m)).collect();
     let mut best = f64::INFINITY;

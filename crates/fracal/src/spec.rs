@@ -43,14 +43,25 @@ pub enum Method {
 }
 
 /// How the past of the signal is stored and summed.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+///
+/// The backend owns the stream's capacity: [`Backend::Full`] holds at most `capacity`
+/// samples (and says so with [`FracalError::HistoryFull`](crate::FracalError::HistoryFull));
+/// every other backend accepts any number of samples at a constant cost per step.
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
+)]
 #[non_exhaustive]
 pub enum Backend {
-    /// Every sample kept, exact direct sum: `O(n)` per step, `n` samples of memory.
-    #[default]
-    Full,
+    /// Every sample kept, exact direct sum: `O(n)` per step, memory for `capacity` samples
+    /// per channel allocated at construction (at most [`Backend::MAX_FULL_ELEMENTS`] samples
+    /// over all channels).
+    Full {
+        /// Samples the stream accepts (`floor(T/h) + 1` for a run of length `T`).
+        capacity: usize,
+    },
     /// Only the last `window` samples (Podlubny's short-memory principle). The neglected tail
     /// of an integral of a signal bounded by `M` is at most `M (t^α − (L h)^α)/Γ(1+α)`, of a
     /// derivative at most `M (L h)^−α / Γ(1 − α)`: it does not vanish as `h → 0`.
@@ -59,12 +70,18 @@ pub enum Backend {
         window: usize,
     },
     /// The last `window` samples exactly, the older history as a sum of exponentials fitted
-    /// to relative `tolerance` on the weights up to the stream's capacity: `O(1)` per step.
+    /// to relative `tolerance` on the weights of every lag up to `horizon` samples: `O(1)`
+    /// per step, any number of samples. Past `horizon` the stream keeps running; the
+    /// slowest modes are lumped into a constant there, so the relative error of the weights
+    /// of older lags grows like `tolerance · (lag / horizon)^(1 + ν)` (ν the signed order).
     Soe {
         /// Relative tolerance on the weights (1e-14 … 1e-2).
         tolerance: f64,
-        /// Recent samples summed exactly (≥ 16).
+        /// Recent samples summed exactly (16 … [`Backend::MAX_SOE_WINDOW`]).
         window: usize,
+        /// Longest lag (samples) at which the weights meet `tolerance` (≥ `window`, at most
+        /// 2⁵³); [`Backend::SOE_HORIZON`] by default, 12 days at 1 kHz.
+        horizon: u64,
     },
     /// Oustaloup's recursive filter: `s^±α` approximated on the band `[low, high]` (rad/s)
     /// by `2 order + 1` zero–pole pairs, discretised by Tustin. Band-limited, about 1e-4
@@ -81,11 +98,50 @@ pub enum Backend {
 }
 
 impl Backend {
-    /// The SOE backend at tolerance 1e-12 with a 64-sample exact window.
+    /// The default accuracy horizon of the SOE backend: 2³⁰ ≈ 1.07e9 samples.
+    pub const SOE_HORIZON: u64 = 1 << 30;
+
+    /// The SOE backend at tolerance 1e-12 with a 64-sample exact window, accurate to
+    /// [`Backend::SOE_HORIZON`] lags.
     pub const SOE_DEFAULT: Backend = Backend::Soe {
         tolerance: 1e-12,
         window: 64,
+        horizon: Self::SOE_HORIZON,
     };
+
+    /// Largest `capacity × channels` of a full history (2²⁷ samples, 1 GiB).
+    pub const MAX_FULL_ELEMENTS: usize = 1 << 27;
+
+    /// Largest `window × channels` of a short-memory history (2²⁴ samples).
+    pub const MAX_SHORT_ELEMENTS: usize = 1 << 24;
+
+    /// Largest exact window of the SOE backend.
+    pub const MAX_SOE_WINDOW: usize = 1 << 16;
+
+    /// Largest Oustaloup order (2 · 64 + 1 sections).
+    pub const MAX_OUSTALOUP_ORDER: usize = 64;
+
+    /// The full (exact) history for `capacity` samples.
+    pub const fn full(capacity: usize) -> Self {
+        Backend::Full { capacity }
+    }
+
+    /// Samples the backend accepts: `Some(capacity)` for the full history, `None` (no limit)
+    /// for the others.
+    pub fn capacity(&self) -> Option<usize> {
+        match *self {
+            Backend::Full { capacity } => Some(capacity),
+            _ => None,
+        }
+    }
+}
+
+impl Default for Backend {
+    /// [`Backend::SOE_DEFAULT`]: exact to 1e-12 on the weights, constant cost, no limit on
+    /// the number of samples.
+    fn default() -> Self {
+        Self::SOE_DEFAULT
+    }
 }
 
 /// Everything needed to build a streaming operator.
@@ -97,9 +153,6 @@ pub struct OperatorSpec {
     pub h: f64,
     /// Number of channels of the signal.
     pub channels: usize,
-    /// Number of samples the stream must accept (`floor(T/h) + 1` for a horizon `T`); also
-    /// the horizon the SOE backend is fitted for.
-    pub capacity: usize,
     /// Discretisation rule.
     pub method: Method,
     /// History backend.
@@ -107,13 +160,13 @@ pub struct OperatorSpec {
 }
 
 impl OperatorSpec {
-    /// A spec with the default method (Grünwald–Letnikov) and backend (full history).
-    pub fn new(operation: Operation, h: f64, channels: usize, capacity: usize) -> Self {
+    /// A spec with the default method (Grünwald–Letnikov) and backend
+    /// ([`Backend::SOE_DEFAULT`]: constant cost, any number of samples).
+    pub fn new(operation: Operation, h: f64, channels: usize) -> Self {
         Self {
             operation,
             h,
             channels,
-            capacity,
             method: Method::default(),
             backend: Backend::default(),
         }
@@ -131,9 +184,12 @@ impl OperatorSpec {
 
     /// Builds the operator.
     ///
+    /// Every size (channels, capacity, window, order) is checked before anything is
+    /// allocated.
+    ///
     /// # Errors
-    /// An invalid parameter, an unsupported operation × method × backend combination, or an
-    /// SOE tolerance that cannot be reached.
+    /// An invalid parameter or size, an unsupported operation × method × backend
+    /// combination, or an SOE tolerance that cannot be reached.
     pub fn build(&self) -> Result<Operator> {
         match self.backend {
             Backend::Oustaloup { low, high, order } => Ok(Operator::Oustaloup(Oustaloup::new(
@@ -176,6 +232,12 @@ impl StreamingOperator for Operator {
         match self {
             Operator::Stream(s) => s.step(input, output),
             Operator::Oustaloup(o) => o.step(input, output),
+        }
+    }
+    fn undo(&mut self) -> Result<()> {
+        match self {
+            Operator::Stream(s) => s.undo(),
+            Operator::Oustaloup(o) => o.undo(),
         }
     }
     fn reset(&mut self) {

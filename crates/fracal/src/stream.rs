@@ -36,10 +36,33 @@ struct ModeState {
     coef: Vec<f64>,
     /// Constant mode coefficient `c_0`.
     constant: f64,
-    /// Mode states, channel-major (`channels × modes`).
-    state: Vec<f64>,
+    /// Mode states, channel-major (`channels × modes`), double-buffered: a push writes the
+    /// new states into the inactive buffer and flips, so that [`FractionalStream::undo`]
+    /// is a flip back.
+    state: [Vec<f64>; 2],
+    /// Which buffer of `state` is current.
+    active: usize,
     /// Running sum of the samples that left the window (the constant mode), per channel.
     sum: Vec<f64>,
+}
+
+impl ModeState {
+    fn current(&self) -> &[f64] {
+        &self.state[self.active]
+    }
+}
+
+/// What the last push overwrote, so that it can be undone exactly.
+#[derive(Debug, Clone, PartialEq)]
+struct UndoRecord {
+    /// `true` right after a push: one level of undo is available.
+    armed: bool,
+    /// Per channel, the ring value the push overwrote.
+    ring: Vec<f64>,
+    /// Per channel, the constant-mode sum before the push.
+    sum: Vec<f64>,
+    /// Whether the push advanced the SOE modes (flipped their buffer).
+    flipped: bool,
 }
 
 /// A streaming fractional operator: Grünwald–Letnikov or product integration, with a full,
@@ -57,7 +80,7 @@ pub struct FractionalStream {
     h: f64,
     scale: f64,
     channels: usize,
-    capacity: usize,
+    capacity: Option<usize>,
     rule: Rule,
     post: Post,
     /// Exact weights `ω_0 … ω_{W−1}`.
@@ -73,6 +96,7 @@ pub struct FractionalStream {
     /// `f(0)` per channel (Caputo by GL, RL singular term).
     initial: Vec<f64>,
     modes: Option<ModeState>,
+    undo: UndoRecord,
     n: usize,
 }
 
@@ -89,7 +113,7 @@ impl FractionalStream {
         let alpha = positive("alpha", spec.operation.alpha())?;
         let h = positive("h", spec.h)?;
         let channels = nonzero("channels", spec.channels)?;
-        let capacity = nonzero("capacity", spec.capacity)?;
+        let (window, mirrored) = history_size(spec.backend, channels)?;
         let below_one = alpha < 1.0;
         let (rule, post) = match (spec.method, spec.operation) {
             (Method::GrunwaldLetnikov, Operation::CaputoDerivative(_)) if !below_one => {
@@ -134,28 +158,22 @@ impl FractionalStream {
                 }
             }
         };
-        let (window, mirrored) = match spec.backend {
-            Backend::Full => (capacity, false),
-            Backend::ShortMemory { window } => (nonzero("window", window)?, true),
-            Backend::Soe { window, .. } => (window, true),
-            Backend::Oustaloup { .. } => {
-                return Err(unsupported(
-                    "build the Oustaloup backend with OperatorSpec::build".into(),
-                ));
-            }
-        };
         let weight = |m: usize| match rule {
             Rule::Gl { nu } => gl_weight_unchecked(nu, m),
             Rule::Product(p) => p.weight(m),
         };
-        let mut weights = vec![0.0; window];
+        let mut weights = zeroed(window)?;
         match rule {
             Rule::Gl { nu } => gl_weights(nu, &mut weights)?,
             Rule::Product(_) => weights.iter_mut().enumerate().for_each(|(m, w)| *w = weight(m)),
         }
         let modes = match spec.backend {
-            Backend::Soe { tolerance, window } => Some(Self::fit_modes(
-                rule, alpha, tolerance, window, capacity, channels, &weight,
+            Backend::Soe {
+                tolerance,
+                window,
+                horizon,
+            } => Some(Self::fit_modes(
+                rule, alpha, tolerance, window, horizon, channels, &weight,
             )?),
             _ => None,
         };
@@ -167,16 +185,22 @@ impl FractionalStream {
             h,
             scale: h.powf(-spec.operation.signed_order()),
             channels,
-            capacity,
+            capacity: spec.backend.capacity(),
             rule,
             post,
             weights,
             window,
-            ring: vec![0.0; ring_len * channels],
+            ring: zeroed(ring_len * channels)?,
             mirrored,
             first: vec![0.0; 3 * channels],
             initial: vec![0.0; channels],
             modes,
+            undo: UndoRecord {
+                armed: false,
+                ring: vec![0.0; channels],
+                sum: vec![0.0; channels],
+                flipped: false,
+            },
             n: 0,
         })
     }
@@ -186,7 +210,7 @@ impl FractionalStream {
         alpha: f64,
         tolerance: f64,
         window: usize,
-        capacity: usize,
+        horizon: u64,
         channels: usize,
         weight: &dyn Fn(usize) -> f64,
     ) -> Result<ModeState> {
@@ -197,11 +221,11 @@ impl FractionalStream {
                 reason: "must be in [1e-14, 1e-2]",
             });
         }
-        if window < 16 {
+        if horizon < window as u64 || horizon > 1 << 53 {
             return Err(FracalError::InvalidSize {
-                name: "window",
-                value: window,
-                reason: "the SOE window must be at least 16",
+                name: "horizon",
+                value: usize::try_from(horizon).unwrap_or(usize::MAX),
+                reason: "the SOE horizon must be at least the window and at most 2^53 samples",
             });
         }
         let fit = match rule {
@@ -225,7 +249,7 @@ impl FractionalStream {
                             exact: weight,
                         },
                         window,
-                        capacity,
+                        horizon,
                         tolerance,
                     )?)
                 }
@@ -244,7 +268,7 @@ impl FractionalStream {
                         exact: weight,
                     },
                     window,
-                    capacity,
+                    horizon,
                     tolerance,
                 )?)
             }
@@ -268,7 +292,8 @@ impl FractionalStream {
             }
         };
         Ok(ModeState {
-            state: vec![0.0; decay.len() * channels],
+            state: [vec![0.0; decay.len() * channels], vec![0.0; decay.len() * channels]],
+            active: 0,
             sum: vec![0.0; channels],
             decay,
             coef,
@@ -291,8 +316,9 @@ impl FractionalStream {
         self.backend
     }
 
-    /// Samples the stream accepts.
-    pub fn capacity(&self) -> usize {
+    /// Samples the stream accepts: `Some` for the full history, `None` (no limit) for the
+    /// short-memory and SOE histories.
+    pub fn capacity(&self) -> Option<usize> {
         self.capacity
     }
 
@@ -311,7 +337,7 @@ impl FractionalStream {
     /// Memory held per channel, in bytes (window, history modes, first samples).
     pub fn bytes_per_channel(&self) -> usize {
         let ring = if self.mirrored { 2 * self.window } else { self.window };
-        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| m.decay.len() + 1))
+        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 2 * m.decay.len() + 1))
     }
 
     fn pos(&self, n: usize) -> usize {
@@ -348,10 +374,10 @@ impl FractionalStream {
 
     /// [`push`](Self::push) for a sample whose length and values were already checked.
     fn push_checked(&mut self, input: &[f64]) -> Result<()> {
-        if self.n >= self.capacity {
-            return Err(FracalError::HistoryFull {
-                capacity: self.capacity,
-            });
+        if let Some(capacity) = self.capacity {
+            if self.n >= capacity {
+                return Err(FracalError::HistoryFull { capacity });
+            }
         }
         let ch = self.channels;
         let n = self.n;
@@ -360,19 +386,27 @@ impl FractionalStream {
         }
         let shift = matches!(self.post, Post::SubtractInitial);
         let (pos, w, len) = (self.pos(n), self.window, self.ring_len());
+        let advance_modes = self.modes.is_some() && n >= w;
         for (c, &raw) in input.iter().enumerate() {
             let x = if shift { raw - self.initial[c] } else { raw };
             let ring = &mut self.ring[c * len..(c + 1) * len];
-            if let Some(modes) = self.modes.as_mut() {
-                if n >= w {
-                    let old = ring[pos];
-                    let k = modes.decay.len();
-                    for (y, d) in modes.state[c * k..(c + 1) * k].iter_mut().zip(&modes.decay) {
-                        *y += old - d * *y;
-                    }
-                    modes.sum[c] += old;
+            if let Some(modes) = self.modes.as_mut().filter(|_| advance_modes) {
+                let old = ring[pos];
+                let k = modes.decay.len();
+                let (a, b) = modes.state.split_at_mut(1);
+                let (cur, next) = if modes.active == 0 {
+                    (&a[0], &mut b[0])
+                } else {
+                    (&b[0], &mut a[0])
+                };
+                let range = c * k..(c + 1) * k;
+                for ((y_next, &y), d) in next[range.clone()].iter_mut().zip(&cur[range]).zip(&modes.decay) {
+                    *y_next = y + (old - d * y);
                 }
+                self.undo.sum[c] = modes.sum[c];
+                modes.sum[c] += old;
             }
+            self.undo.ring[c] = ring[pos];
             ring[pos] = x;
             if self.mirrored {
                 ring[pos + w] = x;
@@ -381,7 +415,46 @@ impl FractionalStream {
                 self.first[n * ch + c] = x;
             }
         }
+        if let Some(modes) = self.modes.as_mut().filter(|_| advance_modes) {
+            modes.active ^= 1;
+        }
+        self.undo.flipped = advance_modes;
+        self.undo.armed = true;
         self.n += 1;
+        Ok(())
+    }
+
+    /// Reverts the last [`step`](StreamingOperator::step) or [`push`](Self::push) exactly
+    /// (one level): the stream is left as it was before that call.
+    ///
+    /// # Errors
+    /// [`FracalError::NothingToUndo`] if there was no step since construction, the last
+    /// reset or the last undo.
+    pub fn undo(&mut self) -> Result<()> {
+        if !self.undo.armed {
+            return Err(FracalError::NothingToUndo);
+        }
+        self.undo.armed = false;
+        self.n -= 1;
+        let (n, ch, w, len) = (self.n, self.channels, self.window, self.ring_len());
+        let pos = self.pos(n);
+        for c in 0..ch {
+            let ring = &mut self.ring[c * len..(c + 1) * len];
+            ring[pos] = self.undo.ring[c];
+            if self.mirrored {
+                ring[pos + w] = self.undo.ring[c];
+            }
+            if n < 3 {
+                self.first[n * ch + c] = 0.0;
+            }
+            if n == 0 {
+                self.initial[c] = 0.0;
+            }
+        }
+        if let Some(modes) = self.modes.as_mut().filter(|_| self.undo.flipped) {
+            modes.active ^= 1;
+            modes.sum.copy_from_slice(&self.undo.sum);
+        }
         Ok(())
     }
 
@@ -395,7 +468,7 @@ impl FractionalStream {
         let mut acc = dot(&self.weights[..count], &ring[pos..pos + count]);
         if let Some(m) = &self.modes {
             let k = m.decay.len();
-            acc += dot(&m.coef, &m.state[c * k..(c + 1) * k]) + m.constant * m.sum[c];
+            acc += dot(&m.coef, &m.current()[c * k..(c + 1) * k]) + m.constant * m.sum[c];
         }
         for (j, cj) in corr.iter().enumerate().take(n.min(2) + 1) {
             acc += cj * self.first[j * self.channels + c];
@@ -459,7 +532,7 @@ impl FractionalStream {
                     } else {
                         0.0
                     };
-                    let state = &m.state[c * k..(c + 1) * k];
+                    let state = &m.current()[c * k..(c + 1) * k];
                     for ((y, d), coef) in state.iter().zip(&m.decay).zip(&m.coef) {
                         acc += coef * (y + entering - d * y);
                     }
@@ -494,12 +567,19 @@ impl StreamingOperator for FractionalStream {
         Ok(())
     }
 
+    fn undo(&mut self) -> Result<()> {
+        FractionalStream::undo(self)
+    }
+
     fn reset(&mut self) {
         self.n = 0;
         self.ring.fill(0.0);
         self.first.fill(0.0);
+        self.initial.fill(0.0);
+        self.undo.armed = false;
         if let Some(m) = self.modes.as_mut() {
-            m.state.fill(0.0);
+            m.state.iter_mut().for_each(|s| s.fill(0.0));
+            m.active = 0;
             m.sum.fill(0.0);
         }
     }
@@ -507,6 +587,66 @@ impl StreamingOperator for FractionalStream {
     fn len(&self) -> usize {
         self.n
     }
+}
+
+/// The exact window `W` of a backend and whether its ring is mirrored, after checking every
+/// size against the backend's limits (before anything is allocated).
+fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
+    let limit = |name: &'static str, count: usize, max: usize, reason: &'static str| match count.checked_mul(channels) {
+        Some(total) if total <= max => Ok(count),
+        _ => Err(FracalError::InvalidSize {
+            name,
+            value: count,
+            reason,
+        }),
+    };
+    match backend {
+        Backend::Full { capacity } => {
+            let capacity = nonzero("capacity", capacity)?;
+            let w = limit(
+                "capacity",
+                capacity,
+                Backend::MAX_FULL_ELEMENTS,
+                "capacity × channels must be at most 2^27 samples (use the SOE backend for long runs)",
+            )?;
+            Ok((w, false))
+        }
+        Backend::ShortMemory { window } => {
+            let window = nonzero("window", window)?;
+            let w = limit(
+                "window",
+                window,
+                Backend::MAX_SHORT_ELEMENTS,
+                "window × channels must be at most 2^24 samples",
+            )?;
+            Ok((w, true))
+        }
+        Backend::Soe { window, .. } => {
+            if !(16..=Backend::MAX_SOE_WINDOW).contains(&window) {
+                return Err(FracalError::InvalidSize {
+                    name: "window",
+                    value: window,
+                    reason: "the SOE window must be in 16 ..= 65536",
+                });
+            }
+            let w = limit(
+                "window",
+                window,
+                Backend::MAX_SHORT_ELEMENTS,
+                "window × channels must be at most 2^24 samples",
+            )?;
+            Ok((w, true))
+        }
+        Backend::Oustaloup { .. } => Err(unsupported(
+            "build the Oustaloup backend with OperatorSpec::build".into(),
+        )),
+    }
+}
+
+/// A zeroed buffer of `len` values (`len` is bounded by the backend limits checked in
+/// [`history_size`]; the pages are zeroed lazily by the allocator).
+fn zeroed(len: usize) -> Result<Vec<f64>> {
+    Ok(vec![0.0; len])
 }
 
 /// `Σ a_i b_i` with four independent accumulators (a fixed summation order, so the result is

@@ -8,7 +8,9 @@ use fracal::{Backend, FracalError, Method, Operation, OperatorSpec, StreamingOpe
 use proptest::prelude::*;
 
 fn spec(op: Operation, method: Method, h: f64, channels: usize, n: usize) -> OperatorSpec {
-    OperatorSpec::new(op, h, channels, n).with_method(method)
+    OperatorSpec::new(op, h, channels)
+        .with_backend(Backend::full(n))
+        .with_method(method)
 }
 
 fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
@@ -215,8 +217,7 @@ fn oustaloup_frequency_response() {
             high: 1e2,
             order: 6,
         };
-        let fracal::Operator::Oustaloup(filter) =
-            OperatorSpec::new(op, 1e-4, 1, 1).with_backend(backend).build().unwrap()
+        let fracal::Operator::Oustaloup(filter) = OperatorSpec::new(op, 1e-4, 1).with_backend(backend).build().unwrap()
         else {
             panic!("an Oustaloup filter")
         };
@@ -251,7 +252,7 @@ fn oustaloup_time_domain_in_band() {
         order: 8,
     };
     let filt = run(
-        OperatorSpec::new(Operation::Derivative(0.5), h, 1, n).with_backend(backend),
+        OperatorSpec::new(Operation::Derivative(0.5), h, 1).with_backend(backend),
         &f,
     );
     for k in (n / 2..n).step_by(97) {
@@ -266,48 +267,55 @@ fn oustaloup_time_domain_in_band() {
 
 #[test]
 fn errors_are_typed() {
-    let gl = |op, n| OperatorSpec::new(op, 1e-3, 1, n).build();
+    let gl = |op, n| OperatorSpec::new(op, 1e-3, 1).with_backend(Backend::full(n)).build();
     assert!(matches!(
         gl(Operation::Derivative(-0.5), 10),
         Err(FracalError::InvalidParameter { name: "alpha", .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1, 10).build(),
+        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1)
+            .with_backend(Backend::full(10))
+            .build(),
         Err(FracalError::InvalidParameter { name: "h", .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0, 10).build(),
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0)
+            .with_backend(Backend::full(10))
+            .build(),
         Err(FracalError::InvalidSize { name: "channels", .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Derivative(0.5), 1e-3, 1, 10)
+        OperatorSpec::new(Operation::Derivative(0.5), 1e-3, 1)
+            .with_backend(Backend::full(10))
             .with_method(Method::Rectangle)
             .build(),
         Err(FracalError::Unsupported { .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::CaputoDerivative(1.5), 1e-3, 1, 10)
+        OperatorSpec::new(Operation::CaputoDerivative(1.5), 1e-3, 1)
+            .with_backend(Backend::full(10))
             .with_method(Method::Trapezoid)
             .build(),
         Err(FracalError::Unsupported { .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1, 100)
+        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1)
             .with_backend(Backend::SOE_DEFAULT)
             .build(),
         Err(FracalError::Unsupported { .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1, 100)
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
             .with_backend(Backend::Soe {
                 tolerance: 1e-20,
-                window: 64
+                window: 64,
+                horizon: 100,
             })
             .build(),
         Err(FracalError::InvalidParameter { name: "tolerance", .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1, 100)
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
             .with_backend(Backend::Oustaloup {
                 low: 1.0,
                 high: 1e5,
@@ -317,7 +325,10 @@ fn errors_are_typed() {
         Err(FracalError::InvalidParameter { name: "high", .. })
     ));
 
-    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2, 2).build().unwrap();
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2)
+        .with_backend(Backend::full(2))
+        .build()
+        .unwrap();
     let mut y = [0.0; 2];
     assert_eq!(
         op.step(&[1.0], &mut y),
@@ -346,7 +357,8 @@ fn errors_are_typed() {
 }
 
 /// A step with the SOE backend costs the same whatever the history length: the number of
-/// modes is fixed at construction and small (about 150 at 1e-12 over 1e7 samples).
+/// modes is fixed at construction and small (about 100–150 at 1e-12 over 1e7 samples, a few
+/// more over the default horizon of 2^30).
 #[test]
 fn soe_mode_count_is_small_and_fixed() {
     for (op, method) in [
@@ -355,19 +367,161 @@ fn soe_mode_count_is_small_and_fixed() {
         (Operation::Integral(0.5), Method::Quadratic),
         (Operation::CaputoDerivative(0.4), Method::Trapezoid),
     ] {
-        let fracal::Operator::Stream(s) = OperatorSpec::new(op, 1e-3, 1, 10_000_001)
-            .with_method(method)
-            .with_backend(Backend::SOE_DEFAULT)
-            .build()
-            .unwrap()
-        else {
-            panic!("a stream")
-        };
-        assert!(
-            s.modes() > 10 && s.modes() < 250,
-            "{op:?} {method:?}: {} modes",
-            s.modes()
-        );
-        assert!(s.bytes_per_channel() < 4096);
+        for horizon in [10_000_001, Backend::SOE_HORIZON] {
+            let backend = Backend::Soe {
+                tolerance: 1e-12,
+                window: 64,
+                horizon,
+            };
+            let fracal::Operator::Stream(s) = OperatorSpec::new(op, 1e-3, 1)
+                .with_method(method)
+                .with_backend(backend)
+                .build()
+                .unwrap()
+            else {
+                panic!("a stream")
+            };
+            assert!(
+                s.modes() > 10 && s.modes() < 250,
+                "{op:?} {method:?} horizon {horizon}: {} modes",
+                s.modes()
+            );
+            assert!(s.bytes_per_channel() < 8192);
+        }
     }
+}
+
+fn backend_strategy() -> impl Strategy<Value = u8> {
+    0u8..4
+}
+
+/// The backend of choice `b` for a run of `n` samples (windows short enough that the SOE
+/// modes and the short-memory ring wrap within the run).
+fn backend_for(b: u8, n: usize) -> Backend {
+    match b {
+        0 => Backend::full(n),
+        1 => Backend::ShortMemory { window: 7 },
+        2 => Backend::Soe {
+            tolerance: 1e-10,
+            window: 16,
+            horizon: 1 << 20,
+        },
+        _ => Backend::Oustaloup {
+            low: 0.1,
+            high: 100.0,
+            order: 3,
+        },
+    }
+}
+
+proptest! {
+    /// A step followed by its undo leaves the operator exactly as it was: stepping a signal
+    /// with a spurious sample stepped and undone before each real one gives the same bits as
+    /// stepping the signal alone, for every method and backend.
+    #[test]
+    fn undo_restores_the_state_exactly(
+        f in signal_strategy(),
+        alpha in 0.05f64..0.95,
+        method in method_strategy(),
+        choice in any::<u8>(),
+        b in backend_strategy(),
+        spurious in -1e3f64..1e3,
+    ) {
+        let op = operation_for(method, choice, alpha);
+        let n = f.len() + 1;
+        let spec = OperatorSpec::new(op, 1e-3, f[0].len()).with_method(method).with_backend(backend_for(b, n));
+        let (mut plain, mut undone) = (spec.build().unwrap(), spec.build().unwrap());
+        let (mut y, mut z, mut junk) = (vec![0.0; f[0].len()], vec![0.0; f[0].len()], vec![0.0; f[0].len()]);
+        for x in &f {
+            let fake: Vec<f64> = x.iter().map(|v| v * spurious + 1.0).collect();
+            undone.step(&fake, &mut junk).unwrap();
+            undone.undo().unwrap();
+            prop_assert_eq!(undone.undo(), Err(FracalError::NothingToUndo));
+            plain.step(x, &mut y).unwrap();
+            undone.step(x, &mut z).unwrap();
+            prop_assert_eq!(plain.len(), undone.len());
+            for (p, u) in y.iter().zip(&z) {
+                prop_assert_eq!(p.to_bits(), u.to_bits());
+            }
+        }
+    }
+}
+
+#[test]
+fn undo_needs_a_step() {
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1).build().unwrap();
+    assert_eq!(op.undo(), Err(FracalError::NothingToUndo));
+    let mut y = [0.0];
+    op.step(&[1.0], &mut y).unwrap();
+    op.reset();
+    assert_eq!(op.undo(), Err(FracalError::NothingToUndo), "a reset forgets the step");
+}
+
+/// Every size is checked before anything is allocated: a request for terabytes is a typed
+/// error, not an abort.
+#[test]
+fn sizes_are_checked_before_allocating() {
+    let build = |backend, channels| {
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, channels)
+            .with_backend(backend)
+            .build()
+    };
+    let size_error = |r: fracal::Result<fracal::Operator>, want: &str| match r {
+        Err(FracalError::InvalidSize { name, .. }) => assert_eq!(name, want),
+        other => panic!("{want}: {other:?}"),
+    };
+    size_error(build(Backend::full(1 << 40), 1), "capacity");
+    size_error(build(Backend::full(1 << 20), 1 << 10), "capacity");
+    size_error(build(Backend::full(usize::MAX), 3), "capacity");
+    size_error(build(Backend::full(0), 1), "capacity");
+    size_error(build(Backend::ShortMemory { window: usize::MAX }, 2), "window");
+    for window in [8, 1 << 20] {
+        let soe = Backend::Soe {
+            tolerance: 1e-12,
+            window,
+            horizon: 1 << 30,
+        };
+        size_error(build(soe, 1), "window");
+    }
+    for horizon in [10, u64::MAX] {
+        let soe = Backend::Soe {
+            tolerance: 1e-12,
+            window: 64,
+            horizon,
+        };
+        size_error(build(soe, 1), "horizon");
+    }
+    let oustaloup = |order| Backend::Oustaloup {
+        low: 1.0,
+        high: 10.0,
+        order,
+    };
+    size_error(build(oustaloup(1 << 30), 1), "order");
+    size_error(build(oustaloup(2), usize::MAX), "channels");
+    assert!(build(oustaloup(64), 1).is_ok());
+}
+
+/// The SOE and short-memory histories accept any number of samples; the full history stops
+/// at its capacity.
+#[test]
+fn only_the_full_history_has_a_capacity() {
+    assert_eq!(Backend::full(5).capacity(), Some(5));
+    assert_eq!(Backend::SOE_DEFAULT.capacity(), None);
+    assert_eq!(Backend::ShortMemory { window: 3 }.capacity(), None);
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
+        .with_backend(Backend::Soe {
+            tolerance: 1e-8,
+            window: 16,
+            horizon: 64,
+        })
+        .build()
+        .unwrap();
+    let mut y = [0.0];
+    for _ in 0..10_000 {
+        op.step(&[1.0], &mut y).unwrap();
+    }
+    // Past its accuracy horizon the SOE keeps running, close to the exact value
+    // t^α/Γ(1+α) of the unit step (GL is first order: 1e-3 relative at this h).
+    let exact = 10f64.powf(0.5) / gamma(1.5);
+    assert!((y[0] - exact).abs() < 2e-3 * exact, "{} vs {exact}", y[0]);
 }

@@ -118,7 +118,7 @@ fn every_method_converges_at_its_theoretical_order() {
             let name = case["f"].as_str().unwrap();
             let (t, exact) = (case["t"].as_f64().unwrap(), case["value_f64"].as_f64().unwrap());
             let f = signal(name);
-            let value = |n| last_value(op, method, Backend::Full, &f, t, n);
+            let value = |n| last_value(op, method, Backend::full(n + 1), &f, t, n);
             match adjust_for_vanishing_curvature(method, op, name, t, expectation(method, op, name)) {
                 Expect::Exact => {
                     let err = (value(200) - exact).abs();
@@ -158,7 +158,7 @@ fn quadratic_rule_reaches_1e_8_at_1_khz() {
         let got = last_value(
             operation(case),
             Method::Quadratic,
-            Backend::Full,
+            Backend::full(n + 1),
             &signal(case["f"].as_str().unwrap()),
             t,
             n,
@@ -257,7 +257,7 @@ fn fractional_relaxation() {
         assert!((ml - y).abs() <= 1e-14 * (1.0 + y.abs()), "E_{a}(−λ t^α) = {ml} vs {y}");
         let solve = |n: usize, corrector| {
             let rhs = move |_: f64, y: &[f64], dy: &mut [f64]| dy[0] = -lambda * y[0];
-            let mut fde = CaputoFde::new(a, t / n as f64, &[1.0], n, Backend::Full, rhs)
+            let mut fde = CaputoFde::new(a, t / n as f64, &[1.0], Backend::full(n + 1), rhs)
                 .unwrap()
                 .with_corrector(corrector)
                 .unwrap();

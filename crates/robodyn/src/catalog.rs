@@ -1,5 +1,8 @@
 //! Built-in models by name, for callers that choose a model at run time.
 
+use std::collections::BTreeMap;
+
+use crate::chain::SerialChain;
 use crate::error::{Result, RobodynError};
 use crate::manipulator::Manipulator;
 use crate::models::{AkbConstants, Puma560AkbExplicit, puma560, twolink};
@@ -67,28 +70,33 @@ pub const MODELS: &[ModelInfo] = &[
     ModelInfo {
         name: "puma560-akb-mdh-6dof",
         dof: 6,
-        description: "PUMA 560, AK&B 1986 link table (toolbox mdl_puma560akb), modified DH, armature, no friction data",
+        description: "PUMA 560, AK&B 1986 link table (toolbox mdl_puma560akb), modified DH, armature, no friction data; \
+                      link 1 is massless (physical_issues reports it)",
     },
     ModelInfo {
         name: "puma560-akb-mdh-3dof-wrist-locked",
         dof: 3,
-        description: "the AK&B link table, joints 1-3, wrist locked at zero and lumped into link 3",
+        description: "the AK&B link table, joints 1-3, wrist locked at zero and lumped into link 3; link 1 is massless \
+                      (physical_issues reports it)",
     },
     ModelInfo {
         name: "puma560-rtb-6dof",
         dof: 6,
         description: "PUMA 560, Robotics Toolbox Puma560() consensus parameters (Corke & Armstrong-Helouvry 1994), \
-                      standard DH, armature, viscous and Coulomb friction",
+                      standard DH, armature, viscous and Coulomb friction; link 1 is massless and link 3's inertia breaks \
+                      the triangle inequality (physical_issues reports both)",
     },
     ModelInfo {
         name: "puma560-rtb-3dof-links123",
         dof: 3,
-        description: "the consensus PUMA 560, links 1-3 only (links 4-6 and their masses removed)",
+        description: "the consensus PUMA 560, links 1-3 only (links 4-6 and their masses removed); link 1 is massless \
+                      and link 3 breaks the triangle inequality (physical_issues reports both)",
     },
     ModelInfo {
         name: "puma560-rtb-3dof-wrist-locked",
         dof: 3,
-        description: "the consensus PUMA 560, joints 1-3, wrist locked at zero and lumped into link 3",
+        description: "the consensus PUMA 560, joints 1-3, wrist locked at zero and lumped into link 3; link 1 is \
+                      massless and the lumped link 3 still breaks the triangle inequality (physical_issues reports both)",
     },
     ModelInfo {
         name: "twolink-planar-rods",
@@ -110,6 +118,146 @@ fn unknown(name: &str) -> RobodynError {
     }
 }
 
+/// Which part of a model to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Variant {
+    /// The model as published: armature (reflected rotor inertia) and friction included.
+    #[default]
+    Full,
+    /// The rigid-body part only: armature and friction dropped.
+    Rigid,
+}
+
+/// Changes to a model's parameters, for plant/model mismatch studies. Every field is
+/// optional; per-joint lists have one entry per joint.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Adjustments {
+    /// Per link, a factor on its mass, first moment and rotational inertia. The closed-form
+    /// model only takes one factor for all links (every entry equal).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub inertia_scale: Option<Vec<f64>>,
+    /// Per joint, a factor on the armature (reflected rotor inertia).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub armature_scale: Option<Vec<f64>>,
+    /// Per joint, a factor on the viscous and Coulomb friction (link-table models).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub friction_scale: Option<Vec<f64>>,
+    /// Gravity in the base frame (m/s²) instead of the model's (link-table models).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub gravity: Option<[f64; 3]>,
+    /// Named constants of the closed-form model set to new values, applied last (e.g.
+    /// `i3 = 1.602`); see [`AkbConstants::set`].
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "BTreeMap::is_empty"))]
+    pub constants: BTreeMap<String, f64>,
+}
+
+impl Adjustments {
+    /// `true` if nothing is changed.
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+
+    fn apply_chain<const N: usize>(&self, chain: SerialChain<N>) -> Result<SerialChain<N>> {
+        let mut chain = chain;
+        if let Some(s) = &self.inertia_scale {
+            chain = chain.with_inertia_scale(s)?;
+        }
+        if let Some(s) = &self.armature_scale {
+            chain = chain.with_armature_scale(s)?;
+        }
+        if let Some(s) = &self.friction_scale {
+            chain = chain.with_friction_scale(s)?;
+        }
+        if let Some(g) = self.gravity {
+            chain = chain.with_gravity(g)?;
+        }
+        if let Some(name) = self.constants.keys().next() {
+            return Err(not_for(
+                chain.name(),
+                &format!("`constants` ({name}) apply to the closed-form model only"),
+            ));
+        }
+        Ok(chain)
+    }
+
+    fn apply_explicit(&self, constants: AkbConstants, rigid: bool) -> Result<AkbConstants> {
+        let name = Puma560AkbExplicit::NAME;
+        let dims = |what: &'static str, v: &Vec<f64>| {
+            if v.len() == 3 {
+                Ok(())
+            } else {
+                Err(RobodynError::DimensionMismatch {
+                    what,
+                    expected: 3,
+                    got: v.len(),
+                })
+            }
+        };
+        let link = match &self.inertia_scale {
+            None => 1.0,
+            Some(v) => {
+                dims("inertia scale", v)?;
+                if v.iter().any(|c| *c != v[0]) {
+                    return Err(not_for(
+                        name,
+                        "the closed form cannot scale links separately: give the same inertia scale for every link",
+                    ));
+                }
+                v[0]
+            }
+        };
+        let rotor = match &self.armature_scale {
+            None => [1.0; 3],
+            Some(_) if rigid => return Err(not_for(name, "the rigid variant has no armature to scale")),
+            Some(v) => {
+                dims("armature scale", v)?;
+                [v[0], v[1], v[2]]
+            }
+        };
+        for (j, c) in rotor.iter().enumerate() {
+            if !(c.is_finite() && *c >= 0.0) {
+                return Err(not_for(
+                    name,
+                    &format!("armature scale[{j}] = {c} must be finite and >= 0"),
+                ));
+            }
+        }
+        if !(link.is_finite() && link > 0.0) {
+            return Err(not_for(name, &format!("inertia scale {link} must be finite and > 0")));
+        }
+        if self.friction_scale.is_some() {
+            return Err(not_for(name, "the closed form has no friction to scale"));
+        }
+        if self.gravity.is_some() {
+            return Err(not_for(
+                name,
+                "gravity is built into the closed form's constants g1…g4: set them with `constants`",
+            ));
+        }
+        let armature = if rigid { [0.0; 3] } else { AkbConstants::ARMATURE };
+        let mut c = if link == 1.0 && rotor == [1.0; 3] {
+            constants
+        } else {
+            constants.scaled(link, rotor, armature)
+        };
+        for (k, v) in &self.constants {
+            c.set(k, *v)?;
+        }
+        Ok(c)
+    }
+}
+
+fn not_for(model: &str, reason: &str) -> RobodynError {
+    RobodynError::InvalidModel {
+        model: model.to_owned(),
+        reason: reason.to_owned(),
+    }
+}
+
 /// The built-in model called `name`, with its armature and friction.
 ///
 /// # Errors
@@ -121,7 +269,7 @@ fn unknown(name: &str) -> RobodynError {
 /// # Ok::<(), robodyn::RobodynError>(())
 /// ```
 pub fn model(name: &str) -> Result<AnyModel> {
-    model_with(name, false)
+    build(name, Variant::Full, &Adjustments::default())
 }
 
 /// The built-in model called `name`; with `rigid`, its armature (reflected rotor inertia)
@@ -130,22 +278,53 @@ pub fn model(name: &str) -> Result<AnyModel> {
 /// # Errors
 /// [`RobodynError::UnknownModel`] with the list of known names.
 pub fn model_with(name: &str, rigid: bool) -> Result<AnyModel> {
+    let variant = if rigid { Variant::Rigid } else { Variant::Full };
+    build(name, variant, &Adjustments::default())
+}
+
+/// The built-in model called `name` in `variant`, with `adjustments` applied (after the
+/// variant).
+///
+/// # Errors
+/// [`RobodynError::UnknownModel`] with the list of known names; an adjustment the model
+/// does not support or with bad values ([`RobodynError::InvalidModel`],
+/// [`RobodynError::DimensionMismatch`]).
+///
+/// ```
+/// use robodyn::catalog::{Adjustments, Variant, build};
+/// // The plant 20 % heavier than the published arm.
+/// let heavy = Adjustments { inertia_scale: Some(vec![1.2; 3]), ..Adjustments::default() };
+/// let plant = build("puma560-akb-mdh-3dof-wrist-locked", Variant::Full, &heavy)?;
+/// assert_eq!(plant.dof(), 3);
+/// # Ok::<(), robodyn::RobodynError>(())
+/// ```
+pub fn build(name: &str, variant: Variant, adjustments: &Adjustments) -> Result<AnyModel> {
     use puma560::{akb_mdh_3dof_wrist_locked, akb_mdh_6dof, rtb_3dof_links123, rtb_3dof_wrist_locked, rtb_6dof};
-    let explicit = |constants: AkbConstants| {
+    let rigid = variant == Variant::Rigid;
+    let explicit = |constants: AkbConstants| -> Result<AnyModel> {
         let constants = if rigid { constants.rigid() } else { constants };
-        Puma560AkbExplicit { constants }
+        let constants = if adjustments.is_empty() {
+            constants
+        } else {
+            adjustments.apply_explicit(constants, rigid)?
+        };
+        Ok(AnyModel::Dof3(Box::new(Puma560AkbExplicit { constants })))
     };
     macro_rules! chain {
         ($variant:ident, $e:expr) => {{
             let c = $e?;
-            Ok(AnyModel::$variant(Box::new(if rigid { c.rigid() } else { c })))
+            let c = if rigid { c.rigid() } else { c };
+            let c = if adjustments.is_empty() {
+                c
+            } else {
+                adjustments.apply_chain(c)?
+            };
+            Ok(AnyModel::$variant(Box::new(c)))
         }};
     }
     match name {
-        Puma560AkbExplicit::NAME => Ok(AnyModel::Dof3(Box::new(explicit(AkbConstants::default())))),
-        "puma560-akb-explicit-toolbox-constants" => {
-            Ok(AnyModel::Dof3(Box::new(explicit(AkbConstants::toolbox_link_table()))))
-        }
+        Puma560AkbExplicit::NAME => explicit(AkbConstants::default()),
+        "puma560-akb-explicit-toolbox-constants" => explicit(AkbConstants::toolbox_link_table()),
         "puma560-akb-mdh-6dof" => chain!(Dof6, akb_mdh_6dof()),
         "puma560-akb-mdh-3dof-wrist-locked" => chain!(Dof3, akb_mdh_3dof_wrist_locked()),
         "puma560-rtb-6dof" => chain!(Dof6, rtb_6dof()),
@@ -154,5 +333,26 @@ pub fn model_with(name: &str, rigid: bool) -> Result<AnyModel> {
         "twolink-planar-rods" => chain!(Dof2, twolink::planar_rods()),
         "twolink-feng2002" => chain!(Dof2, twolink::feng2002()),
         _ => Err(unknown(name)),
+    }
+}
+
+/// A serial chain as a catalog model, with `adjustments` applied (for URDF models).
+///
+/// # Errors
+/// As [`build`].
+pub fn adjust_chain<const N: usize>(
+    chain: SerialChain<N>,
+    variant: Variant,
+    adjustments: &Adjustments,
+) -> Result<SerialChain<N>> {
+    let chain = if variant == Variant::Rigid {
+        chain.rigid()
+    } else {
+        chain
+    };
+    if adjustments.is_empty() {
+        Ok(chain)
+    } else {
+        adjustments.apply_chain(chain)
     }
 }

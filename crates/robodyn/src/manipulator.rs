@@ -50,6 +50,14 @@ pub trait Manipulator<const N: usize> {
         self.coriolis_times_qd(q, qd) + self.gravity(q)
     }
 
+    /// Physically impossible parameters of the model (zero masses, inertias that break the
+    /// triangle inequality), found by checking its bodies; empty when none are known (the
+    /// default, for models without bodies such as closed forms). Not for hot paths: it
+    /// allocates.
+    fn physical_issues(&self) -> Vec<crate::chain::PhysicalIssue> {
+        Vec::new()
+    }
+
     /// The torque that joint friction applies at velocity `q̇` (N·m; opposes the motion).
     /// Zero unless the model has friction.
     fn friction(&self, qd: &Vector<N>) -> Vector<N> {
@@ -151,6 +159,9 @@ macro_rules! forward_manipulator {
             }
             fn friction(&self, qd: &Vector<N>) -> Vector<N> {
                 (**self).friction(qd)
+            }
+            fn physical_issues(&self) -> Vec<crate::chain::PhysicalIssue> {
+                (**self).physical_issues()
             }
             fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
                 (**self).nonlinear_effects(q, qd)

@@ -6,7 +6,7 @@
 //! with two child joints, or floating, planar or spherical joints, are rejected with an error
 //! that names the link or joint.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
@@ -67,6 +67,16 @@ pub fn urdf_dof(xml: &str) -> Result<usize> {
 }
 
 fn parse(xml: &str) -> Result<urdf_rs::Robot> {
+    // Bounded before the XML parser allocates anything for the elements.
+    for tag in ["<link", "<joint"] {
+        let count = xml.matches(tag).count();
+        if count > MAX_LINKS {
+            return Err(invalid(
+                "urdf",
+                format!("{count} `{tag}` elements: at most {MAX_LINKS} links and {MAX_LINKS} joints are supported"),
+            ));
+        }
+    }
     urdf_rs::read_from_string(xml).map_err(|e| invalid("urdf", format!("malformed URDF: {e}")))
 }
 
@@ -90,9 +100,15 @@ struct Walk {
     path: Vec<Step>,
 }
 
+/// Largest number of links (and joints) of a URDF description.
+pub const MAX_LINKS: usize = 100_000;
+
+/// The joint tree, indexed once: every query below is linear in the size of the description.
 struct Tree<'a> {
     name: &'a str,
     children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    /// Whether the subtree below a link contains a movable joint.
+    moves_below: HashMap<&'a str, bool>,
 }
 
 impl<'a> Tree<'a> {
@@ -100,54 +116,84 @@ impl<'a> Tree<'a> {
         self.children.get(link).map(Vec::as_slice).unwrap_or_default()
     }
 
-    fn check_joint(&self, j: &urdf_rs::Joint) -> Result<()> {
-        if !movable(j) && j.joint_type != urdf_rs::JointType::Fixed {
-            return Err(invalid(
-                self.name,
-                format!(
-                    "joint `{}`: type {:?} is not supported (revolute, continuous, prismatic, fixed)",
-                    j.name, j.joint_type
-                ),
-            ));
-        }
-        if j.mimic.is_some() {
-            return Err(invalid(
-                self.name,
-                format!("joint `{}`: mimic joints are not supported", j.name),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Whether the subtree below joint `j` contains a movable joint (depth-limited against
-    /// cycles).
-    fn moves(&self, j: &urdf_rs::Joint, depth: usize) -> Result<bool> {
-        if depth > self.children.values().map(Vec::len).sum::<usize>() {
-            return Err(invalid(
-                self.name,
-                format!("joint `{}`: the description has a cycle", j.name),
-            ));
-        }
-        self.check_joint(j)?;
-        if movable(j) {
-            return Ok(true);
-        }
-        for k in self.kids(&j.child.link) {
-            if self.moves(k, depth + 1)? {
-                return Ok(true);
-            }
-        }
-        Ok(false)
+    /// Whether the subtree below joint `j` (the joint included) contains a movable joint.
+    fn moves(&self, j: &urdf_rs::Joint) -> bool {
+        movable(j) || self.moves_below.get(j.child.link.as_str()).copied().unwrap_or(false)
     }
 
     /// Every link of the fixed subtree below `j`, with its pose in `base`'s frame.
     fn fixed_links(&self, j: &urdf_rs::Joint, base: Transform, out: &mut Vec<(Transform, String)>) {
-        let t = base.compose(&pose(&j.origin));
-        out.push((t, j.child.link.clone()));
-        for k in self.kids(&j.child.link) {
-            self.fixed_links(k, t, out);
+        let mut stack = vec![(j, base)];
+        while let Some((j, base)) = stack.pop() {
+            let t = base.compose(&pose(&j.origin));
+            out.push((t, j.child.link.clone()));
+            stack.extend(self.kids(&j.child.link).iter().map(|k| (*k, t)));
         }
     }
+}
+
+fn check_joint(model: &str, j: &urdf_rs::Joint) -> Result<()> {
+    if !movable(j) && j.joint_type != urdf_rs::JointType::Fixed {
+        return Err(invalid(
+            model,
+            format!(
+                "joint `{}`: type {:?} is not supported (revolute, continuous, prismatic, fixed)",
+                j.name, j.joint_type
+            ),
+        ));
+    }
+    if j.mimic.is_some() {
+        return Err(invalid(
+            model,
+            format!("joint `{}`: mimic joints are not supported", j.name),
+        ));
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !finite(&j.origin.xyz.0) || !finite(&j.origin.rpy.0) {
+        return Err(invalid(model, format!("joint `{}`: non-finite origin", j.name)));
+    }
+    if movable(j) && !finite(&[j.limit.lower, j.limit.upper]) {
+        return Err(invalid(model, format!("joint `{}`: non-finite limit", j.name)));
+    }
+    if let Some(d) = &j.dynamics {
+        if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
+            return Err(invalid(
+                model,
+                format!(
+                    "joint `{}`: dynamics damping {} and friction {} must be finite and >= 0",
+                    j.name, d.damping, d.friction
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_link(model: &str, l: &urdf_rs::Link) -> Result<()> {
+    let i = &l.inertial;
+    let values = [
+        i.mass.value,
+        i.inertia.ixx,
+        i.inertia.ixy,
+        i.inertia.ixz,
+        i.inertia.iyy,
+        i.inertia.iyz,
+        i.inertia.izz,
+    ];
+    let origin = i.origin.xyz.0.iter().chain(&i.origin.rpy.0);
+    if values.iter().chain(origin).any(|v| !v.is_finite()) {
+        return Err(invalid(
+            model,
+            format!("link `{}`: non-finite inertial parameter", l.name),
+        ));
+    }
+    if i.mass.value < 0.0 {
+        return Err(invalid(
+            model,
+            format!("link `{}`: negative mass {}", l.name, i.mass.value),
+        ));
+    }
+    Ok(())
 }
 
 /// Follows the chain from the root; errors for anything that is not a serial chain.
@@ -157,14 +203,25 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
     } else {
         robot.name.as_str()
     };
-    let mut tree = Tree {
-        name,
-        children: HashMap::new(),
-    };
-    for j in &robot.joints {
-        tree.children.entry(j.parent.link.as_str()).or_default().push(j);
+    if robot.links.len() > MAX_LINKS || robot.joints.len() > MAX_LINKS {
+        return Err(invalid(
+            name,
+            format!(
+                "{} links and {} joints: at most {MAX_LINKS} of each are supported",
+                robot.links.len(),
+                robot.joints.len()
+            ),
+        ));
     }
-    let child_links: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    for l in &robot.links {
+        check_link(name, l)?;
+    }
+    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+    for j in &robot.joints {
+        check_joint(name, j)?;
+        children.entry(j.parent.link.as_str()).or_default().push(j);
+    }
+    let child_links: HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     let roots: Vec<&str> = robot
         .links
         .iter()
@@ -181,6 +238,12 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
             ));
         }
     };
+    let moves_below = movable_subtrees(name, root, &children)?;
+    let tree = Tree {
+        name,
+        children,
+        moves_below,
+    };
     let mut path: Vec<Step> = Vec::new();
     let mut at = root.to_owned();
     loop {
@@ -188,12 +251,9 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
         let mut onward = Vec::new();
         let mut attached = Vec::new();
         for j in kids {
-            if tree.moves(j, 0)? {
-                onward.push(*j);
-            } else if kids.len() == 1 {
+            if tree.moves(j) || kids.len() == 1 {
                 // A lone fixed joint (a flange, a tool) continues the chain: the last link of
                 // such a path is the tool frame.
-                tree.check_joint(j)?;
                 onward.push(*j);
             } else {
                 tree.fixed_links(j, Transform::identity(), &mut attached);
@@ -205,12 +265,6 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
         match onward.as_slice() {
             [] => break,
             [j] => {
-                if path.len() >= robot.joints.len() {
-                    return Err(invalid(
-                        name,
-                        format!("joint `{}`: the description has a cycle", j.name),
-                    ));
-                }
                 path.push(Step {
                     joint: (*j).clone(),
                     attached: Vec::new(),
@@ -220,7 +274,7 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
             many => {
                 let names: Vec<&str> = many.iter().map(|j| j.name.as_str()).collect();
                 return Err(invalid(
-                    name,
+                    tree.name,
                     format!(
                         "not a serial chain: link `{at}` has {} moving branches ({})",
                         many.len(),
@@ -233,6 +287,44 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
     Ok(Walk { path })
 }
 
+/// For every link reachable from `root`, whether its subtree contains a movable joint, by
+/// one iterative depth-first pass (a link reached twice is a cycle).
+fn movable_subtrees<'a>(
+    name: &str,
+    root: &'a str,
+    children: &HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+) -> Result<HashMap<&'a str, bool>> {
+    let mut result: HashMap<&'a str, bool> = HashMap::new();
+    let mut seen: HashSet<&'a str> = HashSet::from([root]);
+    // (link, children expanded?)
+    let mut stack: Vec<(&'a str, bool)> = vec![(root, false)];
+    while let Some((link, expanded)) = stack.pop() {
+        let kids = children.get(link).map(Vec::as_slice).unwrap_or_default();
+        if expanded {
+            let moves = kids
+                .iter()
+                .any(|j| movable(j) || result.get(j.child.link.as_str()).copied().unwrap_or(false));
+            result.insert(link, moves);
+            continue;
+        }
+        stack.push((link, true));
+        for j in kids {
+            let child = j.child.link.as_str();
+            if !seen.insert(child) {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "joint `{}`: the description has a cycle (link `{child}` reached twice)",
+                        j.name
+                    ),
+                ));
+            }
+            stack.push((child, false));
+        }
+    }
+    Ok(result)
+}
+
 /// The serial chain described by a URDF document, with `N` movable joints and gravity
 /// `[0, 0, −9.81]` in the root link's frame.
 ///
@@ -240,9 +332,11 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
 /// limits are kept for revolute and prismatic joints. URDF carries no rotor inertia.
 ///
 /// # Errors
-/// [`RobodynError::InvalidModel`] for malformed XML or a description that is not a serial
-/// chain (naming the link or joint); [`RobodynError::DimensionMismatch`] if it does not have
-/// `N` movable joints.
+/// [`RobodynError::InvalidModel`] for malformed XML, a description that is not a serial
+/// chain, a non-finite origin, inertial parameter, limit or dynamics value, a negative mass
+/// or damping, or more than [`MAX_LINKS`] links (each naming the link or joint);
+/// [`RobodynError::DimensionMismatch`] if it does not have `N` movable joints. Loading is
+/// linear in the size of the description.
 pub fn chain_from_urdf<const N: usize>(xml: &str) -> Result<SerialChain<N>> {
     let robot = parse(xml)?;
     let name = if robot.name.is_empty() {

@@ -157,7 +157,10 @@ fn urdf_two_link_equals_closed_form_model() {
       <link name="fore"><inertial><origin xyz="0.4 0 0"/><mass value="1.5"/>
         <inertia ixx="0" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.08"/></inertial></link>
     </robot>"#;
-    let urdf = chain_from_urdf::<2>(xml).unwrap().with_gravity([0.0, -9.81, 0.0]);
+    let urdf = chain_from_urdf::<2>(xml)
+        .unwrap()
+        .with_gravity([0.0, -9.81, 0.0])
+        .unwrap();
     let rods = twolink::planar_rods().unwrap();
     for (q, qd) in [([0.3, -1.2], [0.7, -0.4]), ([2.0, 0.4], [-1.5, 2.2])] {
         let (q, qd) = (Vector::<2>::from(q), Vector::<2>::from(qd));
@@ -227,4 +230,64 @@ fn errors_say_what_and_where() {
     let orphan = r#"<robot name="o"><link name="a"/><link name="b"/><link name="z"/>
       <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/></joint></robot>"#;
     assert!(reason(chain_from_urdf::<1>(orphan).unwrap_err()).contains("root links"));
+}
+
+/// A two-joint arm with one attribute replaced, for the non-finite checks.
+fn arm_with(origin: &str, mass: &str, damping: &str) -> String {
+    format!(
+        r#"<robot name="nf"><link name="a"/><link name="b"><inertial><mass value="{mass}"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link><link name="c"/>
+      <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><dynamics damping="{damping}" friction="0"/></joint>
+      <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="{origin}"/><axis xyz="0 0 1"/></joint></robot>"#
+    )
+}
+
+#[test]
+fn non_finite_values_are_rejected_by_name() {
+    assert!(chain_from_urdf::<2>(&arm_with("1 0 0", "1", "0.1")).is_ok());
+    for (xml, needle) in [
+        (arm_with("NaN 0 0", "1", "0.1"), "joint `j2`: non-finite origin"),
+        (arm_with("1 inf 0", "1", "0.1"), "joint `j2`: non-finite origin"),
+        (arm_with("1 0 0", "NaN", "0.1"), "link `b`: non-finite inertial"),
+        (arm_with("1 0 0", "-2", "0.1"), "link `b`: negative mass"),
+        (arm_with("1 0 0", "1", "inf"), "joint `j1`: dynamics"),
+        (arm_with("1 0 0", "1", "-1"), "joint `j1`: dynamics"),
+    ] {
+        let r = reason(chain_from_urdf::<2>(&xml).unwrap_err());
+        assert!(r.contains(needle), "{needle}: {r}");
+    }
+}
+
+/// Loading is linear in the description: 10 000 fixed joints hanging off a two-joint arm
+/// (the quadratic walk this replaced took over a minute) load, and their masses are merged.
+#[test]
+fn long_fixed_tails_load_and_merge() {
+    let n = 10_000;
+    let mut xml = String::from(
+        r#"<robot name="tail"><link name="a"/><link name="b"/><link name="c"/>
+      <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+      <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>"#,
+    );
+    let mut parent = "c".to_owned();
+    for k in 0..n {
+        let link = format!("t{k}");
+        xml.push_str(&format!(
+            r#"<link name="{link}"><inertial><mass value="0.001"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+            <joint name="f{k}" type="fixed"><parent link="{parent}"/><child link="{link}"/></joint>"#
+        ));
+        parent = link;
+    }
+    xml.push_str("</robot>");
+    let chain = chain_from_urdf::<2>(&xml).unwrap();
+    // 10 kg of point masses at the origin of link 2, 1 m from axis 1: M22 = 0, M11 = 10.
+    let m = chain.mass_matrix(&Vector::<2>::zeros());
+    assert!((m[(0, 0)] - 10.0).abs() < 1e-9, "{m}");
+
+    let too_many = format!(
+        "<robot name='big'>{}</robot>",
+        (0..=robodyn::urdf::MAX_LINKS)
+            .map(|k| format!("<link name='l{k}'/>"))
+            .collect::<String>()
+    );
+    assert!(reason(chain_from_urdf::<1>(&too_many).unwrap_err()).contains("at most"));
 }

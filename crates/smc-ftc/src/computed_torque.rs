@@ -2,9 +2,32 @@
 
 use robodyn::{Manipulator, Vector};
 
-use crate::controller::{Controller, SampleClock};
+use crate::controller::{Controller, SampleIndex};
 use crate::error::{Result, finite_entries, positive, positive_entries};
+use crate::gain::Gain;
 use crate::reference::ReferenceSample;
+
+/// The gains of [`ComputedTorque`]: `Kp` (1/s²) and `Kd` (1/s), diagonal.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ComputedTorqueConfig {
+    /// Proportional gain `Kp` (1/s², > 0).
+    pub kp: Gain,
+    /// Derivative gain `Kd` (1/s, > 0).
+    pub kd: Gain,
+}
+
+impl ComputedTorqueConfig {
+    /// Critically damped gains for a closed-loop natural frequency `omega` (rad/s):
+    /// `Kp = ω²`, `Kd = 2ω`.
+    pub fn critically_damped(omega: f64) -> Self {
+        Self {
+            kp: Gain::Uniform(omega * omega),
+            kd: Gain::Uniform(2.0 * omega),
+        }
+    }
+}
 
 /// Computed-torque (inverse-dynamics) PD control:
 ///
@@ -17,15 +40,19 @@ pub struct ComputedTorque<M, const N: usize> {
     model: M,
     kp: Vector<N>,
     kd: Vector<N>,
-    clock: SampleClock,
+    ts: f64,
+    index: SampleIndex,
 }
 
 impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
-    /// Gains `Kp` (1/s²) and `Kd` (1/s) as diagonals, control period `ts` (s).
+    /// The controller with `config`'s gains for control period `ts` (s).
     ///
     /// # Errors
-    /// A gain or `ts` that is not finite and positive.
-    pub fn new(model: M, kp: Vector<N>, kd: Vector<N>, ts: f64) -> Result<Self> {
+    /// A gain or `ts` that is not finite and positive, or a per-joint gain of the wrong
+    /// length.
+    pub fn new(config: &ComputedTorqueConfig, model: M, ts: f64) -> Result<Self> {
+        let kp = config.kp.resolve("kp")?;
+        let kd = config.kd.resolve("kd")?;
         positive_entries("kp", &kp)?;
         positive_entries("kd", &kd)?;
         positive("ts", ts)?;
@@ -33,17 +60,9 @@ impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
             model,
             kp,
             kd,
-            clock: SampleClock::new(ts),
+            ts,
+            index: SampleIndex::default(),
         })
-    }
-
-    /// Critically damped gains for a closed-loop natural frequency `omega` (rad/s):
-    /// `Kp = ω²`, `Kd = 2ω`.
-    ///
-    /// # Errors
-    /// As [`ComputedTorque::new`].
-    pub fn critically_damped(model: M, omega: f64, ts: f64) -> Result<Self> {
-        Self::new(model, Vector::repeat(omega * omega), Vector::repeat(2.0 * omega), ts)
     }
 }
 
@@ -53,22 +72,24 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
     }
 
     fn sample_period(&self) -> f64 {
-        self.clock.ts()
+        self.ts
     }
 
-    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+        self.index.check(k)?;
+        let t = k as f64 * self.ts;
         finite_entries("q", q, t)?;
         finite_entries("qd", qd, t)?;
-        self.clock.tick(t)?;
         let e = q - r.q;
         let ed = qd - r.qd;
         let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
         let tau = self.model.mass_matrix(q) * v + self.model.nonlinear_effects(q, qd);
         finite_entries("tau", &tau, t)?;
+        self.index.advance();
         Ok(tau)
     }
 
     fn reset(&mut self) {
-        self.clock.reset();
+        self.index.reset();
     }
 }

@@ -7,28 +7,33 @@ use crate::reference::ReferenceSample;
 
 /// A sampled joint-torque controller for an `N`-joint arm.
 ///
-/// The harness calls [`control`](Controller::control) at the sample instants
-/// `t_k = k Ts` (`k = 0, 1, …`) with the measured state and the reference at `t_k`, and holds
-/// the returned torque until the next sample (zero-order hold).
+/// The control period `Ts` is given once, when the controller is built; the caller (the
+/// executor, which owns time) then steps it with the sample index `k = 0, 1, 2, …`, the
+/// measured state at `t_k = k Ts` and the reference there, and holds the returned torque
+/// until the next sample (zero-order hold).
 ///
-/// After construction a control step never allocates, and the same sequence of inputs gives
-/// the same bits.
+/// A step is a transaction: when [`control`](Controller::control) returns an error the
+/// controller is exactly as it was before the call. After construction a step never
+/// allocates, and the same sequence of inputs gives the same bits.
 pub trait Controller<const N: usize> {
     /// A short name of the control law and its variant, for reports.
     fn name(&self) -> &str;
 
-    /// The control period `Ts` (s) the controller was built for.
+    /// The control period `Ts` (s) the controller was built with.
     fn sample_period(&self) -> f64;
 
-    /// Joint torques `τ` (N·m) at time `t` (s) for the measured `q` (rad), `q̇` (rad/s) and
-    /// the reference `q_d, q̇_d, q̈_d`.
+    /// Joint torques `τ` (N·m) for sample `k` (time `k Ts`), the measured `q` (rad), `q̇`
+    /// (rad/s) and the reference `q_d, q̇_d, q̈_d` at that time.
     ///
     /// # Errors
-    /// A non-finite input or output, a `t` that is not the next sample instant, or a failure
-    /// of an internal operator (a history built too short for the run).
-    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, reference: &ReferenceSample<N>) -> Result<Vector<N>>;
+    /// [`SampleOutOfOrder`](crate::ControlError::SampleOutOfOrder) if `k` is not the next
+    /// sample; [`NonFinite`](crate::ControlError::NonFinite) for a non-finite input,
+    /// intermediate value or output (see
+    /// [`ControlError::is_divergence`](crate::ControlError::is_divergence)); a full history
+    /// of a fractional operator built with a capacity.
+    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, reference: &ReferenceSample<N>) -> Result<Vector<N>>;
 
-    /// Returns the controller to its state at construction (`t = 0`, initial estimates).
+    /// Returns the controller to its state at construction (sample 0, initial estimates).
     fn reset(&mut self);
 
     /// The sliding variable `S` of the last step, for controllers that have one.
@@ -48,33 +53,29 @@ pub trait Controller<const N: usize> {
     }
 }
 
-/// Tracks the sample index so a controller can insist on being called at `k Ts`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct SampleClock {
-    ts: f64,
-    k: usize,
-}
+/// The sample counter of a controller: which sample index comes next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct SampleIndex(u64);
 
-impl SampleClock {
-    pub(crate) fn new(ts: f64) -> Self {
-        Self { ts, k: 0 }
+impl SampleIndex {
+    /// Checks that `k` is the next sample (nothing is advanced: see [`SampleIndex::advance`]).
+    pub(crate) fn check(&self, k: u64) -> Result<()> {
+        if k == self.0 {
+            Ok(())
+        } else {
+            Err(crate::ControlError::SampleOutOfOrder {
+                got: k,
+                expected: self.0,
+            })
+        }
     }
 
-    /// Checks `t` against the next sample instant and advances.
-    pub(crate) fn tick(&mut self, t: f64) -> Result<()> {
-        let expected = self.k as f64 * self.ts;
-        if (t - expected).abs() > 1e-6 * self.ts + 1e-12 * expected.abs() {
-            return Err(crate::ControlError::SampleTimeMismatch { t, expected });
-        }
-        self.k += 1;
-        Ok(())
+    /// Commits a successful step.
+    pub(crate) fn advance(&mut self) {
+        self.0 += 1;
     }
 
     pub(crate) fn reset(&mut self) {
-        self.k = 0;
-    }
-
-    pub(crate) fn ts(&self) -> f64 {
-        self.ts
+        self.0 = 0;
     }
 }

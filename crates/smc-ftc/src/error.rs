@@ -1,6 +1,9 @@
 //! The crate's error type.
 
 /// Everything that can go wrong when building or stepping a controller.
+///
+/// A failed [`Controller::control`](crate::Controller::control) leaves the controller exactly
+/// as it was before the call.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControlError {
@@ -14,15 +17,26 @@ pub enum ControlError {
         /// The valid range.
         reason: &'static str,
     },
-    /// The controller was called at a time that is not its next sample instant.
-    #[error("controller sampled at t = {t} s, expected its next sample t = {expected} s")]
-    SampleTimeMismatch {
-        /// The time passed.
-        t: f64,
-        /// The next sample instant `k Ts`.
-        expected: f64,
+    /// A per-joint gain does not have one entry per joint.
+    #[error("controller parameter `{name}` has {got} entries, the arm has {expected} joints")]
+    DimensionMismatch {
+        /// Parameter name.
+        name: &'static str,
+        /// Joints of the arm.
+        expected: usize,
+        /// Entries given.
+        got: usize,
     },
-    /// A measured state, reference or computed torque is NaN or infinite.
+    /// The controller was stepped out of order: sample `got` when `expected` was next.
+    #[error("controller stepped with sample {got}, expected its next sample {expected}")]
+    SampleOutOfOrder {
+        /// The sample index passed.
+        got: u64,
+        /// The next sample index.
+        expected: u64,
+    },
+    /// A measured state, reference, intermediate value or computed torque is NaN or
+    /// infinite: the numbers blew up (for a closed loop, a divergence).
     #[error("non-finite {what}[{index}] = {value} at t = {t} s")]
     NonFinite {
         /// Which quantity.
@@ -31,12 +45,20 @@ pub enum ControlError {
         index: usize,
         /// The offending value.
         value: f64,
-        /// Time (s).
+        /// Time `k Ts` of the sample (s).
         t: f64,
     },
-    /// A fractional operator failed (its history is full, or it got a bad sample).
+    /// A fractional operator failed (a full history at its capacity, or a bad spec).
     #[error("fractional operator: {0}")]
     Fractional(#[from] fracal::FracalError),
+}
+
+impl ControlError {
+    /// `true` if the error means the numbers blew up ([`ControlError::NonFinite`]), so that
+    /// a closed loop reports a divergence; `false` for misuse or a bad configuration.
+    pub fn is_divergence(&self) -> bool {
+        matches!(self, ControlError::NonFinite { .. })
+    }
 }
 
 /// Shorthand for results of this crate.

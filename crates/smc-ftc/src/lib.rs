@@ -1,43 +1,65 @@
 //! # smc-ftc — fault-tolerant sliding-mode control of robot manipulators
 //!
-//! * [`Controller`]: the sampled-controller interface (state and reference in, torque out,
-//!   allocation-free and deterministic after construction).
+//! * [`Controller`]: the sampled-controller interface (sample index, state and reference
+//!   in, torque out; a step is a transaction, allocation-free and deterministic after
+//!   construction). The control period is given once, when a controller is built.
+//! * [`ControllerSpec`]: every law and its whole configuration as plain (serde) data,
+//!   built for an arm and a control period into an [`AnyController`].
 //! * [`fonftsm::FonftsmFtc`]: the paper's FONFTSM-FTC, eqs. (14), (18)–(23), with the
-//!   readings of the garbled equations as named options.
+//!   readings of the garbled equations as named options, assembled from public building
+//!   blocks ([`fonftsm::FractionalSurface`], [`fonftsm::ReachingLaw`],
+//!   [`fonftsm::AdaptiveLaws`]).
 //! * [`ComputedTorque`]: computed-torque PD, the classic model-based baseline.
 //! * [`reference`](mod@reference): reference trajectories, including the paper's §6.1 trajectory.
 //!
-//! The nominal model is any [`robodyn::Manipulator`]; fractional operators come from
-//! [`fracal`].
+//! The nominal model is any [`Manipulator`]; fractional operators come from [`fracal`]. Both
+//! crates, and the types of theirs that this crate's API uses, are re-exported so that a
+//! user needs no matching versions of their own.
 //!
 //! ## Example
 //!
 //! ```
-//! use robodyn::{Vector, models::Puma560AkbExplicit};
 //! use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 //! use smc_ftc::reference::{PaperTrajectory3, Trajectory};
+//! use smc_ftc::robodyn::models::Puma560AkbExplicit;
 //! use smc_ftc::Controller;
 //!
-//! let config = FonftsmConfig::<3>::paper_section_6_2(0.1, 1e-3, 1.0);
-//! let mut ctrl = FonftsmFtc::new(config, Puma560AkbExplicit::new())?;
+//! let config = FonftsmConfig::paper_section_6_2(0.1);
+//! let ts = 1e-3; // control period (s), given once
+//! let mut ctrl = FonftsmFtc::<_, 3>::new(config, Puma560AkbExplicit::new(), ts)?;
 //! let reference = PaperTrajectory3::default().sample(0.0);
-//! // Starting on the reference: zero error, so the torque is the model's feed-forward.
-//! let tau = ctrl.control(0.0, &reference.q, &reference.qd, &reference)?;
+//! // Sample 0, starting on the reference: zero error, so the torque is the model's
+//! // feed-forward.
+//! let tau = ctrl.control(0, &reference.q, &reference.qd, &reference)?;
 //! assert!(tau.iter().all(|x| x.is_finite()));
 //! assert!(ctrl.surface().unwrap().norm() < 1e-12);
 //! # Ok::<(), smc_ftc::ControlError>(())
 //! ```
+//!
+//! ## Features
+//!
+//! * `serde` (off by default): `Serialize`/`Deserialize` for [`ControllerSpec`] and every
+//!   configuration type (unknown fields are rejected).
 
 mod computed_torque;
 mod controller;
 mod error;
 pub mod fonftsm;
+mod gain;
 pub mod reference;
 pub mod sig;
+mod spec;
 
-pub use computed_torque::ComputedTorque;
+pub use computed_torque::{ComputedTorque, ComputedTorqueConfig};
 pub use controller::Controller;
 pub use error::{ControlError, Result};
+pub use gain::Gain;
+pub use spec::{AnyController, ControllerSpec};
+
+pub use fracal;
+pub use fracal::{Backend as FractionalBackend, Method as FractionalMethod};
+pub use robodyn;
+pub use robodyn::{Manipulator, Vector};
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

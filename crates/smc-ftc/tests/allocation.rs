@@ -10,7 +10,7 @@ use robodyn::Vector;
 use robodyn::models::Puma560AkbExplicit;
 use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
-use smc_ftc::{ComputedTorque, Controller};
+use smc_ftc::{ComputedTorque, ComputedTorqueConfig, Controller, ControllerSpec};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -41,7 +41,7 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
         let t = k as f64 * ts;
         let r = traj.sample(t);
         let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
-        let tau = ctrl.control(t, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
+        let tau = ctrl.control(k as u64, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
         steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
     }
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
@@ -51,18 +51,34 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
 
 #[test]
 fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
-    let mut fonftsm = FonftsmFtc::new(
-        FonftsmConfig::<3>::paper_section_6_2(0.1, 1e-3, 1.0),
-        Puma560AkbExplicit::new(),
-    )
-    .unwrap();
-    let (first, allocs) = run(&mut fonftsm);
-    assert_eq!(allocs, 0, "FONFTSM-FTC allocated during control steps");
-    fonftsm.reset();
-    let (second, _) = run(&mut fonftsm);
-    assert_eq!(first, second, "same inputs, same bits");
+    for backend in [
+        fracal::Backend::SOE_DEFAULT,
+        fracal::Backend::full(600),
+        fracal::Backend::ShortMemory { window: 100 },
+    ] {
+        let config = FonftsmConfig {
+            backend,
+            ..FonftsmConfig::paper_section_6_2(0.1)
+        };
+        let mut fonftsm = FonftsmFtc::<_, 3>::new(config, Puma560AkbExplicit::new(), 1e-3).unwrap();
+        let (first, allocs) = run(&mut fonftsm);
+        assert_eq!(allocs, 0, "FONFTSM-FTC ({backend:?}) allocated during control steps");
+        fonftsm.reset();
+        let (second, _) = run(&mut fonftsm);
+        assert_eq!(first, second, "same inputs, same bits");
+    }
 
-    let mut ctc = ComputedTorque::critically_damped(Puma560AkbExplicit::new(), 20.0, 1e-3).unwrap();
+    // Through the spec and the static-dispatch enum, too.
+    let spec = ControllerSpec::ComputedTorque(ComputedTorqueConfig::critically_damped(20.0));
+    let mut ctc = spec.build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).unwrap();
     let (_, allocs) = run(&mut ctc);
     assert_eq!(allocs, 0, "computed torque allocated");
+    let mut direct = ComputedTorque::<_, 3>::new(
+        &ComputedTorqueConfig::critically_damped(20.0),
+        Puma560AkbExplicit::new(),
+        1e-3,
+    )
+    .unwrap();
+    ctc.reset();
+    assert_eq!(run(&mut ctc).0, run(&mut direct).0);
 }

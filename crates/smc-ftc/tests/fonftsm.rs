@@ -6,28 +6,34 @@ use robodyn::{Manipulator, Vector};
 use smc_ftc::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
 use smc_ftc::reference::{PaperTrajectory3, ReferenceSample, Trajectory};
 use smc_ftc::sig::sig;
-use smc_ftc::{ControlError, Controller};
+use smc_ftc::{ControlError, Controller, Gain};
 
 const TS: f64 = 1e-3;
 
-fn config(alpha: f64) -> FonftsmConfig<3> {
-    FonftsmConfig::paper_section_6_2(alpha, TS, 1.0)
+fn config(alpha: f64) -> FonftsmConfig {
+    FonftsmConfig::paper_section_6_2(alpha)
 }
 
-fn controller(cfg: FonftsmConfig<3>) -> FonftsmFtc<Puma560AkbExplicit, 3> {
-    FonftsmFtc::new(cfg, Puma560AkbExplicit::new()).unwrap()
+fn controller(cfg: FonftsmConfig) -> FonftsmFtc<Puma560AkbExplicit, 3> {
+    FonftsmFtc::new(cfg, Puma560AkbExplicit::new(), TS).unwrap()
+}
+
+/// The diagonal of a gain on three joints.
+fn diag(g: &Gain) -> Vector<3> {
+    g.resolve::<3>("gain").unwrap()
 }
 
 /// Scalar, loop-by-loop evaluation of the law for the first two samples, with the GL
 /// weights written out: D^α x at t_0 is h^-α x_0, at t_1 is h^-α (x_1 − α x_0); D^-α x at
 /// t_1 is h^α (x_1 + α x_0).
 fn by_hand(
-    cfg: &FonftsmConfig<3>,
+    cfg: &FonftsmConfig,
     states: &[(Vector<3>, Vector<3>); 2],
     refs: &[ReferenceSample<3>; 2],
 ) -> [Vector<3>; 2] {
     let arm = Puma560AkbExplicit::new();
-    let (a, h) = (cfg.alpha, cfg.ts);
+    let (a, h) = (cfg.alpha, TS);
+    let (k1, k2, kk) = (diag(&cfg.k1), diag(&cfg.k2), diag(&cfg.k));
     let mut beta = cfg.beta_init;
     let mut e_hist = vec![];
     let mut nom_hist: Vec<Vector<3>> = vec![];
@@ -47,11 +53,11 @@ fn by_hand(
             } else {
                 h.powf(-a) * (e_hist[1][i] - a * e_hist[0][i])
             };
-            s[i] = d_alpha + cfg.k1[i] * sig(e[i], cfg.phi) + cfg.k2[i] * sig(e[i], cfg.r);
-            let reach = cfg.k[i] * (s[i] + sig(s[i], cfg.mu)) * s[i].abs();
+            s[i] = d_alpha + k1[i] * sig(e[i], cfg.phi) + k2[i] * sig(e[i], cfg.r);
+            let reach = kk[i] * (s[i] + sig(s[i], cfg.mu)) * s[i].abs();
             bracket[i] = reach
-                + cfg.k1[i] * cfg.phi * e[i].abs().powf(cfg.phi - 1.0) * ed[i]
-                + cfg.k2[i] * cfg.r * e[i].abs().powf(cfg.r - 1.0) * ed[i];
+                + k1[i] * cfg.phi * e[i].abs().powf(cfg.phi - 1.0) * ed[i]
+                + k2[i] * cfg.r * e[i].abs().powf(cfg.r - 1.0) * ed[i];
         }
         let m = arm.mass_matrix(&q);
         let qn = q.norm();
@@ -86,7 +92,7 @@ fn first_two_samples_match_the_equations() {
         let expected = by_hand(&cfg, &states, &refs);
         let mut c = controller(cfg);
         for k in 0..2 {
-            let tau = c.control(k as f64 * TS, &states[k].0, &states[k].1, &refs[k]).unwrap();
+            let tau = c.control(k as u64, &states[k].0, &states[k].1, &refs[k]).unwrap();
             assert_relative_eq!(tau, expected[k], max_relative = 1e-12);
         }
     }
@@ -98,7 +104,7 @@ fn paper_initial_state_gives_the_surface_notes_md_reports() {
     let mut c = controller(config(0.1));
     let q0 = Vector::<3>::repeat(-std::f64::consts::PI / 16.0);
     let r = PaperTrajectory3::default().sample(0.0);
-    c.control(0.0, &q0, &Vector::zeros(), &r).unwrap();
+    c.control(0, &q0, &Vector::zeros(), &r).unwrap();
     let s = c.surface().unwrap();
     let e = -std::f64::consts::PI / 16.0;
     let expected = TS.powf(-0.1) * e + 1800.0 * sig(e, 1.5) + 200.0 * sig(e, 1.05);
@@ -112,7 +118,7 @@ fn paper_initial_state_gives_the_surface_notes_md_reports() {
 fn readings_are_distinct_options() {
     let r = PaperTrajectory3::default().sample(0.0);
     let q = Vector::<3>::new(-0.1, 0.05, 0.02);
-    let torque = |cfg: FonftsmConfig<3>| controller(cfg).control(0.0, &q, &Vector::zeros(), &r).unwrap();
+    let torque = |cfg: FonftsmConfig| controller(cfg).control(0, &q, &Vector::zeros(), &r).unwrap();
     let paper = torque(config(0.3));
     let standard = torque(FonftsmConfig {
         reaching_law: ReachingLaw::Standard,
@@ -136,8 +142,8 @@ fn readings_are_distinct_options() {
         let t = k as f64 * TS;
         let r = traj.sample(t);
         let q = r.q + Vector::<3>::repeat(1e-3 * (k as f64 * 0.1).sin());
-        let a = rl.control(t, &q, &r.qd, &r).unwrap();
-        let b = cap.control(t, &q, &r.qd, &r).unwrap();
+        let a = rl.control(k, &q, &r.qd, &r).unwrap();
+        let b = cap.control(k, &q, &r.qd, &r).unwrap();
         assert_relative_eq!(a, b, max_relative = 1e-13);
     }
 }
@@ -151,8 +157,8 @@ fn adaptive_modifications() {
             adaptation,
             ..config(0.1)
         });
-        c.control(0.0, &q, &Vector::zeros(), &r).unwrap();
-        c.control(TS, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS))
+        c.control(0, &q, &Vector::zeros(), &r).unwrap();
+        c.control(1, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS))
             .unwrap();
         c.adaptive_estimates().to_vec()
     };
@@ -171,7 +177,7 @@ fn adaptive_modifications() {
 
 #[test]
 fn invalid_parameters_are_rejected_by_name() {
-    let cases: Vec<(FonftsmConfig<3>, &str)> = vec![
+    let cases: Vec<(FonftsmConfig, &str)> = vec![
         (
             FonftsmConfig {
                 alpha: 1.0,
@@ -198,68 +204,153 @@ fn invalid_parameters_are_rejected_by_name() {
         (FonftsmConfig { mu: 1.2, ..config(0.1) }, "mu"),
         (
             FonftsmConfig {
-                k1: Vector::<3>::new(1.0, -1.0, 1.0),
+                k1: Gain::PerJoint(vec![1.0, -1.0, 1.0]),
                 ..config(0.1)
             },
             "k1[1]",
         ),
         (
             FonftsmConfig {
-                k: Vector::<3>::new(1.0, 1.0, 0.0),
+                k: Gain::PerJoint(vec![1.0, 1.0, 0.0]),
                 ..config(0.1)
             },
-            "K[2]",
+            "k[2]",
         ),
         (
             FonftsmConfig {
                 gamma: [5.0, f64::NAN, 5.0],
                 ..config(0.1)
             },
-            "gamma1",
+            "gamma[1]",
         ),
-        (FonftsmConfig { ts: 0.0, ..config(0.1) }, "ts"),
         (
             FonftsmConfig {
                 adaptation: AdaptiveModification::Sigma { sigma: -1.0 },
                 ..config(0.1)
             },
-            "sigma",
+            "adaptation.sigma",
         ),
     ];
     for (cfg, name) in cases {
-        match FonftsmFtc::new(cfg, Puma560AkbExplicit::new()) {
+        match FonftsmFtc::<_, 3>::new(cfg, Puma560AkbExplicit::new(), TS) {
             Err(ControlError::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
             Err(other) => panic!("{name}: unexpected error {other}"),
             Ok(_) => panic!("{name}: accepted"),
         }
     }
+    for ts in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            FonftsmFtc::<_, 3>::new(config(0.1), Puma560AkbExplicit::new(), ts),
+            Err(ControlError::InvalidParameter { ref name, .. }) if name == "ts"
+        ));
+    }
+    let two_gains = FonftsmConfig {
+        k2: Gain::PerJoint(vec![200.0, 200.0]),
+        ..config(0.1)
+    };
+    assert_eq!(
+        FonftsmFtc::<_, 3>::new(two_gains, Puma560AkbExplicit::new(), TS).err(),
+        Some(ControlError::DimensionMismatch {
+            name: "k2",
+            expected: 3,
+            got: 2
+        })
+    );
 }
 
 #[test]
 fn misuse_is_a_typed_error() {
-    let mut c = controller(FonftsmConfig::paper_section_6_2(0.1, TS, 2.0 * TS));
+    let cfg = FonftsmConfig {
+        backend: fracal::Backend::full(4),
+        ..config(0.1)
+    };
+    let mut c = controller(cfg);
     let r = PaperTrajectory3::default().sample(0.0);
     let z = Vector::<3>::zeros();
-    assert!(matches!(
-        c.control(0.5, &z, &z, &r),
-        Err(ControlError::SampleTimeMismatch { .. })
-    ));
-    c.control(0.0, &z, &z, &r).unwrap();
+    assert_eq!(
+        c.control(1, &z, &z, &r).err(),
+        Some(ControlError::SampleOutOfOrder { got: 1, expected: 0 })
+    );
+    c.control(0, &z, &z, &r).unwrap();
     let nan = Vector::<3>::new(0.0, f64::NAN, 0.0);
     assert!(matches!(
-        c.control(TS, &nan, &z, &r),
+        c.control(1, &nan, &z, &r),
         Err(ControlError::NonFinite {
             what: "q",
             index: 1,
             ..
         })
     ));
-    c.control(TS, &z, &z, &r).unwrap();
-    c.control(2.0 * TS, &z, &z, &r).unwrap();
-    // The history was sized for a 2 ms horizon (3 samples + 1 spare).
-    c.control(3.0 * TS, &z, &z, &r).unwrap();
+    assert!(c.control(1, &nan, &z, &r).unwrap_err().is_divergence());
+    c.control(1, &z, &z, &r).unwrap();
+    c.control(2, &z, &z, &r).unwrap();
+    // The full history was built for 4 samples.
+    c.control(3, &z, &z, &r).unwrap();
+    let full = c.control(4, &z, &z, &r).unwrap_err();
     assert!(matches!(
-        c.control(4.0 * TS, &z, &z, &r),
-        Err(ControlError::Fractional(_))
+        full,
+        ControlError::Fractional(fracal::FracalError::HistoryFull { capacity: 4 })
     ));
+    assert!(
+        !full.is_divergence(),
+        "a full history is a setup error, not a divergence"
+    );
+}
+
+/// The visible state as bits: the surface, the estimates and the sample index (the
+/// fractional histories show in the torques of the following steps).
+fn fingerprint(c: &FonftsmFtc<Puma560AkbExplicit, 3>, k: u64) -> Vec<u64> {
+    let mut bits: Vec<u64> = c.surface().unwrap().iter().map(|x| x.to_bits()).collect();
+    bits.extend(c.adaptive_estimates().iter().map(|x| x.to_bits()));
+    bits.push(k);
+    bits
+}
+
+/// A failed step leaves the controller exactly as it was: a step that fails part-way (its
+/// surface and first integral already stepped when the torque overflows) is undone, and the
+/// run continues with the same bits as a run that never saw it.
+#[test]
+fn a_failed_step_leaves_the_controller_as_it_was() {
+    let traj = PaperTrajectory3::default();
+    for cfg in [
+        config(0.3),
+        FonftsmConfig {
+            surface: SurfaceDerivative::Caputo,
+            backend: fracal::Backend::full(100),
+            ..config(0.6)
+        },
+        FonftsmConfig {
+            backend: fracal::Backend::Oustaloup {
+                low: 0.1,
+                high: 300.0,
+                order: 4,
+            },
+            ..config(0.1)
+        },
+    ] {
+        let mut clean = controller(cfg.clone());
+        let mut faulty = controller(cfg);
+        for k in 0..40u64 {
+            let r = traj.sample(k as f64 * TS);
+            let q = r.q + Vector::<3>::new(1e-2, -2e-2, 5e-3) * (0.3 * k as f64).cos();
+            if k % 3 == 1 {
+                // A reference acceleration so large that M q̈_d overflows the torque: the
+                // surface and both integrals step before the failure is found.
+                let mut wild = r;
+                wild.qdd = Vector::<3>::repeat(1e308);
+                let before = fingerprint(&faulty, k);
+                let err = faulty.control(k, &q, &r.qd, &wild).unwrap_err();
+                assert!(err.is_divergence(), "{err}");
+                assert_eq!(fingerprint(&faulty, k), before);
+                // An input error fails before anything is stepped.
+                let mut nan = r;
+                nan.qd[2] = f64::NAN;
+                assert!(faulty.control(k, &q, &r.qd, &nan).is_err());
+            }
+            let a = clean.control(k, &q, &r.qd, &r).unwrap();
+            let b = faulty.control(k, &q, &r.qd, &r).unwrap();
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "sample {k}");
+            assert_eq!(fingerprint(&clean, k), fingerprint(&faulty, k));
+        }
+    }
 }

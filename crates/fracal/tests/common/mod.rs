@@ -14,7 +14,8 @@ pub fn reference(name: &str) -> Value {
 /// Runs a one-channel operator over `f(t_k)`, `k = 0 ..= n`, and returns the last output.
 pub fn last_value(op: Operation, method: Method, backend: Backend, f: &dyn Fn(f64) -> f64, t: f64, n: usize) -> f64 {
     let h = t / n as f64;
-    let mut s = OperatorSpec::new(op, h, 1, n + 1)
+    let mut s = OperatorSpec::new(op, h, 1)
+        .with_backend(Backend::full(n + 1))
         .with_method(method)
         .with_backend(backend)
         .build()

@@ -11,11 +11,13 @@ mod crba;
 mod dh;
 mod frame;
 mod kinematics;
+mod plausibility;
 mod rnea;
 
 use nalgebra::Vector3;
 
 pub use dh::{DhConvention, DhLink, DhTable};
+pub use plausibility::PhysicalIssue;
 
 use crate::error::{Result, RobodynError};
 use crate::manipulator::{Manipulator, Matrix, Vector};
@@ -106,20 +108,20 @@ pub struct SerialChain<const N: usize> {
 impl<const N: usize> SerialChain<N> {
     /// A chain from its bodies.
     ///
+    /// Physically implausible but computable bodies (zero mass, inertias that break the
+    /// triangle inequality) are accepted here and reported by
+    /// [`physical_issues`](Self::physical_issues).
+    ///
     /// # Errors
     /// [`RobodynError::InvalidModel`] if a body has a negative or non-finite mass, armature or
-    /// friction, or an inertia that is not symmetric positive semi-definite about its centre.
+    /// friction, a non-finite transform, offset or limit, or an inertia that is not symmetric
+    /// positive semi-definite about its centre; or if gravity is not finite.
     pub fn new(name: impl Into<String>, bodies: [Body; N], gravity: [f64; 3]) -> Result<Self> {
         let name = name.into();
         for b in &bodies {
             validate_body(&name, b)?;
         }
-        if gravity.iter().any(|g| !g.is_finite()) {
-            return Err(RobodynError::InvalidModel {
-                model: name,
-                reason: "gravity must be finite".into(),
-            });
-        }
+        check_gravity(&name, gravity)?;
         let pre_rot = core::array::from_fn(|j| frame::PreRot::classify(&bodies[j].pre.e));
         let pre_trans = core::array::from_fn(|j| frame::PreTrans::classify(&bodies[j].pre.r));
         Ok(Self {
@@ -144,9 +146,86 @@ impl<const N: usize> SerialChain<N> {
     }
 
     /// The same chain with another gravity vector (base frame, m/s²).
-    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Self {
+    ///
+    /// # Errors
+    /// [`RobodynError::InvalidModel`] if an entry is not finite.
+    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self> {
+        check_gravity(&self.name, gravity)?;
         self.gravity = Vector3::from(gravity);
-        self
+        Ok(self)
+    }
+
+    /// The same chain with body `j`'s mass, first moment and rotational inertia multiplied
+    /// by `scale[j]` (a denser or lighter link of the same shape; `scale` has one entry per
+    /// joint), for plant/model mismatch.
+    ///
+    /// # Errors
+    /// [`RobodynError::DimensionMismatch`] for a wrong length; [`RobodynError::InvalidModel`]
+    /// for a scale that is not finite and > 0.
+    pub fn with_inertia_scale(mut self, scale: &[f64]) -> Result<Self> {
+        for (b, &c) in self.scales("inertia scale", scale, true)? {
+            b.inertia = Inertia {
+                m: b.inertia.m * c,
+                h: b.inertia.h * c,
+                io: b.inertia.io * c,
+            };
+        }
+        Ok(self)
+    }
+
+    /// The same chain with each joint's armature (reflected rotor inertia) multiplied by
+    /// `scale[j]`.
+    ///
+    /// # Errors
+    /// As [`with_inertia_scale`](Self::with_inertia_scale), but a scale may be 0.
+    pub fn with_armature_scale(mut self, scale: &[f64]) -> Result<Self> {
+        for (b, &c) in self.scales("armature scale", scale, false)? {
+            b.armature *= c;
+        }
+        Ok(self)
+    }
+
+    /// The same chain with each joint's viscous and Coulomb friction multiplied by
+    /// `scale[j]`.
+    ///
+    /// # Errors
+    /// As [`with_armature_scale`](Self::with_armature_scale).
+    pub fn with_friction_scale(mut self, scale: &[f64]) -> Result<Self> {
+        for (b, &c) in self.scales("friction scale", scale, false)? {
+            b.viscous *= c;
+            b.coulomb = (b.coulomb.0 * c, b.coulomb.1 * c);
+        }
+        Ok(self)
+    }
+
+    /// The bodies paired with their validated scale factors.
+    fn scales<'a>(
+        &'a mut self,
+        what: &'static str,
+        scale: &'a [f64],
+        strictly_positive: bool,
+    ) -> Result<impl Iterator<Item = (&'a mut Body, &'a f64)>> {
+        if scale.len() != N {
+            return Err(RobodynError::DimensionMismatch {
+                what,
+                expected: N,
+                got: scale.len(),
+            });
+        }
+        if let Some((j, c)) = scale
+            .iter()
+            .enumerate()
+            .find(|(_, c)| !(c.is_finite() && (**c > 0.0 || (!strictly_positive && **c == 0.0))))
+        {
+            return Err(RobodynError::InvalidModel {
+                model: self.name.clone(),
+                reason: format!(
+                    "{what}[{j}] = {c} must be finite and {}",
+                    if strictly_positive { "> 0" } else { ">= 0" }
+                ),
+            });
+        }
+        Ok(self.bodies.iter_mut().zip(scale))
     }
 
     /// The same chain with a base pose (world ← base) and a tool pose (last link ← tool).
@@ -236,6 +315,21 @@ impl<const N: usize> SerialChain<N> {
     }
 }
 
+fn check_gravity(model: &str, gravity: [f64; 3]) -> Result<()> {
+    if gravity.iter().all(|g| g.is_finite()) {
+        Ok(())
+    } else {
+        Err(RobodynError::InvalidModel {
+            model: model.to_owned(),
+            reason: format!("gravity {gravity:?} must be finite"),
+        })
+    }
+}
+
+fn transform_is_finite(t: &Transform) -> bool {
+    t.e.iter().chain(t.r.iter()).all(|v| v.is_finite())
+}
+
 fn validate_body(model: &str, b: &Body) -> Result<()> {
     let bad = |reason: String| {
         Err(RobodynError::InvalidModel {
@@ -243,6 +337,24 @@ fn validate_body(model: &str, b: &Body) -> Result<()> {
             reason,
         })
     };
+    for (what, t) in [("pre-joint transform", &b.pre), ("link-frame transform", &b.distal)] {
+        if !transform_is_finite(t) {
+            return bad(format!("body `{}`: {what} must be finite", b.name));
+        }
+    }
+    let limits = b.limits.map_or([0.0; 2], |(lo, hi)| [lo, hi]);
+    for (what, v) in [
+        ("joint offset", b.offset),
+        ("fixed joint coordinate", b.fixed),
+        ("Coulomb friction", b.coulomb.0),
+        ("Coulomb friction", b.coulomb.1),
+        ("joint limit", limits[0]),
+        ("joint limit", limits[1]),
+    ] {
+        if !v.is_finite() {
+            return bad(format!("body `{}`: {what} {v} must be finite", b.name));
+        }
+    }
     let i = &b.inertia;
     if !(i.m.is_finite() && i.m >= 0.0) {
         return bad(format!("body `{}`: mass {} must be finite and >= 0", b.name, i.m));
@@ -314,6 +426,10 @@ impl<const N: usize> Manipulator<N> for SerialChain<N> {
 
     fn friction(&self, qd: &Vector<N>) -> Vector<N> {
         Vector::from_fn(|j, _| self.bodies[j].friction(qd[j]))
+    }
+
+    fn physical_issues(&self) -> Vec<PhysicalIssue> {
+        SerialChain::physical_issues(self)
     }
 
     fn nonlinear_effects(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {

@@ -16,6 +16,12 @@ fn diag(x: f64, y: f64, z: f64) -> [[f64; 3]; 3] {
 /// The Robotics Toolbox `Puma560()` parameters (Corke & Armstrong-Hélouvry 1994 consensus of
 /// AK&B 1986), standard DH, pedestal `d1 = 26.45 in`, motor inertia, gear ratios, viscous and
 /// Coulomb friction, joint limits; gravity `−9.81 z₀`.
+///
+/// Not physically possible as published (see
+/// [`SerialChain::physical_issues`](crate::chain::SerialChain::physical_issues)): link 1 is
+/// massless (it carries only `Iyy = 0.35` about the column axis), and link 3's inertia about
+/// its centre of mass has `Ixx + Izz = 0.0785 < Iyy = 0.086`, which no mass distribution has
+/// (MuJoCo refuses to load it). The algorithms compute with it regardless.
 pub fn rtb_consensus_table() -> DhTable {
     let l = |a, alpha, d| DhLink::revolute(a, alpha, d);
     DhTable {
@@ -53,6 +59,9 @@ pub fn rtb_consensus_table() -> DhTable {
 
 /// The Armstrong–Khatib–Burdick (1986) link table as in the toolbox's `mdl_puma560akb`:
 /// modified DH, AK&B's rotor inertias and gear ratios, no friction data; gravity `−9.81 z₀`.
+///
+/// Link 1 is massless (only `Izz = 0.35` about its axis), which
+/// [`SerialChain::physical_issues`](crate::chain::SerialChain::physical_issues) reports.
 pub fn akb_table() -> DhTable {
     let l = |a, alpha, d| DhLink::revolute(a, alpha, d);
     let no_friction = (0.0, 0.0);

@@ -118,6 +118,77 @@ impl AkbConstants {
         self.im3_i6 -= Self::ARMATURE[2];
         self
     }
+
+    /// The constants of an arm whose links are `link` times as heavy (every mass and
+    /// inertia, hence every `I` and `g` constant, scaled) and whose rotor inertias are
+    /// `rotor[j]` times as large, for plant/model mismatch. `armature` are the rotor
+    /// inertias these constants contain ([`AkbConstants::ARMATURE`] for the full model, zeros
+    /// for [`rigid`](Self::rigid) ones).
+    pub fn scaled(&self, link: f64, rotor: [f64; 3], armature: [f64; 3]) -> Self {
+        let diag = |value: f64, j: usize| armature[j] * rotor[j] + link * (value - armature[j]);
+        let mut c = Self {
+            im1_i1: diag(self.im1_i1, 0),
+            im2_i2_i6: diag(self.im2_i2_i6, 1),
+            im3_i6: diag(self.im3_i6, 2),
+            ..*self
+        };
+        for (name, v) in c.fields_mut() {
+            if !name.starts_with("im") {
+                *v *= link;
+            }
+        }
+        c
+    }
+
+    /// Sets the constant called `name` (`im1_i1`, `im2_i2_i6`, `im3_i6`, `i3` … `i13`,
+    /// `g1` … `g4`, as the fields) to `value`.
+    ///
+    /// # Errors
+    /// [`RobodynError::InvalidModel`](crate::RobodynError::InvalidModel) for an unknown name
+    /// or a non-finite value.
+    pub fn set(&mut self, name: &str, value: f64) -> crate::Result<()> {
+        let invalid = |reason: String| crate::RobodynError::InvalidModel {
+            model: Puma560AkbExplicit::NAME.to_owned(),
+            reason,
+        };
+        if !value.is_finite() {
+            return Err(invalid(format!("constant `{name}` = {value} must be finite")));
+        }
+        let mut fields = self.fields_mut();
+        let names: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
+        let known = names.join(", ");
+        match fields.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, v)) => {
+                **v = value;
+                Ok(())
+            }
+            None => Err(invalid(format!("no constant `{name}` (known: {known})"))),
+        }
+    }
+
+    /// Every constant with its name.
+    fn fields_mut(&mut self) -> [(&'static str, &mut f64); 18] {
+        [
+            ("im1_i1", &mut self.im1_i1),
+            ("im2_i2_i6", &mut self.im2_i2_i6),
+            ("im3_i6", &mut self.im3_i6),
+            ("i3", &mut self.i3),
+            ("i4", &mut self.i4),
+            ("i5", &mut self.i5),
+            ("i6", &mut self.i6),
+            ("i7", &mut self.i7),
+            ("i8", &mut self.i8),
+            ("i9", &mut self.i9),
+            ("i10", &mut self.i10),
+            ("i11", &mut self.i11),
+            ("i12", &mut self.i12),
+            ("i13", &mut self.i13),
+            ("g1", &mut self.g1),
+            ("g2", &mut self.g2),
+            ("g3", &mut self.g3),
+            ("g4", &mut self.g4),
+        ]
+    }
 }
 
 /// PUMA 560 joints 1–3, AK&B explicit closed form (`puma560-akb-explicit`).

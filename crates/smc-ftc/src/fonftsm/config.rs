@@ -1,8 +1,10 @@
-//! Parameters and reading options of FONFTSM-FTC, validated at construction.
+//! Parameters and reading options of FONFTSM-FTC, validated when the controller is built.
 
 use robodyn::Vector;
 
 use crate::error::{ControlError, Result, positive, positive_entries};
+use crate::gain::Gain;
+use crate::sig::sig_vec;
 
 /// Which fractional derivative the surface (14) uses (NOTES.md, "Sliding surface").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -29,10 +31,26 @@ pub enum ReachingLaw {
     Standard,
 }
 
+impl ReachingLaw {
+    /// The reaching term of eq. (19) for the sliding variable `s`, gain `k` (the diagonal of
+    /// `K`) and exponent `mu`: `K (S + sig(S)^μ)`, times `|S|` element-wise for the paper's
+    /// reading.
+    pub fn term<const N: usize>(self, k: &Vector<N>, mu: f64, s: &Vector<N>) -> Vector<N> {
+        let mut reach = k.component_mul(&(s + sig_vec(s, mu)));
+        if self == ReachingLaw::Paper {
+            reach.component_mul_assign(&s.abs());
+        }
+        reach
+    }
+}
+
 /// An optional robustness modification of the adaptive laws (21)–(23).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum AdaptiveModification {
     /// The paper's laws: the estimates only grow.
     #[default]
@@ -49,75 +67,91 @@ pub enum AdaptiveModification {
     },
 }
 
-/// FONFTSM-FTC parameters (paper §4, values of §6.2 in [`FonftsmConfig::paper_section_6_2`]).
+/// FONFTSM-FTC parameters (paper §4; the values of §6.2 in
+/// [`FonftsmConfig::paper_section_6_2`]): every gain and every reading option of the law.
 ///
-/// Diagonal gain matrices are given by their diagonals.
+/// Diagonal gain matrices are [`Gain`]s (one value or one per joint). The control period
+/// is not part of the configuration: it is given once, to
+/// [`FonftsmFtc::new`](super::FonftsmFtc::new), by whoever owns time.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct FonftsmConfig<const N: usize> {
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct FonftsmConfig {
     /// Fractional order α ∈ (0, 1).
     pub alpha: f64,
     /// Surface gain `k1` (diagonal, > 0).
-    pub k1: Vector<N>,
+    pub k1: Gain,
     /// Surface gain `k2` (diagonal, > 0).
-    pub k2: Vector<N>,
+    pub k2: Gain,
     /// Exponent of the `k1` term, φ > r.
     pub phi: f64,
     /// Exponent `r = l/q` of the `k2` term, 1 < r < 2.
     pub r: f64,
     /// Reaching gain `K` (diagonal, > 0).
-    pub k: Vector<N>,
+    pub k: Gain,
     /// Reaching exponent μ ∈ (0, 1).
     pub mu: f64,
     /// Adaptation gains `Γ0, Γ1, Γχ` (> 0).
     pub gamma: [f64; 3],
-    /// Initial estimates `β̂0(0), β̂1(0), β̂χ(0)`.
+    /// Initial estimates `β̂0(0), β̂1(0), β̂χ(0)` (≥ 0).
     pub beta_init: [f64; 3],
-    /// Control period `Ts` (s); also the step of the fractional operators.
-    pub ts: f64,
-    /// Longest run (s) the controller must support (sizes the fractional histories).
-    pub horizon: f64,
-    /// Surface derivative reading.
+    /// Surface derivative reading (default: the paper's Riemann–Liouville).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub surface: SurfaceDerivative,
-    /// Reaching-law reading.
+    /// Reaching-law reading (default: the paper's).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub reaching_law: ReachingLaw,
-    /// Adaptive-law modification.
+    /// Adaptive-law modification (default: none, the paper's laws).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub adaptation: AdaptiveModification,
-    /// Discretisation of `D^α` and `D^-α` (the paper's reading: Grünwald–Letnikov).
+    /// Discretisation of `D^α` and `D^-α` (default: Grünwald–Letnikov, the paper's reading).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub method: fracal::Method,
-    /// History backend of the fractional operators (default: the full, exact history).
+    /// History of the fractional operators (default: the sum-of-exponentials history,
+    /// constant cost and exact to 1e-12 on the weights; `{ kind = "full", capacity = … }` is
+    /// the exact direct sum).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub backend: fracal::Backend,
 }
 
-impl<const N: usize> FonftsmConfig<N> {
+/// The gains of [`FonftsmConfig`] resolved for an `N`-joint arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Gains<const N: usize> {
+    pub(crate) k1: Vector<N>,
+    pub(crate) k2: Vector<N>,
+    pub(crate) k: Vector<N>,
+}
+
+impl FonftsmConfig {
     /// The gains of the paper's §6.2: `k1 = 1800 I`, `k2 = 200 I`, `r = 1.05`, `φ = 1.5`,
-    /// `K = 10 I`, `μ = 0.9`, `Γ = 5`, `β̂(0) = 1`, with the paper's readings.
-    pub fn paper_section_6_2(alpha: f64, ts: f64, horizon: f64) -> Self {
+    /// `K = 10 I`, `μ = 0.9`, `Γ = 5`, `β̂(0) = 1`, with the paper's readings, Grünwald–
+    /// Letnikov operators and the default (SOE) history.
+    pub fn paper_section_6_2(alpha: f64) -> Self {
         Self {
             alpha,
-            k1: Vector::repeat(1800.0),
-            k2: Vector::repeat(200.0),
+            k1: Gain::Uniform(1800.0),
+            k2: Gain::Uniform(200.0),
             phi: 1.5,
             r: 1.05,
-            k: Vector::repeat(10.0),
+            k: Gain::Uniform(10.0),
             mu: 0.9,
             gamma: [5.0; 3],
             beta_init: [1.0; 3],
-            ts,
-            horizon,
             surface: SurfaceDerivative::default(),
             reaching_law: ReachingLaw::default(),
             adaptation: AdaptiveModification::default(),
             method: fracal::Method::GrunwaldLetnikov,
-            backend: fracal::Backend::Full,
+            backend: fracal::Backend::default(),
         }
     }
 
-    /// Checks every parameter against the paper's conditions.
+    /// Checks every parameter against the paper's conditions for an `N`-joint arm and
+    /// returns the resolved gains.
     ///
     /// # Errors
-    /// [`ControlError::InvalidParameter`] naming the first bad parameter.
-    pub fn validate(&self) -> Result<()> {
+    /// [`ControlError::InvalidParameter`] naming the first bad parameter;
+    /// [`ControlError::DimensionMismatch`] for a per-joint gain of the wrong length.
+    pub(crate) fn validate<const N: usize>(&self) -> Result<Gains<N>> {
         let bad = |name: &str, value: f64, reason| {
             Err(ControlError::InvalidParameter {
                 name: name.to_owned(),
@@ -137,29 +171,30 @@ impl<const N: usize> FonftsmConfig<N> {
         if !(self.mu > 0.0 && self.mu < 1.0) {
             return bad("mu", self.mu, "must be in (0, 1)");
         }
-        positive_entries("k1", &self.k1)?;
-        positive_entries("k2", &self.k2)?;
-        positive_entries("K", &self.k)?;
-        for (name, g) in ["gamma0", "gamma1", "gamma_chi"].iter().zip(self.gamma) {
+        let gains = Gains {
+            k1: self.k1.resolve("k1")?,
+            k2: self.k2.resolve("k2")?,
+            k: self.k.resolve("k")?,
+        };
+        positive_entries("k1", &gains.k1)?;
+        positive_entries("k2", &gains.k2)?;
+        positive_entries("k", &gains.k)?;
+        for (name, g) in ["gamma[0]", "gamma[1]", "gamma[2]"].iter().zip(self.gamma) {
             positive(*name, g)?;
         }
-        for (name, b) in ["beta0_init", "beta1_init", "beta_chi_init"].iter().zip(self.beta_init) {
+        for (name, b) in ["beta_init[0]", "beta_init[1]", "beta_init[2]"]
+            .iter()
+            .zip(self.beta_init)
+        {
             if !(b.is_finite() && b >= 0.0) {
                 return bad(name, b, "must be finite and >= 0");
             }
         }
-        positive("ts", self.ts)?;
-        positive("horizon", self.horizon)?;
         match self.adaptation {
             AdaptiveModification::None => {}
-            AdaptiveModification::Sigma { sigma } => positive("sigma", sigma)?,
-            AdaptiveModification::DeadZone { width } => positive("dead_zone_width", width)?,
+            AdaptiveModification::Sigma { sigma } => positive("adaptation.sigma", sigma)?,
+            AdaptiveModification::DeadZone { width } => positive("adaptation.width", width)?,
         }
-        Ok(())
-    }
-
-    /// Samples the fractional histories must hold: `floor(horizon/Ts) + 2`.
-    pub fn history_capacity(&self) -> usize {
-        (self.horizon / self.ts).floor() as usize + 2
+        Ok(gains)
     }
 }

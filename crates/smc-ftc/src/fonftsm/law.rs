@@ -4,13 +4,11 @@ use fracal::{Operation, Operator, OperatorSpec, StreamingOperator};
 use robodyn::{Manipulator, Vector};
 
 use super::adaptive::AdaptiveLaws;
-use super::config::{FonftsmConfig, ReachingLaw, SurfaceDerivative};
-use crate::controller::{Controller, SampleClock};
-use crate::error::{Result, finite_entries};
+use super::config::{FonftsmConfig, Gains};
+use super::surface::FractionalSurface;
+use crate::controller::{Controller, SampleIndex};
+use crate::error::{Result, finite_entries, positive};
 use crate::reference::ReferenceSample;
-use crate::sig::{abs_pow, sig_vec};
-
-type Stream = Operator;
 
 /// FONFTSM-FTC with a nominal model `model` of the arm.
 ///
@@ -26,38 +24,51 @@ type Stream = Operator;
 /// ```
 ///
 /// `D^α` and `D^-α` are streaming fractional operators at the control period over all joints
-/// (Grünwald–Letnikov with the full history by default; `config.method` and `config.backend`
-/// choose others, e.g. the constant-cost SOE history); `D^-α` acts on the whole bracket,
-/// `M(q(t))` included. The estimates are
-/// integrated by explicit Euler. The readings of [`SurfaceDerivative`], [`ReachingLaw`] and
-/// the [`AdaptiveModification`](super::AdaptiveModification) are options of the config.
+/// (Grünwald–Letnikov by default; `config.method` and `config.backend` choose others);
+/// `D^-α` acts on the whole bracket, `M(q(t))` included. The estimates are integrated by
+/// explicit Euler. The readings of [`SurfaceDerivative`](super::SurfaceDerivative),
+/// [`ReachingLaw`] and [`AdaptiveModification`](super::AdaptiveModification) are options of
+/// the config.
+///
+/// A step is a transaction over the three fractional operators and the estimates: if any
+/// part fails (a non-finite value), the operators already stepped are undone.
 pub struct FonftsmFtc<M, const N: usize> {
-    config: FonftsmConfig<N>,
+    config: FonftsmConfig,
+    gains: Gains<N>,
     model: M,
     name: String,
-    clock: SampleClock,
-    /// `D^α e` (or `D^α (e − e(0))`) of eq. (14).
-    surface_derivative: Stream,
+    ts: f64,
+    index: SampleIndex,
+    /// `S` and its `D^α e` of eq. (14).
+    surface: FractionalSurface<N>,
     /// `D^-α {…}` of eq. (19).
-    nominal_integral: Stream,
+    nominal_integral: Operator,
     /// `D^-α {…}` of eq. (20).
-    fault_integral: Stream,
+    fault_integral: Operator,
     adaptive: AdaptiveLaws,
-    e0: Vector<N>,
-    surface: Vector<N>,
+    last_surface: Vector<N>,
+}
+
+/// Steps `op` on `input` and returns its output.
+fn step<const N: usize>(op: &mut Operator, input: &Vector<N>) -> Result<Vector<N>> {
+    let mut out = Vector::<N>::zeros();
+    op.step(input.as_slice(), out.as_mut_slice())?;
+    Ok(out)
 }
 
 impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
-    /// Builds the controller.
+    /// Builds the controller for control period `ts` (s).
     ///
     /// # Errors
-    /// [`ControlError::InvalidParameter`](crate::ControlError::InvalidParameter) if the config
-    /// violates the paper's conditions (see [`FonftsmConfig::validate`]).
-    pub fn new(config: FonftsmConfig<N>, model: M) -> Result<Self> {
-        config.validate()?;
-        let cap = config.history_capacity();
-        let stream = |op| {
-            OperatorSpec::new(op, config.ts, N, cap)
+    /// [`ControlError::InvalidParameter`] if the config violates the paper's conditions or
+    /// `ts` is not finite and positive; [`ControlError::DimensionMismatch`] for a per-joint
+    /// gain of the wrong length; [`ControlError::Fractional`] for a backend that cannot be
+    /// built.
+    pub fn new(config: FonftsmConfig, model: M, ts: f64) -> Result<Self> {
+        positive("ts", ts)?;
+        let gains = config.validate::<N>()?;
+        let integral = || {
+            OperatorSpec::new(Operation::Integral(config.alpha), ts, N)
                 .with_method(config.method)
                 .with_backend(config.backend)
                 .build()
@@ -67,45 +78,74 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
             config.surface, config.reaching_law, config.adaptation, config.method, config.backend
         );
         Ok(Self {
-            surface_derivative: stream(Operation::Derivative(config.alpha))?,
-            nominal_integral: stream(Operation::Integral(config.alpha))?,
-            fault_integral: stream(Operation::Integral(config.alpha))?,
-            adaptive: AdaptiveLaws {
-                gamma: config.gamma,
-                modification: config.adaptation,
-                estimates: config.beta_init,
-            },
-            clock: SampleClock::new(config.ts),
-            e0: Vector::zeros(),
-            surface: Vector::zeros(),
+            surface: FractionalSurface::new(
+                config.alpha,
+                (gains.k1, gains.k2),
+                (config.phi, config.r),
+                config.surface,
+                config.method,
+                config.backend,
+                ts,
+            )?,
+            nominal_integral: integral()?,
+            fault_integral: integral()?,
+            adaptive: AdaptiveLaws::new(config.gamma, config.beta_init, config.adaptation),
+            index: SampleIndex::default(),
+            last_surface: Vector::zeros(),
+            gains,
             name,
+            ts,
             config,
             model,
         })
     }
 
     /// The configuration.
-    pub fn config(&self) -> &FonftsmConfig<N> {
+    pub fn config(&self) -> &FonftsmConfig {
         &self.config
     }
 
-    /// Sliding variable (14) from `e` and `D^α e`.
-    fn sliding_variable(&self, e: &Vector<N>, d_alpha_e: &Vector<N>) -> Vector<N> {
-        let c = &self.config;
-        d_alpha_e + c.k1.component_mul(&sig_vec(e, c.phi)) + c.k2.component_mul(&sig_vec(e, c.r))
+    /// The bracket of eq. (19) before multiplication by M: the reaching term plus the rate
+    /// terms of the surface.
+    fn nominal_bracket(&self, s: &Vector<N>, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
+        let reach = self.config.reaching_law.term(&self.gains.k, self.config.mu, s);
+        reach + self.surface.rate_terms(e, ed)
     }
 
-    /// The bracket of eq. (19) before multiplication by M: reaching law plus the time
-    /// derivative of the nonlinear surface terms, `k1 φ |e|^(φ−1) ∘ ė + k2 r |e|^(r−1) ∘ ė`.
-    fn nominal_bracket(&self, s: &Vector<N>, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
-        let c = &self.config;
-        let mut reach = c.k.component_mul(&(s + sig_vec(s, c.mu)));
-        if c.reaching_law == ReachingLaw::Paper {
-            reach.component_mul_assign(&s.abs());
+    /// Everything after the surface: the two integrals, the torque and the new estimates.
+    /// On an error the integrals already stepped are undone.
+    fn torque_and_estimates(
+        &mut self,
+        t: f64,
+        (q, qd): (&Vector<N>, &Vector<N>),
+        r: &ReferenceSample<N>,
+        (s, e, ed): (&Vector<N>, &Vector<N>, &Vector<N>),
+    ) -> Result<(Vector<N>, [f64; 3])> {
+        let m = self.model.mass_matrix(q);
+        let q_norm = q.norm();
+        let nominal_input = m * self.nominal_bracket(s, e, ed);
+        finite_entries("reaching-law bracket M[…] of eq. (19)", &nominal_input, t)?;
+        let fault_input = m * s * self.adaptive.compensation_gain(q_norm);
+        finite_entries("compensation bracket M[…] S of eq. (20)", &fault_input, t)?;
+        let i_nom = step(&mut self.nominal_integral, &nominal_input)?;
+        let i_f = match step(&mut self.fault_integral, &fault_input) {
+            Ok(v) => v,
+            Err(err) => {
+                let _ = self.nominal_integral.undo();
+                return Err(err);
+            }
+        };
+        let tau_nom = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom;
+        let tau = tau_nom - i_f;
+        let estimates = self.adaptive.advanced(self.ts, s.norm_squared(), q_norm);
+        let check = finite_entries("tau", &tau, t)
+            .and_then(|()| finite_entries("adaptive estimate", &Vector::<3>::from_column_slice(&estimates), t));
+        if let Err(err) = check {
+            let _ = self.fault_integral.undo();
+            let _ = self.nominal_integral.undo();
+            return Err(err);
         }
-        let surface_rate =
-            (c.k1 * c.phi).component_mul(&abs_pow(e, c.phi - 1.0)) + (c.k2 * c.r).component_mul(&abs_pow(e, c.r - 1.0));
-        reach + surface_rate.component_mul(ed)
+        Ok((tau, estimates))
     }
 }
 
@@ -115,64 +155,50 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
     }
 
     fn sample_period(&self) -> f64 {
-        self.config.ts
+        self.ts
     }
 
-    fn control(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+        self.index.check(k)?;
+        let t = k as f64 * self.ts;
         finite_entries("q", q, t)?;
         finite_entries("qd", qd, t)?;
-        self.clock.tick(t)?;
+        finite_entries("reference q_d", &r.q, t)?;
+        finite_entries("reference qd_d", &r.qd, t)?;
+        finite_entries("reference qdd_d", &r.qdd, t)?;
         let e = q - r.q;
         let ed = qd - r.qd;
-        if self.surface_derivative.is_empty() {
-            self.e0 = e;
+        let s = self.surface.step(&e)?;
+        let rest = finite_entries("S", &s, t).and_then(|()| self.torque_and_estimates(t, (q, qd), r, (&s, &e, &ed)));
+        match rest {
+            Ok((tau, estimates)) => {
+                self.adaptive.set(estimates);
+                self.last_surface = s;
+                self.index.advance();
+                Ok(tau)
+            }
+            Err(err) => {
+                let _ = self.surface.undo();
+                Err(err)
+            }
         }
-        let frac_input = match self.config.surface {
-            SurfaceDerivative::RiemannLiouville => e,
-            SurfaceDerivative::Caputo => e - self.e0,
-        };
-        let mut d_alpha_e = Vector::<N>::zeros();
-        self.surface_derivative
-            .step(frac_input.as_slice(), d_alpha_e.as_mut_slice())?;
-        let s = self.sliding_variable(&e, &d_alpha_e);
-
-        let m = self.model.mass_matrix(q);
-        let q_norm = q.norm();
-        let [b0, b1, bx] = self.adaptive.estimates;
-        let fault_gain = (b0 + b1 * q_norm) + bx * (1.0 + q_norm);
-
-        let mut i_nom = Vector::<N>::zeros();
-        let mut i_f = Vector::<N>::zeros();
-        self.nominal_integral
-            .step((m * self.nominal_bracket(&s, &e, &ed)).as_slice(), i_nom.as_mut_slice())?;
-        self.fault_integral
-            .step((m * s * fault_gain).as_slice(), i_f.as_mut_slice())?;
-
-        let tau_nom = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom;
-        let tau = tau_nom - i_f;
-        finite_entries("tau", &tau, t)?;
-
-        self.adaptive.advance(self.clock.ts(), s.norm_squared(), q_norm);
-        self.surface = s;
-        Ok(tau)
     }
 
     fn reset(&mut self) {
-        self.clock.reset();
-        self.surface_derivative.reset();
+        self.index.reset();
+        self.surface.reset();
         self.nominal_integral.reset();
         self.fault_integral.reset();
-        self.adaptive.estimates = self.config.beta_init;
-        self.surface = Vector::zeros();
-        self.e0 = Vector::zeros();
+        self.adaptive.reset();
+        self.last_surface = Vector::zeros();
     }
 
     fn surface(&self) -> Option<Vector<N>> {
-        Some(self.surface)
+        Some(self.last_surface)
     }
 
     fn adaptive_estimates(&self) -> &[f64] {
-        &self.adaptive.estimates
+        self.adaptive.estimates()
     }
 
     fn estimate_names(&self) -> &'static [&'static str] {

@@ -1,9 +1,16 @@
 //! FONFTSM-FTC: fractional-order non-singular fast terminal sliding mode fault-tolerant
 //! control (the paper's §4), as NOTES.md reads eqs. (14) and (18)–(23).
+//!
+//! The pieces are public building blocks: [`FractionalSurface`] (eqs. 14–15),
+//! [`ReachingLaw::term`] (the reaching term of eq. 19) and [`AdaptiveLaws`] (eqs. 21–23);
+//! [`FonftsmFtc`] assembles them with the nominal model into the control law (18)–(20).
 
 mod adaptive;
 mod config;
 mod law;
+mod surface;
 
+pub use adaptive::AdaptiveLaws;
 pub use config::{AdaptiveModification, FonftsmConfig, ReachingLaw, SurfaceDerivative};
 pub use law::FonftsmFtc;
+pub use surface::FractionalSurface;

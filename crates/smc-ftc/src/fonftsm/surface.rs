@@ -1,0 +1,101 @@
+//! The fractional-order sliding surface (14) and the rate terms of its derivative (15).
+
+use fracal::{Operation, Operator, OperatorSpec, StreamingOperator};
+use robodyn::Vector;
+
+use super::config::SurfaceDerivative;
+use crate::error::Result;
+use crate::sig::{abs_pow, sig_vec};
+
+/// `S = D^α e + k1 sig(e)^φ + k2 sig(e)^r` (eq. 14), with `D^α` a streaming fractional
+/// derivative at the control period, and the rate terms `k1 φ |e|^{φ−1} ∘ ė + k2 r
+/// |e|^{r−1} ∘ ė` of its derivative (eq. 15, with the proof's `e` for the printed `q̇`). A
+/// building block for every law with this surface.
+#[derive(Debug, Clone)]
+pub struct FractionalSurface<const N: usize> {
+    derivative: Operator,
+    reading: SurfaceDerivative,
+    k1: Vector<N>,
+    k2: Vector<N>,
+    phi: f64,
+    r: f64,
+    /// `e(0)`, for the Caputo reading.
+    e0: Vector<N>,
+}
+
+impl<const N: usize> FractionalSurface<N> {
+    /// The surface of order `alpha` with gains `k1`, `k2` and exponents `phi`, `r` (checked
+    /// by the controller that owns it), its `D^α` built with `method` and `backend` at the
+    /// control period `ts`.
+    ///
+    /// # Errors
+    /// A fractional operator that cannot be built (bad order, step or backend).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        alpha: f64,
+        (k1, k2): (Vector<N>, Vector<N>),
+        (phi, r): (f64, f64),
+        reading: SurfaceDerivative,
+        method: fracal::Method,
+        backend: fracal::Backend,
+        ts: f64,
+    ) -> Result<Self> {
+        let derivative = OperatorSpec::new(Operation::Derivative(alpha), ts, N)
+            .with_method(method)
+            .with_backend(backend)
+            .build()?;
+        Ok(Self {
+            derivative,
+            reading,
+            k1,
+            k2,
+            phi,
+            r,
+            e0: Vector::zeros(),
+        })
+    }
+
+    /// Feeds the error sample `e = q − q_d` (finite; the caller checks) and returns `S` at
+    /// this sample. On an error nothing changed.
+    ///
+    /// # Errors
+    /// The fractional operator's (a full history).
+    pub fn step(&mut self, e: &Vector<N>) -> Result<Vector<N>> {
+        let first = self.derivative.is_empty();
+        let e0 = if first { *e } else { self.e0 };
+        let input = match self.reading {
+            SurfaceDerivative::RiemannLiouville => *e,
+            SurfaceDerivative::Caputo => e - e0,
+        };
+        let mut d_alpha_e = Vector::<N>::zeros();
+        self.derivative.step(input.as_slice(), d_alpha_e.as_mut_slice())?;
+        self.e0 = e0;
+        Ok(d_alpha_e + self.k1.component_mul(&sig_vec(e, self.phi)) + self.k2.component_mul(&sig_vec(e, self.r)))
+    }
+
+    /// Reverts the last [`step`](Self::step) exactly.
+    ///
+    /// # Errors
+    /// [`FracalError::NothingToUndo`](fracal::FracalError::NothingToUndo) without a step to
+    /// revert.
+    pub fn undo(&mut self) -> Result<()> {
+        self.derivative.undo()?;
+        if self.derivative.is_empty() {
+            self.e0 = Vector::zeros();
+        }
+        Ok(())
+    }
+
+    /// The rate terms of `Ṡ` (eq. 15): `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`.
+    pub fn rate_terms(&self, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
+        let rate = (self.k1 * self.phi).component_mul(&abs_pow(e, self.phi - 1.0))
+            + (self.k2 * self.r).component_mul(&abs_pow(e, self.r - 1.0));
+        rate.component_mul(ed)
+    }
+
+    /// Forgets the history (the next sample is `t = 0` again).
+    pub fn reset(&mut self) {
+        self.derivative.reset();
+        self.e0 = Vector::zeros();
+    }
+}

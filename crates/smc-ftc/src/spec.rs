@@ -1,0 +1,87 @@
+//! Controllers as data: a serde [`ControllerSpec`] per law, built for an arm and a control
+//! period into an [`AnyController`].
+
+use robodyn::{Manipulator, Vector};
+
+use crate::computed_torque::{ComputedTorque, ComputedTorqueConfig};
+use crate::controller::Controller;
+use crate::error::Result;
+use crate::fonftsm::{FonftsmConfig, FonftsmFtc};
+use crate::reference::ReferenceSample;
+
+/// A control law and its whole configuration, as plain data (a scenario's `[controller]`
+/// section, tagged by `law`).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "law", rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum ControllerSpec {
+    /// The paper's FONFTSM-FTC (eqs. 14, 18–23).
+    FonftsmFtc(FonftsmConfig),
+    /// Computed-torque PD.
+    ComputedTorque(ComputedTorqueConfig),
+}
+
+impl ControllerSpec {
+    /// The law's identifier (`"fonftsm_ftc"`, `"computed_torque"`), as in a scenario file.
+    pub fn law(&self) -> &'static str {
+        match self {
+            ControllerSpec::FonftsmFtc(_) => "fonftsm_ftc",
+            ControllerSpec::ComputedTorque(_) => "computed_torque",
+        }
+    }
+
+    /// Builds the controller for an `N`-joint arm with nominal model `model` and control
+    /// period `ts` (s), the one place the period is given.
+    ///
+    /// # Errors
+    /// The law's validation errors (see each law's `new`).
+    pub fn build<M: Manipulator<N>, const N: usize>(&self, model: M, ts: f64) -> Result<AnyController<M, N>> {
+        Ok(match self {
+            ControllerSpec::FonftsmFtc(c) => AnyController::FonftsmFtc(FonftsmFtc::new(c.clone(), model, ts)?),
+            ControllerSpec::ComputedTorque(c) => AnyController::ComputedTorque(ComputedTorque::new(c, model, ts)?),
+        })
+    }
+}
+
+/// A built controller of any law (static dispatch: no boxing in the control loop).
+#[non_exhaustive]
+pub enum AnyController<M, const N: usize> {
+    /// FONFTSM-FTC.
+    FonftsmFtc(FonftsmFtc<M, N>),
+    /// Computed-torque PD.
+    ComputedTorque(ComputedTorque<M, N>),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $c:ident => $e:expr) => {
+        match $self {
+            AnyController::FonftsmFtc($c) => $e,
+            AnyController::ComputedTorque($c) => $e,
+        }
+    };
+}
+
+impl<M: Manipulator<N>, const N: usize> Controller<N> for AnyController<M, N> {
+    fn name(&self) -> &str {
+        dispatch!(self, c => c.name())
+    }
+    fn sample_period(&self) -> f64 {
+        dispatch!(self, c => c.sample_period())
+    }
+    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, reference: &ReferenceSample<N>) -> Result<Vector<N>> {
+        dispatch!(self, c => c.control(k, q, qd, reference))
+    }
+    fn reset(&mut self) {
+        dispatch!(self, c => c.reset())
+    }
+    fn surface(&self) -> Option<Vector<N>> {
+        dispatch!(self, c => c.surface())
+    }
+    fn adaptive_estimates(&self) -> &[f64] {
+        dispatch!(self, c => c.adaptive_estimates())
+    }
+    fn estimate_names(&self) -> &'static [&'static str] {
+        dispatch!(self, c => c.estimate_names())
+    }
+}
