@@ -48,23 +48,31 @@ pub fn time_per_op(repeats: usize, ops: usize, mut f: impl FnMut()) -> f64 {
 
 /// The history lengths of the fractional benchmarks.
 pub const HISTORIES: [usize; 4] = [1_000, 10_000, 100_000, 1_000_000];
-/// Horizon (samples) the SOE history is fitted for: 10⁷ steps.
-pub const SOE_HORIZON: usize = 10_000_000;
+/// Accuracy horizon (samples) of the SOE history of the 10⁷-step rows.
+pub const SOE_HORIZON: u64 = 10_000_000;
 
-fn stream_row(
-    backend_name: &str,
-    op_name: &str,
-    operation: Operation,
-    backend: Backend,
-    history: usize,
-) -> Result<Row, String> {
-    let capacity = if matches!(backend, Backend::Full) {
-        history + 4096
-    } else {
-        SOE_HORIZON
+/// The history of one benchmark row: the full one (sized to the row), or an SOE history.
+#[derive(Debug, Clone, Copy)]
+enum History {
+    Full,
+    Soe(u64),
+}
+
+fn stream_row(op_name: &str, operation: Operation, history_kind: History, history: usize) -> Result<Row, String> {
+    let (backend, backend_name) = match history_kind {
+        History::Full => (Backend::full(history + 4096), "full".to_owned()),
+        History::Soe(horizon) if horizon == Backend::SOE_HORIZON => (Backend::SOE_DEFAULT, "soe".to_owned()),
+        History::Soe(horizon) => (
+            Backend::Soe {
+                tolerance: 1e-12,
+                window: 64,
+                horizon,
+            },
+            format!("soe-h{horizon:.0e}"),
+        ),
     };
+    let full = matches!(history_kind, History::Full);
     let spec = OperatorSpec::new(operation, 1e-3, 1)
-        .with_backend(Backend::full(capacity))
         .with_method(Method::GrunwaldLetnikov)
         .with_backend(backend);
     let Operator::Stream(mut s) = spec.build().map_err(|e| e.to_string())? else {
@@ -74,7 +82,7 @@ fn stream_row(
         s.push(&[(k as f64 * 1e-3).sin()]).map_err(|e| e.to_string())?;
     }
     // Steps at this history length: few for the O(n) backend, many for the O(1) one.
-    let ops = if matches!(backend, Backend::Full) {
+    let ops = if full {
         (2_000_000 / history).clamp(4, 1000)
     } else {
         2000
@@ -94,18 +102,15 @@ fn stream_row(
         name: format!("fracal/{backend_name}/{op_name}"),
         ns_per_op: ns,
         history: Some(history),
-        bytes_per_channel: Some(if matches!(backend, Backend::Full) {
-            8 * history
-        } else {
-            s.bytes_per_channel()
-        }),
-        modes: (!matches!(backend, Backend::Full)).then(|| s.modes()),
+        bytes_per_channel: Some(if full { 8 * history } else { s.bytes_per_channel() }),
+        modes: (!full).then(|| s.modes()),
         pinocchio_ns: None,
     })
 }
 
 /// The fracal benchmarks: ns per step per channel, full against SOE (ε = 1e-12, fitted for
-/// 10⁷ steps), for the GL integral and derivative at each history length.
+/// the default horizon of 2³⁰ lags, and for 10⁷ lags), for the GL integral and derivative at
+/// each history length.
 ///
 /// # Errors
 /// A failure to build an operator (a bug).
@@ -116,8 +121,14 @@ pub fn fracal_rows() -> Result<Vec<Row>, String> {
         ("derivative", Operation::Derivative(0.5)),
     ] {
         for &history in &HISTORIES {
-            rows.push(stream_row("full", op_name, operation, Backend::Full, history)?);
-            rows.push(stream_row("soe", op_name, operation, Backend::SOE_DEFAULT, history)?);
+            rows.push(stream_row(op_name, operation, History::Full, history)?);
+            rows.push(stream_row(
+                op_name,
+                operation,
+                History::Soe(Backend::SOE_HORIZON),
+                history,
+            )?);
+            rows.push(stream_row(op_name, operation, History::Soe(SOE_HORIZON), history)?);
         }
     }
     Ok(rows)

@@ -1,4 +1,5 @@
-//! The crate's error type.
+//! The crate's error types: [`SimError`] for setup and I/O, [`PlantError`] for a plant that
+//! cannot be evaluated.
 
 /// Setup and I/O failures of the harness. A diverging simulation is not an error of this
 /// kind: it is a result ([`crate::sim::Divergence`]).
@@ -8,12 +9,34 @@ pub enum SimError {
     /// A simulation setting is invalid.
     #[error("invalid simulation setting `{name}` = {value}: {reason}")]
     InvalidSetting {
-        /// Setting name.
+        /// Setting name (its key in a scenario file).
         name: &'static str,
         /// The rejected value.
         value: f64,
         /// Valid range.
         reason: &'static str,
+    },
+    /// A scenario file could not be read as a scenario: where, and what was expected.
+    #[error("{file}{}: `{path}`: {message}", location.map_or(String::new(), |(l, c)| format!(":{l}:{c}")))]
+    ScenarioFile {
+        /// The file (or `<string>`).
+        file: String,
+        /// 1-based line and column of the offending value (of its table, for errors inside
+        /// one), where known.
+        location: Option<(usize, usize)>,
+        /// Key path of the offending value (`controller.alpha`, `faults[1].effect`…; `.`
+        /// for the document).
+        path: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+    /// A value of a scenario is invalid: the key path, and the typed error.
+    #[error("`{path}`: {source}")]
+    InScenario {
+        /// Key path of the offending value (`controller.alpha`, `model.plant`…).
+        path: String,
+        /// What was wrong.
+        source: Box<SimError>,
     },
     /// A scenario refers to something that does not exist or does not fit.
     #[error("invalid scenario: {0}")]
@@ -27,8 +50,8 @@ pub enum SimError {
     /// A fault description is invalid.
     #[error("fault: {0}")]
     Fault(#[from] faults::FaultError),
-    /// Writing an output failed.
-    #[error("writing {path}: {source}")]
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
     Io {
         /// The file or directory.
         path: String,
@@ -53,4 +76,17 @@ pub(crate) fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) ->
         path: path.display().to_string(),
         source,
     }
+}
+
+/// Why a plant could not give its state derivative: in a closed loop, a divergence.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlantError {
+    /// The model failed (a non-finite state or torque, an inertia matrix that cannot be
+    /// factored).
+    #[error("{0}")]
+    Model(#[from] robodyn::RobodynError),
+    /// The fault model failed.
+    #[error("fault: {0}")]
+    Fault(#[from] faults::FaultError),
 }

@@ -1,27 +1,41 @@
 //! # bench-sims — closed-loop scenarios for manipulator controllers
 //!
-//! The harness that puts the layers together: a [`plant::Plant`] (a `robodyn` model plus
-//! friction, load disturbance and `faults`), a `smc_ftc` controller sampled every `Ts` with
-//! zero-order hold, and a reference trajectory, integrated by RK4 ([`sim::simulate`]).
-//! [`scenario::Scenario`] describes a run as data; [`metrics::Metrics`] scores it;
-//! [`reproduce`] re-runs the paper's §6 experiments and writes figures, traces, metrics and
-//! a report. The `ftc` binary is the command-line front end.
+//! The harness that puts the layers together. A run is data that flows one way:
+//!
+//! ```text
+//! scenario file ─▶ Scenario ─▶ run(): plant + controller + trajectory + integrator ─▶ RunResult ─▶ report
+//! ```
+//!
+//! * [`scenario::Scenario`]: one run as plain serde data (TOML or JSON files, unknown keys
+//!   rejected, errors located by key path and line); [`Scenario::run`](scenario::Scenario::run)
+//!   builds every part from it and yields a [`result::RunResult`].
+//! * [`plant::Plant`] (a `robodyn` model plus friction, load disturbance and `faults`),
+//!   advanced between control samples by an [`integrator::Integrator`] (fixed-step RK4), in
+//!   the sampled closed loop [`sim::simulate`], which hands every sample to
+//!   [`sim::Observer`]s: [`metrics::MetricsAccumulator`], [`trace::CsvTrace`],
+//!   [`trace::Envelope`]. Memory does not grow with the horizon.
+//! * [`experiment`]: experiments as a manifest of scenario files with overrides;
+//!   [`reproduce`] runs them (in parallel, with the step-halving check); [`report`] writes
+//!   `results.jsonl`, `metrics.json`, figures and `report.md` from the records;
+//!   [`regression`] holds a run against committed reference numbers.
+//! * The `ftc` binary is the command-line front end.
 //!
 //! ## Example
 //!
 //! ```
-//! use bench_sims::scenario::Scenario;
+//! use bench_sims::scenario::{Recording, Scenario};
 //!
 //! // FONFTSM-FTC, α = 0.3, started on the reference, 0.2 s.
-//! let run = Scenario::paper(0.3, vec![0.0; 3], 0.2).run()?;
-//! assert!(!run.metrics.diverged);
-//! assert!(run.metrics.rmse.iter().all(|&e| e < 1e-2));
+//! let run = Scenario::paper(0.3, vec![0.0; 3], 0.2).run(Recording::default())?;
+//! assert!(!run.result.metrics.diverged);
+//! assert!(run.result.metrics.rmse.iter().all(|&e| e < 1e-2));
 //! # Ok::<(), bench_sims::SimError>(())
 //! ```
 
 pub mod bench;
 mod error;
-pub mod experiments;
+pub mod experiment;
+pub mod integrator;
 pub mod metrics;
 mod parallel;
 pub mod plant;
@@ -29,11 +43,12 @@ pub mod plot;
 pub mod regression;
 pub mod report;
 pub mod reproduce;
+pub mod result;
 pub mod scenario;
 pub mod sim;
 pub mod trace;
 
-pub use error::{Result, SimError};
+pub use error::{PlantError, Result, SimError};
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -1,18 +1,23 @@
-//! Per-joint performance metrics of a run, computed at the control samples.
+//! Per-joint performance metrics of a run, accumulated sample by sample as the run goes
+//! (memory does not depend on the horizon).
 
-use serde::Serialize;
+use robodyn::Vector;
+use serde::{Deserialize, Serialize};
 
-use crate::sim::RunOutcome;
+use crate::sim::{Observer, Outcome, Sample};
 
 /// Start (s) of the "after the transient" window.
 pub const SETTLED_FROM: f64 = 2.0;
+
+/// Window (s) over which the early joint acceleration is measured.
+pub const EARLY_WINDOW: f64 = 5e-3;
 
 /// Metrics of one run, one entry per joint where a vector (SI units: rad, s, N·m).
 ///
 /// Sums are rectangle rules over the control samples `t_k = k Ts`: `IAE = Σ |e_k| Ts`,
 /// `ITAE = Σ t_k |e_k| Ts`. Windowed metrics are `None` when the run did not reach the
 /// window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Root-mean-square tracking error over the whole run (rad).
     pub rmse: Vec<f64>,
@@ -39,56 +44,6 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// Computes the metrics of `run`.
-    pub fn of<const N: usize>(run: &RunOutcome<N>) -> Self {
-        let ts = run.settings.ts;
-        let mut m = Metrics {
-            rmse: vec![0.0; N],
-            rmse_after_2s: None,
-            max_abs_error_after_2s: None,
-            iae: vec![0.0; N],
-            itae: vec![0.0; N],
-            peak_torque: vec![0.0; N],
-            control_tv: vec![0.0; N],
-            final_estimates: run.samples.last().map(|s| s.estimates.clone()).unwrap_or_default(),
-            diverged: run.divergence.is_some(),
-            diverged_at: run.divergence.as_ref().map(|d| d.t),
-            t_end: run.samples.last().map_or(0.0, |s| s.t),
-        };
-        let mut settled_sq = vec![0.0; N];
-        let mut settled_max = vec![0.0f64; N];
-        let mut settled_count = 0usize;
-        for (k, s) in run.samples.iter().enumerate() {
-            let e = s.error();
-            let settled = s.t >= SETTLED_FROM - 1e-9 * ts;
-            settled_count += usize::from(settled);
-            for j in 0..N {
-                let a = e[j].abs();
-                m.rmse[j] += a * a;
-                m.iae[j] += a * ts;
-                m.itae[j] += s.t * a * ts;
-                m.peak_torque[j] = m.peak_torque[j].max(s.tau[j].abs());
-                if k > 0 {
-                    m.control_tv[j] += (s.tau[j] - run.samples[k - 1].tau[j]).abs();
-                }
-                if settled {
-                    settled_sq[j] += a * a;
-                    settled_max[j] = settled_max[j].max(a);
-                }
-            }
-        }
-        let count = run.samples.len().max(1) as f64;
-        for v in &mut m.rmse {
-            *v = (*v / count).sqrt();
-        }
-        if settled_count > 0 {
-            let c = settled_count as f64;
-            m.rmse_after_2s = Some(settled_sq.iter().map(|v| (v / c).sqrt()).collect());
-            m.max_abs_error_after_2s = Some(settled_max);
-        }
-        m
-    }
-
     /// The named per-joint metrics, for tables and comparisons (windowed ones only when
     /// present).
     pub fn named(&self) -> Vec<(&'static str, &[f64])> {
@@ -106,5 +61,146 @@ impl Metrics {
             ("control_tv", self.control_tv.as_slice()),
         ]);
         v
+    }
+
+    /// The per-joint values of the metric called `name`, if present.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.named().into_iter().find(|(n, _)| *n == name).map(|(_, v)| v)
+    }
+}
+
+/// What explains a run's first instants: the numbers behind a divergence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    /// The sliding variable at the first sample, for controllers that have one.
+    pub initial_surface: Option<Vec<f64>>,
+    /// The adaptive estimates after the first sample (their first jump).
+    pub estimates_after_first_sample: Option<Vec<f64>>,
+    /// The largest joint acceleration over the first [`EARLY_WINDOW`] (rad/s²), from the
+    /// sampled velocities as `|q̇_{k+1} − q̇_k| / Ts`.
+    pub peak_acceleration_early: Option<f64>,
+    /// Control samples taken.
+    pub samples: u64,
+}
+
+/// Accumulates [`Metrics`] and [`Diagnostics`] from the samples of a run.
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator<const N: usize> {
+    ts: f64,
+    sum_sq: Vector<N>,
+    iae: Vector<N>,
+    itae: Vector<N>,
+    peak_torque: Vector<N>,
+    control_tv: Vector<N>,
+    settled_sq: Vector<N>,
+    settled_max: Vector<N>,
+    settled_count: u64,
+    count: u64,
+    last_tau: Option<Vector<N>>,
+    last_qd: Vector<N>,
+    last_t: f64,
+    final_estimates: Vec<f64>,
+    initial_surface: Option<Vec<f64>>,
+    estimates_after_first_sample: Option<Vec<f64>>,
+    peak_acceleration: Option<f64>,
+}
+
+impl<const N: usize> MetricsAccumulator<N> {
+    /// An empty accumulator for a run with control period `ts` (s).
+    pub fn new(ts: f64) -> Self {
+        Self {
+            ts,
+            sum_sq: Vector::zeros(),
+            iae: Vector::zeros(),
+            itae: Vector::zeros(),
+            peak_torque: Vector::zeros(),
+            control_tv: Vector::zeros(),
+            settled_sq: Vector::zeros(),
+            settled_max: Vector::zeros(),
+            settled_count: 0,
+            count: 0,
+            last_tau: None,
+            last_qd: Vector::zeros(),
+            last_t: 0.0,
+            final_estimates: Vec::new(),
+            initial_surface: None,
+            estimates_after_first_sample: None,
+            peak_acceleration: None,
+        }
+    }
+
+    /// The metrics and diagnostics of the run that ended with `outcome`.
+    pub fn finish(&self, outcome: &Outcome) -> (Metrics, Diagnostics) {
+        let to_vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
+        let count = self.count.max(1) as f64;
+        let settled = (self.settled_count > 0).then(|| {
+            let c = self.settled_count as f64;
+            (
+                self.settled_sq.iter().map(|v| (v / c).sqrt()).collect(),
+                to_vec(&self.settled_max),
+            )
+        });
+        let (rmse_after_2s, max_abs_error_after_2s) = match settled {
+            Some((r, m)) => (Some(r), Some(m)),
+            None => (None, None),
+        };
+        let metrics = Metrics {
+            rmse: self.sum_sq.iter().map(|v| (v / count).sqrt()).collect(),
+            rmse_after_2s,
+            max_abs_error_after_2s,
+            iae: to_vec(&self.iae),
+            itae: to_vec(&self.itae),
+            peak_torque: to_vec(&self.peak_torque),
+            control_tv: to_vec(&self.control_tv),
+            final_estimates: self.final_estimates.clone(),
+            diverged: outcome.divergence.is_some(),
+            diverged_at: outcome.divergence.as_ref().map(|d| d.t),
+            t_end: if self.count > 0 { self.last_t } else { 0.0 },
+        };
+        let diagnostics = Diagnostics {
+            initial_surface: self.initial_surface.clone(),
+            estimates_after_first_sample: self.estimates_after_first_sample.clone(),
+            peak_acceleration_early: self.peak_acceleration,
+            samples: outcome.samples,
+        };
+        (metrics, diagnostics)
+    }
+}
+
+impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
+    fn sample(&mut self, s: &Sample<'_, N>) {
+        let ts = self.ts;
+        let e = s.error();
+        let settled = s.t >= SETTLED_FROM - 1e-9 * ts;
+        self.settled_count += u64::from(settled);
+        for j in 0..N {
+            let a = e[j].abs();
+            self.sum_sq[j] += a * a;
+            self.iae[j] += a * ts;
+            self.itae[j] += s.t * a * ts;
+            self.peak_torque[j] = self.peak_torque[j].max(s.tau[j].abs());
+            if let Some(last) = &self.last_tau {
+                self.control_tv[j] += (s.tau[j] - last[j]).abs();
+            }
+            if settled {
+                self.settled_sq[j] += a * a;
+                self.settled_max[j] = self.settled_max[j].max(a);
+            }
+        }
+        if self.count == 0 {
+            self.initial_surface = s.surface.map(|v| v.iter().copied().collect());
+            self.estimates_after_first_sample = (!s.estimates.is_empty()).then(|| s.estimates.to_vec());
+        } else if s.t <= EARLY_WINDOW {
+            for j in 0..N {
+                let a = (s.state.qd[j] - self.last_qd[j]).abs() / (s.t - self.last_t);
+                self.peak_acceleration = Some(self.peak_acceleration.map_or(a, |p| p.max(a)));
+            }
+        }
+        self.final_estimates.clear();
+        self.final_estimates.extend_from_slice(s.estimates);
+        self.last_tau = Some(*s.tau);
+        self.last_qd = s.state.qd;
+        self.last_t = s.t;
+        self.count += 1;
     }
 }

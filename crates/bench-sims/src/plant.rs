@@ -1,9 +1,9 @@
 //! The simulated system: a manipulator with friction, load disturbance and actuator faults.
 
 use faults::{ActuatorFault, FaultSet};
-use robodyn::{Manipulator, RobodynError, Vector};
+use robodyn::{Manipulator, Vector};
 
-use crate::error::SimError;
+use crate::error::{PlantError, SimError};
 
 /// Joint positions and velocities of an `N`-joint arm (rad, rad/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,11 +34,14 @@ pub trait Plant<const N: usize> {
     /// `d/dt (q, q̇) = (q̇, q̈)` at time `t` (s) with the commanded torque `tau` (N·m) held.
     ///
     /// # Errors
-    /// A non-finite state or an inertia matrix that cannot be factored.
-    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, RobodynError>;
+    /// A non-finite state, an inertia matrix that cannot be factored, a fault model failure.
+    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, PlantError>;
 
     /// The torque the joints actually receive, `τ + η ∘ Gτ(q, q̇, τ)` (N·m).
-    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Vector<N>;
+    ///
+    /// # Errors
+    /// A fault model failure.
+    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<Vector<N>, PlantError>;
 
     /// Times (s) where the dynamics may jump (fault onsets): an integrator ends a step there.
     fn breakpoints(&self) -> Vec<f64>;
@@ -74,27 +77,47 @@ impl<const N: usize> Uncertainty<N> for NoUncertainty {
     }
 }
 
-/// The uncertainty of the paper's §6.1, as printed:
+/// The uncertainty of the form of the paper's §6.1, per joint `i`:
 ///
 /// ```text
-/// F = [0.5 q̇1 + sin(3 q1),  1.3 q̇2 − 1.8 sin(2 q2),  −1.8 q̇3 − 2 sin(q3)]
-/// W = [0.5 sin(q̇1),  1.1 sin(q̇2),  0.15 sin(q̇3)]
+/// F_i = b_i q̇_i + a_i sin(ω_i q_i)        W_i = w_i sin(q̇_i)
 /// ```
 ///
-/// (The negative viscous term on joint 3 injects energy.)
-#[derive(Debug, Clone, Copy, Default)]
-pub struct PaperUncertainty3;
+/// with [`JointUncertainty::paper_section_6_1`] the printed coefficients (the negative
+/// viscous term on joint 3 injects energy).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointUncertainty<const N: usize> {
+    /// Viscous coefficients `b` (N·m·s/rad).
+    pub viscous: Vector<N>,
+    /// Amplitudes `a` of the position-dependent friction (N·m).
+    pub position_amplitude: Vector<N>,
+    /// Frequencies `ω` of the position-dependent friction (1/rad).
+    pub position_frequency: Vector<N>,
+    /// Amplitudes `w` of the load disturbance (N·m).
+    pub load_amplitude: Vector<N>,
+}
 
-impl Uncertainty<3> for PaperUncertainty3 {
-    fn friction(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
-        Vector::<3>::new(
-            0.5 * qd[0] + (3.0 * q[0]).sin(),
-            1.3 * qd[1] - 1.8 * (2.0 * q[1]).sin(),
-            -1.8 * qd[2] - 2.0 * q[2].sin(),
-        )
+impl JointUncertainty<3> {
+    /// §6.1 as printed: `F = [0.5 q̇1 + sin(3 q1), 1.3 q̇2 − 1.8 sin(2 q2), −1.8 q̇3 − 2 sin(q3)]`,
+    /// `W = [0.5 sin(q̇1), 1.1 sin(q̇2), 0.15 sin(q̇3)]`.
+    pub fn paper_section_6_1() -> Self {
+        Self {
+            viscous: Vector::<3>::new(0.5, 1.3, -1.8),
+            position_amplitude: Vector::<3>::new(1.0, -1.8, -2.0),
+            position_frequency: Vector::<3>::new(3.0, 2.0, 1.0),
+            load_amplitude: Vector::<3>::new(0.5, 1.1, 0.15),
+        }
     }
-    fn load(&self, _q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
-        Vector::<3>::new(0.5 * qd[0].sin(), 1.1 * qd[1].sin(), 0.15 * qd[2].sin())
+}
+
+impl<const N: usize> Uncertainty<N> for JointUncertainty<N> {
+    fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        Vector::from_fn(|i, _| {
+            self.viscous[i] * qd[i] + self.position_amplitude[i] * (self.position_frequency[i] * q[i]).sin()
+        })
+    }
+    fn load(&self, _q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        Vector::from_fn(|i, _| self.load_amplitude[i] * qd[i].sin())
     }
 }
 
@@ -132,27 +155,21 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
 }
 
 impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for ManipulatorPlant<M, U, N> {
-    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, RobodynError> {
+    fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, PlantError> {
         let disturbance = self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(&x.q, &x.qd);
-        let applied = self.applied_torque(t, x, tau);
+        let applied = self.applied_torque(t, x, tau)?;
         let qdd = self.model.forward_dynamics(&x.q, &x.qd, &(applied - disturbance))?;
         Ok(State { q: x.qd, qd: qdd })
     }
 
-    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Vector<N> {
+    fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<Vector<N>, PlantError> {
         if self.faults.is_empty() {
-            return *tau;
+            return Ok(*tau);
         }
         let mut g = Vector::<N>::zeros();
-        // Sizes match by construction (`new` checks the fault set has N joints); should
-        // that ever fail, the NaN makes `forward_dynamics` report a non-finite torque.
-        match self
-            .faults
-            .fault_torque(t, x.q.as_slice(), x.qd.as_slice(), tau.as_slice(), g.as_mut_slice())
-        {
-            Ok(()) => tau + g,
-            Err(_) => Vector::repeat(f64::NAN),
-        }
+        self.faults
+            .fault_torque(t, x.q.as_slice(), x.qd.as_slice(), tau.as_slice(), g.as_mut_slice())?;
+        Ok(tau + g)
     }
 
     fn breakpoints(&self) -> Vec<f64> {

@@ -2,9 +2,14 @@
 //!
 //! For every run the reference keeps `diverged`, `diverged_at`, and — for runs that do not
 //! diverge — `rmse`, `max_abs_error_after_2s`, `peak_torque` and `final_estimates`. A check
-//! passes when booleans and nulls are equal and every number agrees to a relative tolerance.
+//! passes when booleans and nulls are equal and every number agrees to a relative tolerance
+//! of at most [`MAX_TOLERANCE`]. A check cannot pass vacuously: an empty reference, or a
+//! metrics document with an experiment the reference does not hold, fails.
 
 use serde_json::{Map, Value, json};
+
+/// The largest relative tolerance a reference may carry.
+pub const MAX_TOLERANCE: f64 = 1e-3;
 
 /// The fields held for runs that do not diverge.
 const STABLE_FIELDS: [&str; 4] = ["rmse", "max_abs_error_after_2s", "peak_torque", "final_estimates"];
@@ -55,12 +60,44 @@ fn compare(path: &str, want: &Value, got: &Value, tol: f64, out: &mut Vec<String
 }
 
 /// The differences between a `metrics.json` document and the reference (empty: passes).
-/// Experiments or runs in the reference but missing from the metrics are differences; new
-/// ones are not.
+/// Experiments or runs in the reference but missing from the metrics are differences, and so
+/// are experiments of the metrics that the reference does not hold (new runs inside a held
+/// experiment are not). An empty reference, or a tolerance that is missing, not finite, or
+/// above [`MAX_TOLERANCE`], is a difference too.
 pub fn check(metrics: &Value, reference: &Value) -> Vec<String> {
-    let tol = reference["tolerance_rel"].as_f64().unwrap_or(1e-6);
     let mut out = Vec::new();
-    for (id, runs) in reference["experiments"].as_object().into_iter().flatten() {
+    let tol = match reference["tolerance_rel"].as_f64() {
+        Some(t) if t.is_finite() && (0.0..=MAX_TOLERANCE).contains(&t) => t,
+        other => {
+            out.push(format!(
+                "reference tolerance_rel = {other:?}: must be a number in [0, {MAX_TOLERANCE:e}]"
+            ));
+            return out;
+        }
+    };
+    let held = reference["experiments"].as_object();
+    let run_count: usize = held
+        .into_iter()
+        .flatten()
+        .map(|(_, runs)| runs.as_object().map_or(0, Map::len))
+        .sum();
+    if run_count == 0 {
+        out.push("the reference holds no runs: nothing would be checked".to_owned());
+        return out;
+    }
+    for id in metrics["experiments"]
+        .as_object()
+        .into_iter()
+        .flatten()
+        .map(|(id, _)| id)
+    {
+        if held.is_none_or(|h| !h.contains_key(id)) {
+            out.push(format!(
+                "{id}: in the metrics but not in the reference (write the reference again)"
+            ));
+        }
+    }
+    for (id, runs) in held.into_iter().flatten() {
         for (label, fields) in runs.as_object().into_iter().flatten() {
             let got = &metrics["experiments"][id]["runs"][label];
             if got.is_null() {

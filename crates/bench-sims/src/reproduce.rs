@@ -1,13 +1,15 @@
-//! `cargo xtask reproduce`: runs every experiment, checks step halving, writes the outputs.
+//! Running experiments: every run in parallel, then the step-halving check of the runs that
+//! do not diverge (and, for those that fail it, two more refinements to measure how their
+//! metrics converge). The results are records; `report` turns them into files.
 
-use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use crate::error::{Result, io_error};
-use crate::experiments::Experiment;
+use crate::error::Result;
+use crate::experiment::Experiment;
 use crate::metrics::Metrics;
-use crate::scenario::Scenario;
-use crate::trace::Trace;
+use crate::result::{RunResult, RunTag};
+use crate::scenario::{Recording, Scenario};
+use crate::trace::Envelope;
 
 /// Limit on the relative change of every metric under step halving.
 pub const HALVING_TOLERANCE: f64 = 0.01;
@@ -54,7 +56,7 @@ impl HalvingCheck {
         let series = |name: &str, j: usize| -> Option<Vec<f64>> {
             self.refinements
                 .iter()
-                .map(|(_, m)| m.named().into_iter().find(|(n, _)| *n == name).map(|(_, v)| v[j]))
+                .map(|(_, m)| m.get(name).map(|v| v[j]))
                 .collect()
         };
         failing
@@ -128,14 +130,24 @@ impl HalvingCheck {
 pub struct RunRecord {
     /// Label within the experiment.
     pub label: String,
-    /// The scenario.
-    pub scenario: Scenario,
-    /// The recorded run.
-    pub trace: Trace,
+    /// The run's result (its scenario included).
+    pub result: RunResult,
+    /// The run's signals, bounded, for figures.
+    pub envelope: Option<Envelope>,
     /// The step-halving check (for runs that did not diverge).
     pub halving: Option<HalvingCheck>,
-    /// Wall time of the run.
-    pub elapsed: Duration,
+}
+
+impl RunRecord {
+    /// The scenario that ran.
+    pub fn scenario(&self) -> &Scenario {
+        &self.result.scenario
+    }
+
+    /// The run's metrics.
+    pub fn metrics(&self) -> &Metrics {
+        &self.result.metrics
+    }
 }
 
 /// An experiment with its runs.
@@ -154,7 +166,7 @@ pub struct Progress<'a> {
     pub done: usize,
     /// Runs in this phase.
     pub total: usize,
-    /// `"run"` or `"step-halving"`.
+    /// `"run"`, `"step-halving"` or `"convergence"`.
     pub phase: &'static str,
     /// Experiment id.
     pub experiment: &'a str,
@@ -162,19 +174,15 @@ pub struct Progress<'a> {
     pub label: &'a str,
     /// Divergence time, if the run diverged.
     pub diverged_at: Option<f64>,
-    /// Wall time of the run.
-    pub elapsed: Duration,
+    /// Wall time of the run (s).
+    pub seconds: f64,
 }
 
 struct Job<'a> {
     experiment: &'a str,
     label: &'a str,
     scenario: Scenario,
-}
-
-fn cost(s: &Scenario) -> f64 {
-    let n = s.horizon / s.ts;
-    n * n
+    envelope: bool,
 }
 
 fn run_jobs(
@@ -182,14 +190,17 @@ fn run_jobs(
     phase: &'static str,
     threads: usize,
     progress: &(dyn Fn(&Progress<'_>) + Sync),
-) -> Vec<Result<(Trace, Duration)>> {
+) -> Vec<Result<(RunResult, Option<Envelope>)>> {
+    let cost = |j: &Job<'_>| j.scenario.samples().unwrap_or(0);
     let mut order: Vec<usize> = (0..jobs.len()).collect();
-    order.sort_by(|&a, &b| cost(&jobs[b].scenario).total_cmp(&cost(&jobs[a].scenario)));
+    order.sort_by_key(|&i| core::cmp::Reverse(cost(&jobs[i])));
     let done = std::sync::atomic::AtomicUsize::new(0);
     crate::parallel::map_ordered(jobs, &order, threads, |_, job| {
         let start = Instant::now();
-        let result = job.scenario.run();
-        let elapsed = start.elapsed();
+        let output = job.scenario.run(Recording {
+            trace: None,
+            envelope: job.envelope,
+        });
         let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(&Progress {
             done: n,
@@ -197,15 +208,22 @@ fn run_jobs(
             phase,
             experiment: job.experiment,
             label: job.label,
-            diverged_at: result.as_ref().ok().and_then(|t| t.metrics.diverged_at),
-            elapsed,
+            diverged_at: output.as_ref().ok().and_then(|o| o.result.metrics.diverged_at),
+            seconds: start.elapsed().as_secs_f64(),
         });
-        result.map(|t| (t, elapsed))
+        output.map(|o| {
+            let mut result = o.result;
+            result.tag = Some(RunTag {
+                experiment: job.experiment.to_owned(),
+                label: job.label.to_owned(),
+            });
+            (result, o.envelope)
+        })
     })
 }
 
 /// Runs every run of `experiments` on `threads` threads, then the step-halving check of
-/// every run that did not diverge.
+/// every run that did not diverge in experiments that ask for it.
 ///
 /// # Errors
 /// The first run that failed to run (an invalid scenario); divergences are results.
@@ -218,24 +236,24 @@ pub fn run_all(
         .iter()
         .flat_map(|e| {
             e.runs.iter().map(move |(label, s)| Job {
-                experiment: e.id,
+                experiment: e.id(),
                 label,
                 scenario: s.clone(),
+                envelope: true,
             })
         })
         .collect();
-    let results = run_jobs(&jobs, "run", threads, progress);
-    let mut traces = Vec::with_capacity(results.len());
-    for r in results {
-        traces.push(r?);
+    let mut firsts = Vec::with_capacity(jobs.len());
+    for r in run_jobs(&jobs, "run", threads, progress) {
+        firsts.push(r?);
     }
 
     let halving_flags: Vec<bool> = experiments
         .iter()
-        .flat_map(|e| e.runs.iter().map(move |_| e.step_halving))
+        .flat_map(|e| e.runs.iter().map(move |_| e.spec.step_halving))
         .collect();
     let refine: Vec<usize> = (0..jobs.len())
-        .filter(|&i| halving_flags[i] && !traces[i].0.metrics.diverged)
+        .filter(|&i| halving_flags[i] && !firsts[i].0.metrics.diverged)
         .collect();
     let refined_jobs: Vec<Job<'_>> = refine
         .iter()
@@ -243,17 +261,16 @@ pub fn run_all(
             experiment: jobs[i].experiment,
             label: jobs[i].label,
             scenario: jobs[i].scenario.refined(2.0),
+            envelope: false,
         })
         .collect();
     let refined = run_jobs(&refined_jobs, "step-halving", threads, progress);
     let mut checks: Vec<Option<HalvingCheck>> = vec![None; jobs.len()];
     for (&i, r) in refine.iter().zip(refined) {
-        let (t, _) = r?;
-        let mut check = HalvingCheck::compare(&traces[i].0.metrics, &t.metrics);
-        check.refinements = vec![
-            (jobs[i].scenario.ts, traces[i].0.metrics.clone()),
-            (jobs[i].scenario.ts / 2.0, t.metrics),
-        ];
+        let (half, _) = r?;
+        let mut check = HalvingCheck::compare(&firsts[i].0.metrics, &half.metrics);
+        let ts = jobs[i].scenario.simulation.ts;
+        check.refinements = vec![(ts, firsts[i].0.metrics.clone()), (ts / 2.0, half.metrics)];
         checks[i] = Some(check);
     }
 
@@ -272,36 +289,35 @@ pub fn run_all(
                 experiment: jobs[i].experiment,
                 label: jobs[i].label,
                 scenario: jobs[i].scenario.refined(f),
+                envelope: false,
             })
         })
         .collect();
-    let finer = run_jobs(&finer_jobs, "convergence", threads, progress);
-    let mut finer = finer.into_iter();
+    let mut finer = run_jobs(&finer_jobs, "convergence", threads, progress).into_iter();
     for &i in &failed {
         for f in [4.0, 8.0] {
             if let Some(r) = finer.next() {
-                let (t, _) = r?;
+                let (result, _) = r?;
                 if let Some(c) = checks[i].as_mut() {
-                    c.refinements.push((jobs[i].scenario.ts / f, t.metrics));
+                    c.refinements.push((jobs[i].scenario.simulation.ts / f, result.metrics));
                 }
             }
         }
     }
 
-    let mut flat = traces.into_iter().zip(checks);
+    let mut flat = firsts.into_iter().zip(checks);
     let mut records = Vec::with_capacity(experiments.len());
     for experiment in experiments {
         let runs = experiment
             .runs
             .iter()
-            .filter_map(|(label, scenario)| {
-                let ((trace, elapsed), halving) = flat.next()?;
+            .filter_map(|(label, _)| {
+                let ((result, envelope), halving) = flat.next()?;
                 Some(RunRecord {
                     label: label.clone(),
-                    scenario: scenario.clone(),
-                    trace,
+                    result,
+                    envelope,
                     halving,
-                    elapsed,
                 })
             })
             .collect();
@@ -322,61 +338,4 @@ pub fn file_stem(label: &str) -> String {
             }
         })
         .collect()
-}
-
-/// Writes `traces/<experiment>/<label>.csv` for every run (at most one row per ms).
-///
-/// # Errors
-/// An I/O failure, naming the path.
-pub fn write_traces(records: &[ExperimentRecord], out: &Path) -> Result<()> {
-    for rec in records {
-        let dir = out.join("traces").join(rec.experiment.id);
-        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
-        for run in &rec.runs {
-            let stride = (1e-3 / run.scenario.ts).round().max(1.0) as usize;
-            run.trace
-                .write_csv(&dir.join(format!("{}.csv", file_stem(&run.label))), stride)?;
-        }
-    }
-    Ok(())
-}
-
-/// Summary of what [`write_outputs`] wrote.
-#[derive(Debug, Clone)]
-pub struct Summary {
-    /// Runs in total.
-    pub runs: usize,
-    /// Runs that diverged.
-    pub diverged: usize,
-    /// Runs that got the step-halving check, and how many passed.
-    pub halving: (usize, usize),
-    /// Figures written.
-    pub figures: usize,
-}
-
-/// Writes `metrics.json`, `report.md`, `figures/*.svg` and `traces/**.csv` into `out`.
-///
-/// # Errors
-/// An I/O or plotting failure, naming the path.
-pub fn write_outputs(records: &[ExperimentRecord], out: &Path) -> Result<Summary> {
-    std::fs::create_dir_all(out).map_err(io_error(out))?;
-    let figures = crate::report::write_figures(records, out)?;
-    write_traces(records, out)?;
-    let doc = crate::report::metrics_document(records);
-    let path = out.join("metrics.json");
-    let text = serde_json::to_string_pretty(&doc).map_err(|e| crate::SimError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::other(e),
-    })?;
-    std::fs::write(&path, text).map_err(io_error(&path))?;
-    let path = out.join("report.md");
-    std::fs::write(&path, crate::report::report_markdown(records, &figures)).map_err(io_error(&path))?;
-    let runs: Vec<&RunRecord> = records.iter().flat_map(|r| r.runs.iter()).collect();
-    let checked: Vec<&HalvingCheck> = runs.iter().filter_map(|r| r.halving.as_ref()).collect();
-    Ok(Summary {
-        runs: runs.len(),
-        diverged: runs.iter().filter(|r| r.trace.metrics.diverged).count(),
-        halving: (checked.len(), checked.iter().filter(|h| h.passed()).count()),
-        figures: figures.iter().map(|(_, f)| f.len()).sum(),
-    })
 }

@@ -1,50 +1,76 @@
-//! The closed loop: a sampled controller with zero-order hold on a plant integrated by RK4.
+//! The closed loop: a sampled controller with zero-order hold on a plant advanced by an
+//! [`Integrator`], every sample handed to [`Observer`]s (metrics, traces, figures) so that
+//! nothing of the run is kept that they do not keep.
 
 use robodyn::Vector;
+use serde::{Deserialize, Serialize};
 use smc_ftc::Controller;
 use smc_ftc::reference::Trajectory;
 
 use crate::error::{Result, SimError};
+use crate::integrator::Integrator;
 use crate::plant::{Plant, State};
+
+/// The divergence bounds of a run: it stops when a state leaves them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    /// Bound on `|q_i|` (rad).
+    pub q: f64,
+    /// Bound on `|q̇_i|` (rad/s).
+    pub qd: f64,
+}
+
+impl Default for Bounds {
+    /// 4π rad and 1000 rad/s.
+    fn default() -> Self {
+        Self {
+            q: 4.0 * core::f64::consts::PI,
+            qd: 1e3,
+        }
+    }
+}
+
+impl Bounds {
+    /// Checks a state against NaN/Inf and the bounds.
+    ///
+    /// # Errors
+    /// The [`Divergence`] at `t`.
+    pub fn check<const N: usize>(&self, t: f64, x: &State<N>) -> core::result::Result<(), Divergence> {
+        if !x.is_finite() {
+            return Err(Divergence::at(t, x, "non-finite state".into()));
+        }
+        if let Some(i) = x.q.iter().position(|v| v.abs() > self.q) {
+            return Err(Divergence::at(t, x, format!("|q{}| > {} rad", i + 1, self.q)));
+        }
+        if let Some(i) = x.qd.iter().position(|v| v.abs() > self.qd) {
+            return Err(Divergence::at(t, x, format!("|q̇{}| > {} rad/s", i + 1, self.qd)));
+        }
+        Ok(())
+    }
+}
 
 /// Timing and safety settings of one closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimSettings {
     /// Control period `Ts` (s): the controller runs at `t_k = k Ts` and its torque is held.
     pub ts: f64,
-    /// Integration step `h` (s) of the fixed-step RK4; `Ts/h` must be an integer.
-    pub h: f64,
     /// Length of the run (s).
     pub horizon: f64,
-    /// Divergence bound on `|q_i|` (rad).
-    pub q_bound: f64,
-    /// Divergence bound on `|q̇_i|` (rad/s).
-    pub qd_bound: f64,
+    /// Divergence bounds.
+    pub bounds: Bounds,
 }
 
+/// Most samples a run may have: sample times `k Ts` stay exact integers times `Ts`.
+pub const MAX_SAMPLES: u64 = 1 << 53;
+
 impl SimSettings {
-    /// `Ts = 1 ms`, `h = 0.1 ms`, the given horizon, bounds 4π rad and 1000 rad/s.
-    pub fn new(horizon: f64) -> Self {
-        Self {
-            ts: 1e-3,
-            h: 1e-4,
-            horizon,
-            q_bound: 4.0 * core::f64::consts::PI,
-            qd_bound: 1e3,
-        }
-    }
-
-    /// Integration substeps per control period.
-    pub fn substeps(&self) -> usize {
-        (self.ts / self.h).round() as usize
-    }
-
     /// Number of control samples in the run, `floor(horizon/Ts) + 1`.
-    pub fn samples(&self) -> usize {
-        (self.horizon / self.ts + 1e-9).floor() as usize + 1
-    }
-
-    fn validate(&self) -> Result<()> {
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSetting`] for a `Ts`, horizon or bound that is not finite and
+    /// positive, or more than [`MAX_SAMPLES`] samples.
+    pub fn samples(&self) -> Result<u64> {
         let positive = |name, value: f64| {
             if value.is_finite() && value > 0.0 {
                 Ok(())
@@ -56,49 +82,24 @@ impl SimSettings {
                 })
             }
         };
-        positive("ts", self.ts)?;
-        positive("h", self.h)?;
-        positive("horizon", self.horizon)?;
-        positive("q_bound", self.q_bound)?;
-        positive("qd_bound", self.qd_bound)?;
-        let ratio = self.ts / self.h;
-        if self.h > self.ts || (ratio - ratio.round()).abs() > 1e-9 * ratio {
+        positive("simulation.ts", self.ts)?;
+        positive("simulation.horizon", self.horizon)?;
+        positive("simulation.bounds.q", self.bounds.q)?;
+        positive("simulation.bounds.qd", self.bounds.qd)?;
+        let n = (self.horizon / self.ts + 1e-9).floor();
+        if !(n < MAX_SAMPLES as f64) {
             return Err(SimError::InvalidSetting {
-                name: "h",
-                value: self.h,
-                reason: "Ts/h must be a positive integer",
+                name: "simulation.horizon",
+                value: self.horizon,
+                reason: "horizon / ts must be below 2^53 samples",
             });
         }
-        Ok(())
-    }
-}
-
-/// One control sample: what the controller saw and commanded at `t_k`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sample<const N: usize> {
-    /// Sample time `t_k` (s).
-    pub t: f64,
-    /// Measured state.
-    pub state: State<N>,
-    /// Reference position `q_d(t_k)` (rad).
-    pub q_ref: Vector<N>,
-    /// Commanded torque `τ_k` (N·m), held until `t_{k+1}`.
-    pub tau: Vector<N>,
-    /// Sliding variable `S_k`, if the controller has one.
-    pub surface: Option<Vector<N>>,
-    /// Adaptive estimates after the step.
-    pub estimates: Vec<f64>,
-}
-
-impl<const N: usize> Sample<N> {
-    /// Tracking error `e = q − q_d` (rad).
-    pub fn error(&self) -> Vector<N> {
-        self.state.q - self.q_ref
+        Ok(n as u64 + 1)
     }
 }
 
 /// Why and where a run diverged.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[error("diverged at t = {t:.6} s ({reason}); q = {q:?} rad, q̇ = {qd:?} rad/s")]
 pub struct Divergence {
     /// Time (s) at which divergence was detected.
@@ -111,203 +112,135 @@ pub struct Divergence {
     pub qd: Vec<f64>,
 }
 
-/// What a run produced: the samples up to the end or the divergence.
-#[derive(Debug, Clone)]
-pub struct RunOutcome<const N: usize> {
-    /// The control samples, in time order.
-    pub samples: Vec<Sample<N>>,
+impl Divergence {
+    /// A divergence at `t` in state `x`.
+    pub fn at<const N: usize>(t: f64, x: &State<N>, reason: String) -> Self {
+        Self {
+            t,
+            reason,
+            q: x.q.iter().copied().collect(),
+            qd: x.qd.iter().copied().collect(),
+        }
+    }
+}
+
+/// One control sample: what the controller saw and commanded at `t_k`.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a, const N: usize> {
+    /// Sample index `k`.
+    pub k: u64,
+    /// Sample time `t_k = k Ts` (s).
+    pub t: f64,
+    /// Measured state.
+    pub state: &'a State<N>,
+    /// Reference position `q_d(t_k)` (rad).
+    pub q_ref: &'a Vector<N>,
+    /// Commanded torque `τ_k` (N·m), held until `t_{k+1}`.
+    pub tau: &'a Vector<N>,
+    /// Sliding variable `S_k`, if the controller has one.
+    pub surface: Option<Vector<N>>,
+    /// Adaptive estimates after the step.
+    pub estimates: &'a [f64],
+}
+
+impl<const N: usize> Sample<'_, N> {
+    /// Tracking error `e = q − q_d` (rad).
+    pub fn error(&self) -> Vector<N> {
+        self.state.q - self.q_ref
+    }
+}
+
+/// Something that looks at every control sample of a run as it happens.
+pub trait Observer<const N: usize> {
+    /// Called once per control sample, in time order.
+    fn sample(&mut self, s: &Sample<'_, N>);
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Control samples taken.
+    pub samples: u64,
+    /// Time of the last sample (s).
+    pub t_end: f64,
     /// `Some` if the run stopped early.
     pub divergence: Option<Divergence>,
-    /// The settings of the run.
-    pub settings: SimSettings,
 }
 
-impl<const N: usize> RunOutcome<N> {
-    /// The samples, or the divergence as an error.
-    ///
-    /// # Errors
-    /// The [`Divergence`] if the run diverged.
-    pub fn into_result(self) -> core::result::Result<Vec<Sample<N>>, Divergence> {
-        match self.divergence {
-            Some(d) => Err(d),
-            None => Ok(self.samples),
-        }
-    }
-}
-
-fn diverged<const N: usize>(t: f64, x: &State<N>, reason: String) -> Divergence {
-    Divergence {
-        t,
-        reason,
-        q: x.q.iter().copied().collect(),
-        qd: x.qd.iter().copied().collect(),
-    }
-}
-
-/// Checks a state against NaN/Inf and the bounds.
-fn check_state<const N: usize>(t: f64, x: &State<N>, s: &SimSettings) -> core::result::Result<(), Divergence> {
-    if !x.is_finite() {
-        return Err(diverged(t, x, "non-finite state".into()));
-    }
-    if let Some(i) = x.q.iter().position(|v| v.abs() > s.q_bound) {
-        return Err(diverged(t, x, format!("|q{}| > {} rad", i + 1, s.q_bound)));
-    }
-    if let Some(i) = x.qd.iter().position(|v| v.abs() > s.qd_bound) {
-        return Err(diverged(t, x, format!("|q̇{}| > {} rad/s", i + 1, s.qd_bound)));
-    }
-    Ok(())
-}
-
-/// One classical RK4 step of length `h` from `(t, x)` with the torque held. With
-/// `left_limit`, the last stage is evaluated just before `t + h` (the largest float below
-/// it), so a jump of the dynamics at `t + h` (a fault onset) does not leak into the step.
-fn rk4<P: Plant<N> + ?Sized, const N: usize>(
-    plant: &P,
-    t: f64,
-    x: &State<N>,
-    tau: &Vector<N>,
-    h: f64,
-    left_limit: bool,
-) -> core::result::Result<State<N>, robodyn::RobodynError> {
-    let t_end = if left_limit { (t + h).next_down() } else { t + h };
-    let k1 = plant.derivative(t, x, tau)?;
-    let k2 = plant.derivative(t + h / 2.0, &x.advanced(&k1, h / 2.0), tau)?;
-    let k3 = plant.derivative(t + h / 2.0, &x.advanced(&k2, h / 2.0), tau)?;
-    let k4 = plant.derivative(t_end, &x.advanced(&k3, h), tau)?;
-    Ok(State {
-        q: x.q + (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * (h / 6.0),
-        qd: x.qd + (k1.qd + k2.qd * 2.0 + k3.qd * 2.0 + k4.qd) * (h / 6.0),
-    })
-}
-
-/// The step ends in `(t0, t1]`: the grid `t0 + j h` with every breakpoint inside the interval
-/// added (a breakpoint within a millionth of a step of a grid point replaces it). Each end is
-/// flagged `true` if it is a breakpoint.
-fn step_ends(breakpoints: &[f64], (t0, t1): (f64, f64), n: usize, h: f64) -> impl Iterator<Item = (f64, bool)> + '_ {
-    let snap = 1e-6 * h;
-    let grid = (1..=n).map(move |j| if j == n { t1 } else { t0 + j as f64 * h });
-    let mut inside = breakpoints
-        .iter()
-        .copied()
-        .filter(move |&b| b > t0 + snap && b <= t1 + snap)
-        .peekable();
-    let mut pending: Option<f64> = None;
-    let mut grid = grid.peekable();
-    core::iter::from_fn(move || {
-        let g = pending.take().or_else(|| grid.next())?;
-        match inside.peek().copied() {
-            Some(b) if (b - g).abs() <= snap => {
-                inside.next();
-                Some((b, true))
-            }
-            Some(b) if b < g => {
-                inside.next();
-                pending = Some(g);
-                Some((b, true))
-            }
-            _ => Some((g, false)),
-        }
-    })
-}
-
-/// Integrates from `t0` to `t1` with steps of at most `h`, ending a step at every breakpoint
-/// inside the interval.
-fn integrate<P: Plant<N> + ?Sized, const N: usize>(
-    plant: &P,
-    breakpoints: &[f64],
-    interval: (f64, f64),
-    x0: State<N>,
-    tau: &Vector<N>,
-    s: &SimSettings,
-) -> core::result::Result<State<N>, Divergence> {
-    let mut x = x0;
-    let mut t = interval.0;
-    for (end, at_breakpoint) in step_ends(breakpoints, interval, s.substeps(), s.h) {
-        x = rk4(plant, t, &x, tau, end - t, at_breakpoint).map_err(|e| diverged(t, &x, format!("plant: {e}")))?;
-        t = end;
-        check_state(t, &x, s)?;
-    }
-    Ok(x)
-}
-
-/// `true` for controller errors that mean the numbers blew up (a divergence), not misuse.
-fn is_numerical(e: &smc_ftc::ControlError) -> bool {
-    matches!(
-        e,
-        smc_ftc::ControlError::NonFinite { .. }
-            | smc_ftc::ControlError::Fractional(fracal::FracalError::NonFiniteInput { .. })
-    )
-}
-
-/// Runs the closed loop from `x0` over `settings.horizon`.
+/// Runs the closed loop from `x0`.
 ///
-/// At each `t_k = k Ts` the controller gets the measured state and the reference and its
-/// torque is held (zero-order hold) while the plant is integrated to `t_{k+1}` by RK4 with
-/// step `h`, ending steps at the plant's breakpoints (fault onsets). A non-finite state, a
-/// state beyond the bounds, a plant failure or a non-finite controller output stops the run:
-/// the outcome keeps the samples so far and the [`Divergence`].
+/// At each `t_k = k Ts` the controller (sample `k`) gets the measured state and the reference
+/// and its torque is held (zero-order hold) while the integrator advances the plant to
+/// `t_{k+1}`, ending steps at the plant's breakpoints (fault onsets). Every sample goes to
+/// every observer. A non-finite state, a state beyond the bounds, a plant failure or a
+/// controller divergence ([`smc_ftc::ControlError::is_divergence`]) stops the run.
 ///
 /// # Errors
-/// Invalid settings, or a controller error that is not a non-finite value (for instance a
-/// history built too short for the horizon).
-pub fn simulate<P, C, T, const N: usize>(
+/// Invalid settings, or a controller error that is not a divergence (misuse, a full
+/// history).
+pub fn simulate<P, C, T, I, const N: usize>(
     plant: &P,
     controller: &mut C,
     trajectory: &T,
+    integrator: &mut I,
     x0: State<N>,
     settings: SimSettings,
-) -> Result<RunOutcome<N>>
+    observers: &mut [&mut dyn Observer<N>],
+) -> Result<Outcome>
 where
     P: Plant<N> + ?Sized,
     C: Controller<N> + ?Sized,
     T: Trajectory<N> + ?Sized,
+    I: Integrator<N>,
 {
-    settings.validate()?;
-    if (controller.sample_period() - settings.ts).abs() > 1e-12 * settings.ts {
-        return Err(SimError::InvalidSetting {
-            name: "ts",
-            value: settings.ts,
-            reason: "must equal the controller's sample period",
-        });
-    }
+    let n = settings.samples()?;
     let breakpoints = plant.breakpoints();
-    let n = settings.samples();
-    let mut samples = Vec::with_capacity(n);
     let mut x = x0;
-    let outcome = |samples, divergence| RunOutcome {
-        samples,
-        divergence,
-        settings,
+    let mut outcome = Outcome {
+        samples: 0,
+        t_end: 0.0,
+        divergence: None,
     };
-    if let Err(d) = check_state(0.0, &x, &settings) {
-        return Ok(outcome(samples, Some(d)));
+    if let Err(d) = settings.bounds.check(0.0, &x) {
+        outcome.divergence = Some(d);
+        return Ok(outcome);
     }
     for k in 0..n {
         let t = k as f64 * settings.ts;
         let r = trajectory.sample(t);
-        let tau = match controller.control(t, &x.q, &x.qd, &r) {
+        let tau = match controller.control(k, &x.q, &x.qd, &r) {
             Ok(tau) => tau,
-            Err(e) if is_numerical(&e) => {
-                return Ok(outcome(samples, Some(diverged(t, &x, format!("controller: {e}")))));
+            Err(e) if e.is_divergence() => {
+                outcome.divergence = Some(Divergence::at(t, &x, format!("controller: {e}")));
+                return Ok(outcome);
             }
             Err(e) => return Err(e.into()),
         };
-        samples.push(Sample {
+        let sample = Sample {
+            k,
             t,
-            state: x,
-            q_ref: r.q,
-            tau,
+            state: &x,
+            q_ref: &r.q,
+            tau: &tau,
             surface: controller.surface(),
-            estimates: controller.adaptive_estimates().to_vec(),
-        });
+            estimates: controller.adaptive_estimates(),
+        };
+        for o in observers.iter_mut() {
+            o.sample(&sample);
+        }
+        outcome.samples = k + 1;
+        outcome.t_end = t;
         if k + 1 == n {
             break;
         }
         let t_next = (k + 1) as f64 * settings.ts;
-        match integrate(plant, &breakpoints, (t, t_next), x, &tau, &settings) {
+        match integrator.advance(plant, &breakpoints, (t, t_next), x, &tau, &settings.bounds) {
             Ok(next) => x = next,
-            Err(d) => return Ok(outcome(samples, Some(d))),
+            Err(d) => {
+                outcome.divergence = Some(d);
+                return Ok(outcome);
+            }
         }
     }
-    Ok(outcome(samples, None))
+    Ok(outcome)
 }

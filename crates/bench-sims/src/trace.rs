@@ -1,135 +1,280 @@
-//! A run's record in a form that does not depend on the number of joints.
+//! What a run records beyond its metrics, as the run goes: a CSV trace written row by row
+//! (every f64 exactly, so that it reads back to the same bits), and a bounded envelope of
+//! each signal for figures. Neither keeps the run in memory.
 
 use std::io::Write;
-use std::path::Path;
 
-use crate::error::{Result, io_error};
-use crate::metrics::Metrics;
-use crate::sim::{Divergence, RunOutcome};
+use robodyn::Vector;
+use serde::{Deserialize, Serialize};
 
-/// The control samples of a run, column by column (`x[j][k]`: joint `j`, sample `k`).
-#[derive(Debug, Clone)]
-pub struct Trace {
-    /// Sample times `t_k` (s).
-    pub t: Vec<f64>,
-    /// Joint positions (rad).
-    pub q: Vec<Vec<f64>>,
-    /// Joint velocities (rad/s).
-    pub qd: Vec<Vec<f64>>,
-    /// Reference positions (rad).
-    pub q_ref: Vec<Vec<f64>>,
-    /// Commanded torques (N·m).
-    pub tau: Vec<Vec<f64>>,
-    /// Sliding variable (empty if the controller has none).
-    pub surface: Vec<Vec<f64>>,
-    /// Names of the adaptive estimates.
-    pub estimate_names: Vec<&'static str>,
-    /// Adaptive estimates (`estimates[i][k]`).
-    pub estimates: Vec<Vec<f64>>,
-    /// Metrics of the run.
-    pub metrics: Metrics,
-    /// Where the run diverged, if it did.
-    pub divergence: Option<Divergence>,
+use crate::sim::{Observer, Sample};
+
+/// A recorded signal (a group of CSV columns).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Signal {
+    /// Joint positions `q1 … qN` (rad).
+    Q,
+    /// Joint velocities `qd1 … qdN` (rad/s).
+    Qd,
+    /// Reference positions `q_ref1 … q_refN` (rad).
+    QRef,
+    /// Tracking errors `e1 … eN = q − q_ref` (rad).
+    E,
+    /// Commanded torques `tau1 … tauN` (N·m).
+    Tau,
+    /// Sliding variable `S1 … SN` (controllers that have one).
+    Surface,
+    /// Adaptive estimates, by name (adaptive controllers).
+    Estimates,
 }
 
-impl Trace {
-    /// Copies the samples of `outcome` and computes its metrics.
-    pub fn from_outcome<const N: usize>(outcome: &RunOutcome<N>, estimate_names: &'static [&'static str]) -> Self {
-        let s = &outcome.samples;
-        let column = |f: &dyn Fn(&crate::sim::Sample<N>, usize) -> f64, width: usize| -> Vec<Vec<f64>> {
-            (0..width).map(|j| s.iter().map(|x| f(x, j)).collect()).collect()
-        };
-        let has_surface = s.first().is_some_and(|x| x.surface.is_some());
-        let n_est = s.first().map_or(0, |x| x.estimates.len());
-        Self {
-            t: s.iter().map(|x| x.t).collect(),
-            q: column(&|x, j| x.state.q[j], N),
-            qd: column(&|x, j| x.state.qd[j], N),
-            q_ref: column(&|x, j| x.q_ref[j], N),
-            tau: column(&|x, j| x.tau[j], N),
-            surface: if has_surface {
-                column(&|x, j| x.surface.map_or(f64::NAN, |v| v[j]), N)
-            } else {
-                Vec::new()
-            },
-            estimate_names: estimate_names.to_vec(),
-            estimates: column(&|x, i| x.estimates[i], n_est),
-            metrics: Metrics::of(outcome),
-            divergence: outcome.divergence.clone(),
+impl Signal {
+    /// Every signal, in column order.
+    pub const ALL: [Signal; 7] = [
+        Signal::Q,
+        Signal::Qd,
+        Signal::QRef,
+        Signal::E,
+        Signal::Tau,
+        Signal::Surface,
+        Signal::Estimates,
+    ];
+
+    fn prefix(self) -> &'static str {
+        match self {
+            Signal::Q => "q",
+            Signal::Qd => "qd",
+            Signal::QRef => "q_ref",
+            Signal::E => "e",
+            Signal::Tau => "tau",
+            Signal::Surface => "S",
+            Signal::Estimates => "",
         }
+    }
+
+    /// The per-joint values of this signal at a sample (`None` where the controller has no
+    /// such signal; estimates are not per joint).
+    fn joint_values<const N: usize>(self, s: &Sample<'_, N>) -> Option<Vector<N>> {
+        match self {
+            Signal::Q => Some(s.state.q),
+            Signal::Qd => Some(s.state.qd),
+            Signal::QRef => Some(*s.q_ref),
+            Signal::E => Some(s.error()),
+            Signal::Tau => Some(*s.tau),
+            Signal::Surface => s.surface,
+            Signal::Estimates => None,
+        }
+    }
+}
+
+/// Writes one CSV row every `stride` samples: `t` and the chosen signals, each value in the
+/// shortest form that parses back to the same f64.
+pub struct CsvTrace<W: Write> {
+    out: W,
+    signals: Vec<Signal>,
+    stride: u64,
+    estimate_names: &'static [&'static str],
+    has_surface: bool,
+    header_written: bool,
+    line: String,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> CsvTrace<W> {
+    /// A trace of `signals` every `stride` samples (≥ 1) into `out`; `estimate_names` and
+    /// `has_surface` say which controller columns exist.
+    pub fn new(
+        out: W,
+        signals: &[Signal],
+        stride: u64,
+        estimate_names: &'static [&'static str],
+        has_surface: bool,
+    ) -> Self {
+        let mut signals = signals.to_vec();
+        signals.sort();
+        signals.dedup();
+        Self {
+            out,
+            signals,
+            stride: stride.max(1),
+            estimate_names,
+            has_surface,
+            header_written: false,
+            line: String::new(),
+            error: None,
+        }
+    }
+
+    fn write_header(&mut self, n: usize) {
+        let mut cols = vec!["t".to_owned()];
+        for &sig in &self.signals {
+            match sig {
+                Signal::Estimates => cols.extend(self.estimate_names.iter().map(|s| (*s).to_owned())),
+                Signal::Surface if !self.has_surface => {}
+                _ => cols.extend((1..=n).map(|j| format!("{}{j}", sig.prefix()))),
+            }
+        }
+        self.emit(&cols.join(","));
+    }
+
+    fn emit(&mut self, line: &str) {
+        if self.error.is_none() {
+            if let Err(e) = writeln!(self.out, "{line}") {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    /// Flushes and returns the writer, or the first write error.
+    ///
+    /// # Errors
+    /// The first I/O error of the run.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+impl<W: Write, const N: usize> Observer<N> for CsvTrace<W> {
+    fn sample(&mut self, s: &Sample<'_, N>) {
+        if s.k % self.stride != 0 {
+            return;
+        }
+        if !self.header_written {
+            self.header_written = true;
+            self.write_header(N);
+        }
+        use std::fmt::Write as _;
+        let mut line = std::mem::take(&mut self.line);
+        line.clear();
+        let _ = write!(line, "{:e}", s.t);
+        for &sig in &self.signals {
+            if sig == Signal::Estimates {
+                for v in s.estimates {
+                    let _ = write!(line, ",{v:e}");
+                }
+            } else if let Some(v) = sig.joint_values(s) {
+                for x in v.iter() {
+                    let _ = write!(line, ",{x:e}");
+                }
+            }
+        }
+        self.emit(&line);
+        self.line = line;
+    }
+}
+
+/// The min and max of one bucket of samples, with their times.
+#[derive(Debug, Clone, Copy)]
+struct Bucket {
+    min: (f64, f64),
+    max: (f64, f64),
+    count: u64,
+}
+
+/// One signal of one joint, reduced to the minimum and maximum of each of a fixed number of
+/// buckets in time order (so peaks and chattering survive): bounded memory whatever the
+/// run's length.
+#[derive(Debug, Clone, Default)]
+pub struct EnvelopeSeries {
+    /// Times (s) of the kept points.
+    pub t: Vec<f64>,
+    /// Values of the kept points.
+    pub y: Vec<f64>,
+    current: Option<Bucket>,
+}
+
+impl EnvelopeSeries {
+    fn push(&mut self, t: f64, y: f64, per_bucket: u64) {
+        if !(t.is_finite() && y.is_finite()) {
+            return;
+        }
+        let b = self.current.get_or_insert(Bucket {
+            min: (t, y),
+            max: (t, y),
+            count: 0,
+        });
+        if y < b.min.1 {
+            b.min = (t, y);
+        }
+        if y > b.max.1 {
+            b.max = (t, y);
+        }
+        b.count += 1;
+        if b.count >= per_bucket {
+            self.close();
+        }
+    }
+
+    fn close(&mut self) {
+        if let Some(b) = self.current.take() {
+            let (first, second) = if b.min.0 <= b.max.0 {
+                (b.min, b.max)
+            } else {
+                (b.max, b.min)
+            };
+            self.t.push(first.0);
+            self.y.push(first.1);
+            if second.0 != first.0 {
+                self.t.push(second.0);
+                self.y.push(second.1);
+            }
+        }
+    }
+}
+
+/// Bounded envelopes of `q`, `q_ref`, `e` and `τ` of every joint, for figures.
+#[derive(Debug, Clone)]
+pub struct Envelope {
+    per_bucket: u64,
+    /// `series[signal][joint]` for [`Envelope::SIGNALS`].
+    series: Vec<Vec<EnvelopeSeries>>,
+}
+
+impl Envelope {
+    /// The signals an envelope keeps.
+    pub const SIGNALS: [Signal; 4] = [Signal::Q, Signal::QRef, Signal::E, Signal::Tau];
+
+    /// Buckets per series (each keeps at most two points).
+    pub const BUCKETS: u64 = 2000;
+
+    /// An envelope for a run of `samples` samples and `dof` joints.
+    pub fn new(samples: u64, dof: usize) -> Self {
+        Self {
+            per_bucket: samples.div_ceil(Self::BUCKETS).max(1),
+            series: vec![vec![EnvelopeSeries::default(); dof]; Self::SIGNALS.len()],
+        }
+    }
+
+    /// The kept points of `signal` (one of [`Envelope::SIGNALS`]) for joint `j`.
+    pub fn series(&self, signal: Signal, j: usize) -> Option<&EnvelopeSeries> {
+        let i = Self::SIGNALS.iter().position(|s| *s == signal)?;
+        self.series.get(i)?.get(j)
     }
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.q.len()
+        self.series.first().map_or(0, Vec::len)
     }
 
-    /// Tracking error `e_j(t_k) = q − q_d` (rad) of joint `j`.
-    pub fn error(&self, j: usize) -> Vec<f64> {
-        self.q[j].iter().zip(&self.q_ref[j]).map(|(q, r)| q - r).collect()
+    /// Closes the last, partial buckets (call once the run has ended).
+    pub fn finish(&mut self) {
+        self.series.iter_mut().flatten().for_each(EnvelopeSeries::close);
     }
+}
 
-    /// `S` at the first sample.
-    pub fn initial_surface(&self) -> Option<Vec<f64>> {
-        self.surface.first()?;
-        Some(self.surface.iter().map(|c| c[0]).collect())
-    }
-
-    /// The estimates after the first sample (their first jump).
-    pub fn estimates_after_first_sample(&self) -> Option<Vec<f64>> {
-        self.estimates.first()?.first()?;
-        Some(self.estimates.iter().map(|c| c[0]).collect())
-    }
-
-    /// The largest joint acceleration over `t ≤ until` (rad/s²), estimated from the sampled
-    /// velocities as `|q̇_{k+1} − q̇_k| / Ts`.
-    pub fn peak_acceleration(&self, until: f64) -> Option<f64> {
-        let n = self.t.iter().take_while(|&&t| t <= until).count();
-        let mut peak: Option<f64> = None;
-        for col in &self.qd {
-            for k in 1..n.min(col.len()) {
-                let a = (col[k] - col[k - 1]).abs() / (self.t[k] - self.t[k - 1]);
-                peak = Some(peak.map_or(a, |p| p.max(a)));
+impl<const N: usize> Observer<N> for Envelope {
+    fn sample(&mut self, s: &Sample<'_, N>) {
+        for (i, sig) in Self::SIGNALS.iter().enumerate() {
+            if let Some(v) = sig.joint_values(s) {
+                for (j, series) in self.series[i].iter_mut().enumerate().take(N) {
+                    series.push(s.t, v[j], self.per_bucket);
+                }
             }
         }
-        peak
-    }
-
-    /// Writes the trace as CSV, one row every `stride` samples (and the last one).
-    ///
-    /// # Errors
-    /// An I/O failure, naming the file.
-    pub fn write_csv(&self, path: &Path, stride: usize) -> Result<()> {
-        let mut out = Vec::new();
-        let n = self.dof();
-        let mut header = vec!["t".to_owned()];
-        for (name, count) in [("q", n), ("qd", n), ("q_ref", n), ("e", n), ("tau", n)] {
-            header.extend((1..=count).map(|j| format!("{name}{j}")));
-        }
-        if !self.surface.is_empty() {
-            header.extend((1..=n).map(|j| format!("S{j}")));
-        }
-        header.extend(self.estimate_names.iter().map(|s| (*s).to_owned()));
-        let line = header.join(",");
-        let _ = writeln!(out, "{line}");
-        let errors: Vec<Vec<f64>> = (0..n).map(|j| self.error(j)).collect();
-        let last = self.t.len().saturating_sub(1);
-        for k in (0..self.t.len()).filter(|&k| k % stride.max(1) == 0 || k == last) {
-            let mut row = vec![self.t[k]];
-            for cols in [
-                &self.q,
-                &self.qd,
-                &self.q_ref,
-                &errors,
-                &self.tau,
-                &self.surface,
-                &self.estimates,
-            ] {
-                row.extend(cols.iter().map(|c| c[k]));
-            }
-            let text: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
-            let _ = writeln!(out, "{}", text.join(","));
-        }
-        std::fs::write(path, out).map_err(io_error(path))
     }
 }

@@ -92,19 +92,19 @@ fn fracop_matches_the_library() {
             vec!["--op", "integral"],
             Operation::Integral(0.4),
             Method::GrunwaldLetnikov,
-            Backend::Full,
+            Backend::full(1_000_000),
         ),
         (
             vec!["--op", "derivative"],
             Operation::Derivative(0.4),
             Method::GrunwaldLetnikov,
-            Backend::Full,
+            Backend::full(1_000_000),
         ),
         (
             vec!["--op", "caputo", "--method", "trapezoid"],
             Operation::CaputoDerivative(0.4),
             Method::Trapezoid,
-            Backend::Full,
+            Backend::full(1_000_000),
         ),
         (
             vec!["--op", "integral", "--method", "quadratic", "--backend", "soe"],
@@ -247,24 +247,26 @@ fn dynamics_reaches_every_model_and_urdf_files() {
 }
 
 #[test]
-fn scenario_files_round_trip() {
+fn scenario_files_run_and_write_their_outputs() {
     let example = ftc(&["run", "--example"], "");
     assert!(example.status.success());
-    let mut scenario: Value = serde_json::from_str(&stdout(&example)).unwrap();
-    assert_eq!(scenario["controller"], "fonftsm-ftc");
-    scenario["horizon"] = serde_json::json!(0.5);
+    let text = stdout(&example);
+    assert!(text.contains("law = \"fonftsm_ftc\""), "{text}");
     let dir = std::env::temp_dir().join(format!("ftc-run-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("s.json");
-    std::fs::write(&path, scenario.to_string()).unwrap();
-    let csv = dir.join("t.csv");
+    let path = dir.join("s.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = dir.join("out");
     let o = ftc(
         &[
             "run",
-            "--scenario",
             path.to_str().unwrap(),
-            "--csv",
-            csv.to_str().unwrap(),
+            "--set",
+            "simulation.horizon=0.5",
+            "--set",
+            "output.trace_stride=10",
+            "--out",
+            out.to_str().unwrap(),
         ],
         "",
     );
@@ -272,17 +274,52 @@ fn scenario_files_round_trip() {
     let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(metrics["diverged"], Value::Bool(false));
     assert!(metrics["rmse"][0].as_f64().unwrap() < 1e-3);
-    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 1 + 501);
+    let result: Value = serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["scenario"]["simulation"]["horizon"], 0.5);
+    assert_eq!(result["id"], metrics["id"]);
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 51, "every 10th of 501 samples");
+    assert!(csv.lines().next().unwrap().ends_with("beta0,beta1,beta_chi"));
+    for fig in ["tracking", "error", "torque"] {
+        assert!(out.join("figures").join(format!("{fig}.svg")).exists());
+    }
     // The paper's initial state diverges, and the divergence is reported.
-    scenario["q0"] = serde_json::json!([-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]);
-    std::fs::write(&path, scenario.to_string()).unwrap();
-    let o = ftc(&["run", "--scenario", path.to_str().unwrap()], "");
+    let o = ftc(
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--set",
+            "initial_state.q=[-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]",
+        ],
+        "",
+    );
     let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(metrics["diverged"], Value::Bool(true));
     assert!(metrics["divergence"]["reason"].as_str().unwrap().contains("rad/s"));
-    std::fs::write(&path, "{\"controller\": \"nope\"}").unwrap();
-    assert!(!ftc(&["run", "--scenario", path.to_str().unwrap()], "").status.success());
+    // A bad file is one located line.
+    std::fs::write(&path, text.replace("alpha = 0.1", "alhpa = 0.1")).unwrap();
+    let o = ftc(&["run", path.to_str().unwrap()], "");
+    assert!(!o.status.success());
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(
+        err.starts_with("ftc: ") && err.contains("s.toml:") && err.contains("alhpa"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The shipped §6.4 scenario runs on its own.
+#[test]
+fn the_shipped_fault_scenario_runs() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/faults.toml");
+    let o = ftc(&["run", file, "--set", "simulation.horizon=0.1"], "");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(
+        metrics["diverged"],
+        Value::Bool(true),
+        "the paper's setting diverges at 1 kHz"
+    );
 }
 
 #[test]
@@ -322,21 +359,12 @@ fn bad_arguments_give_one_line_errors() {
             ],
             "",
         ),
-        (vec!["dynamics", "--model", "puma560-akb-explicit"], ""),
-        (
-            vec!["fracop", "--op", "integral", "--alpha", "-1", "--h", "0.01"],
-            "1\n",
-        ),
-        (
-            vec!["fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01"],
-            "1\n",
-        ),
+        (vec!["fracop", "--op", "integral", "--alpha=-1", "--h", "0.01"], "1\n"),
         (
             vec!["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01"],
             "1\nnot-a-number\n",
         ),
-        (vec!["reproduce", "--only", "nope", "--out", "/nonexistent/x"], ""),
-        (vec!["frobnicate"], ""),
+        (vec!["reproduce", "--only", "nope", "--out", "target/ftc-cli-test"], ""),
         (
             vec![
                 "dynamics",
@@ -352,16 +380,158 @@ fn bad_arguments_give_one_line_errors() {
             "",
         ),
         (
-            vec!["reproduce", "--model", "puma560-rtb-6dof", "--out", "/nonexistent/x"],
+            vec![
+                "reproduce",
+                "--model",
+                "puma560-rtb-6dof",
+                "--out",
+                "target/ftc-cli-test",
+            ],
             "",
         ),
+        (vec!["run", "/nonexistent.toml"], ""),
+        (vec!["regress", "--metrics", "/nonexistent.json"], ""),
     ];
     for (args, input) in cases {
         let o = ftc(&args, input);
-        assert!(!o.status.success(), "{args:?} succeeded");
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8(o.stderr).unwrap();
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("ftc: "), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
+}
+
+/// Bad command lines get clap's whole message (naming what is missing or wrong) and exit 2;
+/// so does `ftc` alone.
+#[test]
+fn usage_errors_exit_2_with_the_whole_message() {
+    for (args, needle) in [
+        (vec!["frobnicate"], "frobnicate"),
+        (vec!["dynamics", "--model", "puma560-akb-explicit"], "--q"),
+        (
+            vec!["fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01"],
+            "sideways",
+        ),
+        (vec![], "Usage"),
+    ] {
+        let o = ftc(&args, "");
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(o.stderr).unwrap();
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(err.lines().count() > 1, "{args:?}: the whole message: {err}");
+    }
+}
+
+/// `ftc … | head`: a closed stdout ends the program quietly.
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ftc"))
+        .args(["dynamics", "--list"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(o.status.success(), "{:?}: {err}", o.status);
+}
+
+/// `ftc fracop` answers each line before it reads the next.
+#[test]
+fn fracop_streams() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ftc"))
+        .args([
+            "fracop",
+            "--op",
+            "integral",
+            "--alpha",
+            "0.5",
+            "--h",
+            "0.01",
+            "--backend",
+            "soe",
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let mut output = BufReader::new(child.stdout.take().unwrap());
+    for k in 0..5 {
+        writeln!(input, "{}", k as f64).unwrap();
+        input.flush().unwrap();
+        let mut line = String::new();
+        output.read_line(&mut line).unwrap();
+        assert!(line.trim().parse::<f64>().is_ok(), "sample {k}: `{line}`");
+    }
+    drop(input);
+    assert!(child.wait().unwrap().success());
+}
+
+/// An output directory that cannot be written is reported before any run.
+#[test]
+fn unwritable_outputs_fail_first() {
+    let blocker = std::env::temp_dir().join(format!("ftc-not-a-dir-{}", std::process::id()));
+    std::fs::write(&blocker, b"a file").unwrap();
+    let out = blocker.join("sub");
+    let start = std::time::Instant::now();
+    let o = ftc(&["reproduce", "--out", out.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(err.starts_with("ftc: ") && err.contains("ftc-not-a-dir"), "{err}");
+    assert!(!err.contains('['), "no run started: {err}");
+    let _ = start;
+    std::fs::remove_file(&blocker).ok();
+}
+
+/// `ftc regress` does not pass vacuously.
+#[test]
+fn regress_refuses_an_empty_reference() {
+    let dir = std::env::temp_dir().join(format!("ftc-regress-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let metrics = dir.join("m.json");
+    std::fs::write(
+        &metrics,
+        r#"{"experiments": {"e": {"runs": {"r": {"diverged": true, "diverged_at": 1.0}}}}}"#,
+    )
+    .unwrap();
+    let reference = dir.join("r.json");
+    for doc in [
+        r#"{"tolerance_rel": 1e-6, "experiments": {}}"#,
+        r#"{"tolerance_rel": 1e300, "experiments": {"e": {"r": {"diverged": true}}}}"#,
+    ] {
+        std::fs::write(&reference, doc).unwrap();
+        let o = ftc(
+            &[
+                "regress",
+                "--metrics",
+                metrics.to_str().unwrap(),
+                "--reference",
+                reference.to_str().unwrap(),
+            ],
+            "",
+        );
+        assert_eq!(o.status.code(), Some(1), "{doc}");
+    }
+    std::fs::write(
+        &reference,
+        r#"{"tolerance_rel": 1e-6, "experiments": {"e": {"r": {"diverged": true}}}}"#,
+    )
+    .unwrap();
+    let o = ftc(
+        &[
+            "regress",
+            "--metrics",
+            metrics.to_str().unwrap(),
+            "--reference",
+            reference.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,14 +1,17 @@
-//! The harness against closed forms: integrator, breakpoints, divergence, metrics.
+//! The harness against closed forms: integrator, breakpoints, divergence, metrics, traces.
 
 use approx::assert_relative_eq;
-use bench_sims::metrics::Metrics;
+use bench_sims::PlantError;
+use bench_sims::integrator::IntegratorSpec;
+use bench_sims::metrics::MetricsAccumulator;
 use bench_sims::plant::{ManipulatorPlant, NoUncertainty, Plant, State};
-use bench_sims::sim::{RunOutcome, Sample, SimSettings, simulate};
+use bench_sims::sim::{Bounds, Observer, Outcome, Sample, SimSettings, simulate};
+use bench_sims::trace::{CsvTrace, Envelope, Signal};
 use faults::FaultSet;
+use robodyn::Vector;
 use robodyn::models::Puma560AkbExplicit;
-use robodyn::{RobodynError, Vector};
 use smc_ftc::reference::{PaperTrajectory3, ReferenceSample, SetPoint, Trajectory};
-use smc_ftc::{ComputedTorque, Controller};
+use smc_ftc::{ComputedTorque, ComputedTorqueConfig, Controller};
 
 /// A unit mass, `q̈ = τ + b·1(t ≥ onset)`: a bias step that can fall inside an RK4 step.
 struct Mass {
@@ -17,14 +20,14 @@ struct Mass {
 }
 
 impl Plant<1> for Mass {
-    fn derivative(&self, t: f64, x: &State<1>, tau: &Vector<1>) -> Result<State<1>, RobodynError> {
+    fn derivative(&self, t: f64, x: &State<1>, tau: &Vector<1>) -> Result<State<1>, PlantError> {
         Ok(State {
             q: x.qd,
-            qd: self.applied_torque(t, x, tau),
+            qd: self.applied_torque(t, x, tau)?,
         })
     }
-    fn applied_torque(&self, t: f64, _x: &State<1>, tau: &Vector<1>) -> Vector<1> {
-        tau + Vector::<1>::repeat(if t >= self.onset { self.bias } else { 0.0 })
+    fn applied_torque(&self, t: f64, _x: &State<1>, tau: &Vector<1>) -> Result<Vector<1>, PlantError> {
+        Ok(tau + Vector::<1>::repeat(if t >= self.onset { self.bias } else { 0.0 }))
     }
     fn breakpoints(&self) -> Vec<f64> {
         vec![self.onset]
@@ -46,7 +49,7 @@ impl Controller<1> for Constant {
     }
     fn control(
         &mut self,
-        _t: f64,
+        _k: u64,
         _q: &Vector<1>,
         _qd: &Vector<1>,
         _r: &ReferenceSample<1>,
@@ -56,6 +59,36 @@ impl Controller<1> for Constant {
     fn reset(&mut self) {}
 }
 
+/// Keeps the last sample's time and state.
+#[derive(Default)]
+struct Last {
+    t: f64,
+    q: f64,
+    qd: f64,
+    count: u64,
+}
+
+impl Observer<1> for Last {
+    fn sample(&mut self, s: &Sample<'_, 1>) {
+        self.t = s.t;
+        self.q = s.state.q[0];
+        self.qd = s.state.qd[0];
+        self.count += 1;
+    }
+}
+
+fn settings(ts: f64, horizon: f64) -> SimSettings {
+    SimSettings {
+        ts,
+        horizon,
+        bounds: Bounds::default(),
+    }
+}
+
+fn rest<const N: usize>(q: Vector<N>) -> State<N> {
+    State { q, qd: Vector::zeros() }
+}
+
 #[test]
 fn breakpoints_inside_a_step_are_integrated_exactly() {
     // q(t) = ½ τ t² + ½ b (t − T_f)² for t ≥ T_f: piecewise quadratic, which RK4 integrates
@@ -63,22 +96,25 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
     for onset in [0.123_45, 0.207, 0.31] {
         let plant = Mass { onset, bias: 2.0 };
         let mut ctrl = Constant { tau: 1.0, ts: 1e-2 };
-        let settings = SimSettings {
-            ts: 1e-2,
-            h: 1e-3,
-            ..SimSettings::new(0.5)
-        };
-        let x0 = State {
-            q: Vector::<1>::zeros(),
-            qd: Vector::<1>::zeros(),
-        };
-        let run = simulate(&plant, &mut ctrl, &SetPoint(Vector::<1>::zeros()), x0, settings).unwrap();
-        let last = run.samples.last().unwrap();
+        let mut rk4 = IntegratorSpec::Rk4 { substeps: 10 }.build(1e-2).unwrap();
+        let mut last = Last::default();
+        let out = simulate(
+            &plant,
+            &mut ctrl,
+            &SetPoint(Vector::<1>::zeros()),
+            &mut rk4,
+            rest(Vector::zeros()),
+            settings(1e-2, 0.5),
+            &mut [&mut last],
+        )
+        .unwrap();
+        assert_eq!(out.samples, 51);
+        assert_eq!(last.count, 51);
         let t = last.t;
         assert_relative_eq!(t, 0.5, epsilon = 1e-12);
         let exact = 0.5 * t * t + (t - onset).powi(2);
-        assert_relative_eq!(last.state.q[0], exact, max_relative = 1e-12);
-        assert_relative_eq!(last.state.qd[0], t + 2.0 * (t - onset), max_relative = 1e-12);
+        assert_relative_eq!(last.q, exact, max_relative = 1e-12);
+        assert_relative_eq!(last.qd, t + 2.0 * (t - onset), max_relative = 1e-12);
     }
 }
 
@@ -86,13 +122,19 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
 fn divergence_stops_the_run_and_names_time_and_state() {
     let plant = Mass { onset: 0.0, bias: 0.0 };
     let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
-    let settings = SimSettings::new(1.0);
-    let x0 = State {
-        q: Vector::<1>::zeros(),
-        qd: Vector::<1>::zeros(),
-    };
-    let run = simulate(&plant, &mut ctrl, &SetPoint(Vector::<1>::zeros()), x0, settings).unwrap();
-    let d = run.divergence.clone().expect("diverges");
+    let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
+    let mut metrics = MetricsAccumulator::<1>::new(1e-3);
+    let out = simulate(
+        &plant,
+        &mut ctrl,
+        &SetPoint(Vector::<1>::zeros()),
+        &mut rk4,
+        rest(Vector::zeros()),
+        settings(1e-3, 1.0),
+        &mut [&mut metrics],
+    )
+    .unwrap();
+    let d = out.divergence.clone().expect("diverges");
     // |q̇| = 1e6 t passes 1000 rad/s at t = 1 ms, detected at the end of the first RK4 step beyond it.
     assert!(d.t > 1e-3 - 1e-12 && d.t < 1.2e-3, "t = {}", d.t);
     assert!(d.reason.contains("q̇1"), "{}", d.reason);
@@ -102,9 +144,9 @@ fn divergence_stops_the_run_and_names_time_and_state() {
         text.contains("diverged at t = 0.0011") && text.contains("q̇ ="),
         "{text}"
     );
-    let m = Metrics::of(&run);
+    let (m, _) = metrics.finish(&out);
     assert!(m.diverged && m.rmse_after_2s.is_none() && m.max_abs_error_after_2s.is_none());
-    assert_eq!(run.into_result().unwrap_err(), d);
+    assert_eq!(m.diverged_at, Some(d.t));
 }
 
 /// Computed torque on the exact model: the error obeys ë + 2ω ė + ω² e = 0, so from
@@ -116,61 +158,70 @@ fn computed_torque_follows_the_critically_damped_error_law() {
     let plant = ManipulatorPlant::new(arm, NoUncertainty, FaultSet::none(3)).unwrap();
     let omega = 10.0;
     let ts = 1e-4;
-    let mut ctrl = ComputedTorque::critically_damped(arm, omega, ts).unwrap();
+    let mut ctrl = ComputedTorque::new(&ComputedTorqueConfig::critically_damped(omega), arm, ts).unwrap();
     let target = Vector::<3>::new(0.3, -0.5, 0.8);
     let e0 = Vector::<3>::new(-0.1, 0.05, 0.2);
-    let x0 = State {
-        q: target + e0,
-        qd: Vector::zeros(),
-    };
-    let settings = SimSettings {
-        ts,
-        h: ts / 4.0,
-        ..SimSettings::new(0.6)
-    };
-    let run = simulate(&plant, &mut ctrl, &SetPoint(target), x0, settings).unwrap();
-    assert!(run.divergence.is_none());
-    for s in run.samples.iter().step_by(500) {
-        let decay = (1.0 + omega * s.t) * (-omega * s.t).exp();
-        let err = s.error();
-        for j in 0..3 {
-            assert!(
-                (err[j] - e0[j] * decay).abs() < 2e-3 * e0[j].abs(),
-                "t {} joint {j}: {} vs {}",
-                s.t,
-                err[j],
-                e0[j] * decay
-            );
+    struct Check {
+        omega: f64,
+        e0: Vector<3>,
+        worst: f64,
+    }
+    impl Observer<3> for Check {
+        fn sample(&mut self, s: &Sample<'_, 3>) {
+            let decay = (1.0 + self.omega * s.t) * (-self.omega * s.t).exp();
+            let err = s.error();
+            for j in 0..3 {
+                self.worst = self.worst.max((err[j] - self.e0[j] * decay).abs() / self.e0[j].abs());
+            }
         }
+    }
+    let mut check = Check { omega, e0, worst: 0.0 };
+    let mut rk4 = IntegratorSpec::Rk4 { substeps: 4 }.build(ts).unwrap();
+    let out = simulate(
+        &plant,
+        &mut ctrl,
+        &SetPoint(target),
+        &mut rk4,
+        rest(target + e0),
+        settings(ts, 0.6),
+        &mut [&mut check],
+    )
+    .unwrap();
+    assert!(out.divergence.is_none());
+    assert!(check.worst < 2e-3, "worst relative deviation {}", check.worst);
+}
+
+/// A constant-position, alternating-error sequence fed to the accumulator by hand.
+fn known_samples(observer: &mut dyn Observer<1>) {
+    // e = (0.1, −0.2, …) alternating, τ = 0, 1, 0, 1 …, Ts = 1 s, four samples.
+    for k in 0..4u64 {
+        let state = State {
+            q: Vector::<1>::repeat(if k % 2 == 0 { 0.1 } else { -0.2 }),
+            qd: Vector::<1>::repeat(k as f64),
+        };
+        let tau = Vector::<1>::repeat((k % 2) as f64);
+        let estimates = [k as f64];
+        observer.sample(&Sample {
+            k,
+            t: k as f64,
+            state: &state,
+            q_ref: &Vector::zeros(),
+            tau: &tau,
+            surface: None,
+            estimates: &estimates,
+        });
     }
 }
 
 #[test]
 fn metrics_of_a_known_trace() {
-    // e = (0.1, −0.2, …) alternating, τ = 0, 1, 0, 1 …, Ts = 1 s, four samples.
-    let samples = (0..4)
-        .map(|k| Sample::<1> {
-            t: k as f64,
-            state: State {
-                q: Vector::<1>::repeat(if k % 2 == 0 { 0.1 } else { -0.2 }),
-                qd: Vector::zeros(),
-            },
-            q_ref: Vector::zeros(),
-            tau: Vector::<1>::repeat((k % 2) as f64),
-            surface: None,
-            estimates: vec![k as f64],
-        })
-        .collect();
-    let run = RunOutcome {
-        samples,
+    let mut acc = MetricsAccumulator::<1>::new(1.0);
+    known_samples(&mut acc);
+    let (m, d) = acc.finish(&Outcome {
+        samples: 4,
+        t_end: 3.0,
         divergence: None,
-        settings: SimSettings {
-            ts: 1.0,
-            h: 0.5,
-            ..SimSettings::new(3.0)
-        },
-    };
-    let m = Metrics::of(&run);
+    });
     assert_relative_eq!(
         m.rmse[0],
         ((0.01 + 0.04 + 0.01 + 0.04) / 4.0f64).sqrt(),
@@ -192,36 +243,121 @@ fn metrics_of_a_known_trace() {
     );
     assert_relative_eq!(m.max_abs_error_after_2s.as_ref().unwrap()[0], 0.2, epsilon = 1e-15);
     assert_eq!(m.final_estimates, vec![3.0]);
+    assert_eq!(m.t_end, 3.0);
     assert!(!m.diverged && m.diverged_at.is_none());
+    // The estimates after the first sample; no sample within the first 5 ms after it.
+    assert_eq!(d.estimates_after_first_sample, Some(vec![0.0]));
+    assert_eq!(d.peak_acceleration_early, None);
+    assert_eq!(d.initial_surface, None);
+}
+
+/// The trace writes every value in a form that reads back to the same bits, every
+/// `stride`-th sample; the envelope keeps each bucket's extremes.
+#[test]
+fn traces_round_trip_and_envelopes_keep_extremes() {
+    let mut buf = Vec::new();
+    {
+        let mut trace = CsvTrace::new(
+            &mut buf,
+            &[Signal::Q, Signal::Tau, Signal::Estimates],
+            2,
+            &["beta"],
+            false,
+        );
+        known_samples(&mut trace);
+        trace.finish().unwrap();
+    }
+    let text = String::from_utf8(buf).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "t,q1,tau1,beta");
+    assert_eq!(lines.len(), 3, "samples 0 and 2 of 4: {text}");
+    let row: Vec<f64> = lines[2].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(row, vec![2.0, 0.1, 0.0, 2.0]);
+    // Values that need all 17 digits survive.
+    let mut buf = Vec::new();
+    {
+        let mut trace = CsvTrace::new(&mut buf, &[Signal::Q], 1, &[], false);
+        let x = 0.1 + 0.2;
+        let state = State {
+            q: Vector::<1>::repeat(x),
+            qd: Vector::zeros(),
+        };
+        trace.sample(&Sample {
+            k: 0,
+            t: 1.0 / 3.0,
+            state: &state,
+            q_ref: &Vector::zeros(),
+            tau: &Vector::zeros(),
+            surface: None,
+            estimates: &[],
+        });
+        trace.finish().unwrap();
+    }
+    let text = String::from_utf8(buf).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(row[0].to_bits(), (1.0f64 / 3.0).to_bits());
+    assert_eq!(row[1].to_bits(), (0.1f64 + 0.2).to_bits());
+
+    let mut env = Envelope::new(4, 1);
+    known_samples(&mut env);
+    env.finish();
+    let e = env.series(Signal::E, 0).unwrap();
+    assert_eq!(e.y, vec![0.1, -0.2, 0.1, -0.2], "few samples: all kept");
+    // 10 000 samples into 2000 buckets of 5: at most two points each, the extremes kept.
+    let mut env = Envelope::new(10_000, 1);
+    for k in 0..10_000u64 {
+        let q = if k == 4321 { 7.0 } else { (k as f64 * 1e-3).sin() };
+        let state = State {
+            q: Vector::<1>::repeat(q),
+            qd: Vector::zeros(),
+        };
+        env.sample(&Sample {
+            k,
+            t: k as f64,
+            state: &state,
+            q_ref: &Vector::zeros(),
+            tau: &Vector::zeros(),
+            surface: None,
+            estimates: &[],
+        });
+    }
+    env.finish();
+    let q = env.series(Signal::Q, 0).unwrap();
+    assert!(q.t.len() <= 2 * Envelope::BUCKETS as usize);
+    assert!(q.y.contains(&7.0) && q.t.windows(2).all(|w| w[0] < w[1]));
 }
 
 #[test]
 fn invalid_settings_are_rejected() {
     let plant = Mass { onset: 0.0, bias: 0.0 };
-    let x0 = State {
-        q: Vector::<1>::zeros(),
-        qd: Vector::zeros(),
-    };
     let r = SetPoint(Vector::<1>::zeros());
-    let bad = |settings, ts| simulate(&plant, &mut Constant { tau: 0.0, ts }, &r, x0, settings).is_err();
-    assert!(
-        bad(
-            SimSettings {
-                h: 3e-4,
-                ..SimSettings::new(1.0)
-            },
-            1e-3
-        ),
-        "Ts/h not an integer"
-    );
-    assert!(bad(
-        SimSettings {
-            horizon: -1.0,
-            ..SimSettings::new(1.0)
-        },
-        1e-3
-    ));
-    assert!(bad(SimSettings::new(1.0), 2e-3), "controller period differs");
+    let bad = |s: SimSettings| {
+        let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
+        simulate(
+            &plant,
+            &mut Constant { tau: 0.0, ts: 1e-3 },
+            &r,
+            &mut rk4,
+            rest(Vector::zeros()),
+            s,
+            &mut [],
+        )
+        .is_err()
+    };
+    assert!(bad(settings(1e-3, -1.0)));
+    assert!(bad(settings(0.0, 1.0)));
+    assert!(bad(settings(1e-300, 1e17)), "too many samples");
+    assert!(bad(SimSettings {
+        bounds: Bounds { q: f64::NAN, qd: 1.0 },
+        ..settings(1e-3, 1.0)
+    }));
+    assert!(IntegratorSpec::Rk4 { substeps: 0 }.build(1e-3).is_err());
 }
 
 /// The paper's trajectory has the derivatives it claims (central differences).

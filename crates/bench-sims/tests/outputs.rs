@@ -1,30 +1,57 @@
-//! `metrics.json`, `report.md`, figures and traces have the promised shape.
+//! `results.jsonl`, `metrics.json`, `report.md` and figures have the promised shape.
 
-use bench_sims::experiments::Experiment;
-use bench_sims::reproduce::{run_all, write_outputs};
+use bench_sims::experiment::{Experiment, ExperimentKind, ExperimentSpec, FigureSpec, Quantity};
+use bench_sims::report::{check_output_dir, write_all};
+use bench_sims::reproduce::run_all;
+use bench_sims::result::RunResult;
 use bench_sims::scenario::{LossReading, Scenario, paper_faults, paper_q0};
 use serde_json::Value;
+
+fn spec(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> ExperimentSpec {
+    ExperimentSpec {
+        id: id.into(),
+        kind,
+        title: format!("{id} (test)"),
+        paper: "test".into(),
+        step_halving: true,
+        fixed: Vec::new(),
+        figures,
+        runs: Vec::new(),
+    }
+}
 
 fn small_experiments() -> Vec<Experiment> {
     let mut faulty = Scenario::paper(0.1, vec![0.0; 3], 2.5);
     faulty.faults = paper_faults(LossReading::Loss);
+    let figure = |name: &str, show, runs: &[&str]| FigureSpec {
+        name: name.into(),
+        paper_figure: Some(1),
+        show,
+        setting: "test setting".into(),
+        runs: runs.iter().map(|s| (*s).to_owned()).collect(),
+    };
     vec![
         Experiment {
-            id: "alpha_sweep",
-            title: "short paper-setting runs",
-            paper: "test",
+            spec: spec(
+                "alpha_sweep",
+                ExperimentKind::AlphaSweep,
+                vec![figure("fig1_alpha_sweep", Quantity::Error, &[])],
+            ),
             runs: vec![("alpha=0.1".into(), Scenario::paper(0.1, paper_q0(), 0.05))],
-            step_halving: true,
         },
         Experiment {
-            id: "zero_initial_error",
-            title: "short runs from the reference",
-            paper: "test",
+            spec: spec(
+                "zero_initial_error",
+                ExperimentKind::ZeroInitialError,
+                vec![
+                    figure("fig7_zero_initial_error", Quantity::Tracking, &["alpha=0.1+faults"]),
+                    figure("fig9_zero_initial_error", Quantity::Torque, &["alpha=0.1+faults"]),
+                ],
+            ),
             runs: vec![
                 ("alpha=0.1".into(), Scenario::paper(0.1, vec![0.0; 3], 2.5)),
                 ("alpha=0.1+faults".into(), faulty),
             ],
-            step_halving: true,
         },
     ]
 }
@@ -32,8 +59,9 @@ fn small_experiments() -> Vec<Experiment> {
 #[test]
 fn reproduce_outputs_have_the_documented_shape() {
     let out = std::env::temp_dir().join(format!("bench-sims-outputs-{}", std::process::id()));
+    check_output_dir(&out).unwrap();
     let records = run_all(small_experiments(), 2, &|_| {}).unwrap();
-    let summary = write_outputs(&records, &out).unwrap();
+    let summary = write_all(&records, &out).unwrap();
     assert_eq!(summary.runs, 3);
     assert_eq!(summary.diverged, 1);
     assert_eq!(summary.halving.0, 2, "the two runs that did not diverge were halved");
@@ -56,12 +84,20 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(run["final_estimates"].as_array().unwrap().len(), 3);
     assert_eq!(run["diverged"], Value::Bool(false));
     assert!(run["diverged_at"].is_null());
+    // The settings are the whole scenario: what ran, nothing re-derived.
     let settings = &run["settings"];
-    for key in ["controller", "alpha", "ts", "h", "q0", "faults", "horizon"] {
-        assert!(!settings[key].is_null(), "settings.{key}");
-    }
-    assert_eq!(settings["controller"], "fonftsm-ftc");
+    assert_eq!(settings["controller"]["law"], "fonftsm_ftc");
+    assert_eq!(settings["controller"]["alpha"], 0.1);
+    assert_eq!(settings["controller"]["backend"]["kind"], "soe");
+    assert_eq!(settings["simulation"]["ts"], 1e-3);
+    assert_eq!(settings["simulation"]["integrator"]["substeps"], 10);
+    assert_eq!(settings["model"]["name"], "puma560-akb-explicit");
+    assert!(
+        settings.get("fractional").is_none(),
+        "no hard-coded settings beside the scenario"
+    );
     assert!(run["step_halving"]["max_relative_change"]["rmse"].as_f64().is_some());
+    assert_eq!(run["id"].as_str().unwrap().len(), 16);
 
     let faulty = &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1+faults"]["settings"]["faults"];
     assert_eq!(faulty.as_array().unwrap().len(), 2);
@@ -75,6 +111,17 @@ fn reproduce_outputs_have_the_documented_shape() {
         "a window the run did not reach is null"
     );
     assert!(diverged["step_halving"].is_null());
+    assert_eq!(diverged["diagnostics"]["divergence"]["t"].as_f64(), Some(t));
+
+    // One result per line, readable back, tagged with experiment and label.
+    let results = RunResult::read_json_lines(&out.join("results.jsonl")).unwrap();
+    assert_eq!(results.len(), 3);
+    let tagged = results
+        .iter()
+        .find(|r| r.tag.as_ref().is_some_and(|t| t.label == "alpha=0.1+faults"))
+        .unwrap();
+    assert_eq!(tagged.id, tagged.scenario.run_id());
+    assert_eq!(tagged.scenario.faults.len(), 2);
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## Which runs diverged, when and why"));
@@ -83,23 +130,12 @@ fn reproduce_outputs_have_the_documented_shape() {
         "the report gives the divergence time"
     );
     assert!(report.contains("## Step-halving check"));
+    assert!(report.contains("## Is α = 0.1 the best order?"));
     assert!(report.contains("figures/fig1_alpha_sweep.svg"));
-    for fig in [
-        "fig1_alpha_sweep",
-        "fig2_alpha_sweep",
-        "fig7_zero_initial_error",
-        "fig9_zero_initial_error",
-    ] {
+    for fig in ["fig1_alpha_sweep", "fig7_zero_initial_error", "fig9_zero_initial_error"] {
         let svg = std::fs::read_to_string(out.join("figures").join(format!("{fig}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("t (s)"), "{fig}");
     }
-    let csv = std::fs::read_to_string(out.join("traces/zero_initial_error/alpha_0.1.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    assert!(
-        header.starts_with("t,q1,q2,q3,qd1") && header.ends_with("beta0,beta1,beta_chi"),
-        "{header}"
-    );
-    assert_eq!(csv.lines().count(), 1 + 2501, "one row per ms");
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -129,4 +165,22 @@ fn regression_check_detects_changes() {
         .unwrap()
         .remove("blown");
     assert_eq!(check(&missing, &reference), vec!["e/blown: missing".to_owned()]);
+
+    // No vacuous pass: an empty reference, an experiment it does not hold, a loose tolerance.
+    let empty = serde_json::json!({"tolerance_rel": 1e-6, "experiments": {}});
+    assert_eq!(check(&metrics, &empty).len(), 1);
+    let mut extra = metrics.clone();
+    extra["experiments"]["new"] = serde_json::json!({"runs": {}});
+    let diffs = check(&extra, &reference);
+    assert!(diffs.len() == 1 && diffs[0].starts_with("new:"), "{diffs:?}");
+    for tol in [
+        serde_json::json!(1e300),
+        serde_json::json!(2e-3),
+        serde_json::json!(-1.0),
+        Value::Null,
+    ] {
+        let mut loose = reference.clone();
+        loose["tolerance_rel"] = tol.clone();
+        assert_eq!(check(&metrics, &loose).len(), 1, "tolerance {tol}");
+    }
 }

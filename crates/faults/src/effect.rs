@@ -31,6 +31,7 @@ pub enum Basis {
 /// One term `coefficient · basis(variable)` of an additive fault torque (N·m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Term {
     /// Coefficient (N·m per unit of the basis).
     pub coefficient: f64,
@@ -88,7 +89,10 @@ impl Term {
 /// the joint receives `τ_i + η(t − T_f) g_i`.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum FaultEffect {
     /// A state-dependent additive torque `Σ terms` (N·m), e.g. `20 q2² + 15 q̇2² + 25 cos q2`.
     Additive {

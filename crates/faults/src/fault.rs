@@ -27,6 +27,7 @@ pub trait ActuatorFault {
 /// One fault on one joint: what it does and when.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct JointFault {
     /// The faulty joint (0-based).
     pub joint: usize,

@@ -12,7 +12,10 @@ use crate::error::{FaultError, Result, finite};
 /// A small evolution rate ς is an *incipient* fault; ς → ∞ is an *abrupt* fault (a step).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum TimeProfile {
     /// A step at `onset` (s): η = 1 for t ≥ T_f.
     Abrupt {

@@ -130,12 +130,16 @@ pub enum Variant {
     Rigid,
 }
 
-/// Changes to a model's parameters, for plant/model mismatch studies. Every field is
-/// optional; per-joint lists have one entry per joint.
+/// Which variant of a model to use and how to change its parameters, for plant/model
+/// mismatch studies. Every field is optional; per-joint lists have one entry per joint.
 #[derive(Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Adjustments {
+    /// Full (as published) or rigid (armature and friction dropped, before the other
+    /// changes).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub variant: Variant,
     /// Per link, a factor on its mass, first moment and rotational inertia. The closed-form
     /// model only takes one factor for all links (every entry equal).
     #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
@@ -156,9 +160,17 @@ pub struct Adjustments {
 }
 
 impl Adjustments {
-    /// `true` if nothing is changed.
+    /// The model as published, or its rigid-body part.
+    pub fn variant(variant: Variant) -> Self {
+        Self {
+            variant,
+            ..Self::default()
+        }
+    }
+
+    /// `true` if no parameter is changed (the variant aside).
     pub fn is_empty(&self) -> bool {
-        *self == Self::default()
+        *self == Self::variant(self.variant)
     }
 
     fn apply_chain<const N: usize>(&self, chain: SerialChain<N>) -> Result<SerialChain<N>> {
@@ -269,7 +281,7 @@ fn not_for(model: &str, reason: &str) -> RobodynError {
 /// # Ok::<(), robodyn::RobodynError>(())
 /// ```
 pub fn model(name: &str) -> Result<AnyModel> {
-    build(name, Variant::Full, &Adjustments::default())
+    build(name, &Adjustments::default())
 }
 
 /// The built-in model called `name`; with `rigid`, its armature (reflected rotor inertia)
@@ -279,11 +291,11 @@ pub fn model(name: &str) -> Result<AnyModel> {
 /// [`RobodynError::UnknownModel`] with the list of known names.
 pub fn model_with(name: &str, rigid: bool) -> Result<AnyModel> {
     let variant = if rigid { Variant::Rigid } else { Variant::Full };
-    build(name, variant, &Adjustments::default())
+    build(name, &Adjustments::variant(variant))
 }
 
-/// The built-in model called `name` in `variant`, with `adjustments` applied (after the
-/// variant).
+/// The built-in model called `name` in the variant of `adjustments`, with its parameter
+/// changes applied (after the variant).
 ///
 /// # Errors
 /// [`RobodynError::UnknownModel`] with the list of known names; an adjustment the model
@@ -291,16 +303,16 @@ pub fn model_with(name: &str, rigid: bool) -> Result<AnyModel> {
 /// [`RobodynError::DimensionMismatch`]).
 ///
 /// ```
-/// use robodyn::catalog::{Adjustments, Variant, build};
+/// use robodyn::catalog::{Adjustments, build};
 /// // The plant 20 % heavier than the published arm.
 /// let heavy = Adjustments { inertia_scale: Some(vec![1.2; 3]), ..Adjustments::default() };
-/// let plant = build("puma560-akb-mdh-3dof-wrist-locked", Variant::Full, &heavy)?;
+/// let plant = build("puma560-akb-mdh-3dof-wrist-locked", &heavy)?;
 /// assert_eq!(plant.dof(), 3);
 /// # Ok::<(), robodyn::RobodynError>(())
 /// ```
-pub fn build(name: &str, variant: Variant, adjustments: &Adjustments) -> Result<AnyModel> {
+pub fn build(name: &str, adjustments: &Adjustments) -> Result<AnyModel> {
     use puma560::{akb_mdh_3dof_wrist_locked, akb_mdh_6dof, rtb_3dof_links123, rtb_3dof_wrist_locked, rtb_6dof};
-    let rigid = variant == Variant::Rigid;
+    let rigid = adjustments.variant == Variant::Rigid;
     let explicit = |constants: AkbConstants| -> Result<AnyModel> {
         let constants = if rigid { constants.rigid() } else { constants };
         let constants = if adjustments.is_empty() {
@@ -336,16 +348,13 @@ pub fn build(name: &str, variant: Variant, adjustments: &Adjustments) -> Result<
     }
 }
 
-/// A serial chain as a catalog model, with `adjustments` applied (for URDF models).
+/// A serial chain (a URDF model, say) in the variant of `adjustments`, with its parameter
+/// changes applied.
 ///
 /// # Errors
 /// As [`build`].
-pub fn adjust_chain<const N: usize>(
-    chain: SerialChain<N>,
-    variant: Variant,
-    adjustments: &Adjustments,
-) -> Result<SerialChain<N>> {
-    let chain = if variant == Variant::Rigid {
+pub fn adjust_chain<const N: usize>(chain: SerialChain<N>, adjustments: &Adjustments) -> Result<SerialChain<N>> {
+    let chain = if adjustments.variant == Variant::Rigid {
         chain.rigid()
     } else {
         chain

@@ -144,8 +144,9 @@ fn catalog_descriptions_name_their_physical_issues() {
 #[test]
 fn closed_form_adjustments() {
     use robodyn::catalog::{Adjustments, AnyModel, Variant, build};
+    let with = |variant, adj: &Adjustments| Adjustments { variant, ..adj.clone() };
     use robodyn::models::AkbConstants;
-    let m3 = |variant, adj: &Adjustments| match build("puma560-akb-explicit", variant, adj).unwrap() {
+    let m3 = |variant, adj: &Adjustments| match build("puma560-akb-explicit", &with(variant, adj)).unwrap() {
         AnyModel::Dof3(m) => m,
         _ => unreachable!(),
     };
@@ -216,17 +217,17 @@ fn closed_form_adjustments() {
             ..Adjustments::default()
         },
     ] {
-        assert!(build("puma560-akb-explicit", Variant::Full, &adj).is_err(), "{adj:?}");
+        assert!(build("puma560-akb-explicit", &adj).is_err(), "{adj:?}");
     }
     let rotor_of_rigid = Adjustments {
         armature_scale: Some(vec![2.0; 3]),
         ..Adjustments::default()
     };
-    assert!(build("puma560-akb-explicit", Variant::Rigid, &rotor_of_rigid).is_err());
+    assert!(build("puma560-akb-explicit", &with(Variant::Rigid, &rotor_of_rigid)).is_err());
     // Link-table models take no named constants.
     let named = Adjustments {
         constants: [("i3".to_owned(), 1.0)].into_iter().collect(),
         ..Adjustments::default()
     };
-    assert!(build("puma560-rtb-6dof", Variant::Full, &named).is_err());
+    assert!(build("puma560-rtb-6dof", &named).is_err());
 }

@@ -31,6 +31,14 @@ impl ControllerSpec {
         }
     }
 
+    /// The history backend of the law's fractional operators, for laws that have them.
+    pub fn backend(&self) -> Option<fracal::Backend> {
+        match self {
+            ControllerSpec::FonftsmFtc(c) => Some(c.backend),
+            ControllerSpec::ComputedTorque(_) => None,
+        }
+    }
+
     /// Builds the controller for an `N`-joint arm with nominal model `model` and control
     /// period `ts` (s), the one place the period is given.
     ///

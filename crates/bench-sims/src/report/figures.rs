@@ -1,21 +1,12 @@
-//! The figures of the report, one SVG per paper figure and setting.
+//! The figures of the report, as the manifest declares them: one SVG per figure spec.
 
 use std::path::Path;
 
 use crate::error::{Result, io_error};
+use crate::experiment::{FigureSpec, Quantity};
 use crate::plot::{Figure, Panel, Series};
 use crate::reproduce::{ExperimentRecord, RunRecord};
-
-/// What a figure shows per joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Quantity {
-    /// `q` with the reference `q_d` dashed.
-    Tracking,
-    /// `e = q − q_d`.
-    Error,
-    /// Commanded `τ`.
-    Torque,
-}
+use crate::trace::Signal;
 
 /// A written figure: its file name (relative to the output directory) and caption.
 #[derive(Debug, Clone)]
@@ -27,47 +18,51 @@ pub struct FigureFile {
 }
 
 fn legend(run: &RunRecord) -> String {
-    match run.trace.metrics.diverged_at {
+    match run.metrics().diverged_at {
         Some(t) => format!("{} (diverged at {:.4} s)", run.label, t),
         None => run.label.clone(),
     }
 }
 
 fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
-    let dof = runs.first().map_or(0, |r| r.trace.dof());
-    let any_stable = runs.iter().any(|r| !r.trace.metrics.diverged);
+    let dof = runs.iter().find_map(|r| r.envelope.as_ref()).map_or(0, |e| e.dof());
+    let any_stable = runs.iter().any(|r| !r.metrics().diverged);
+    let signal = match what {
+        Quantity::Tracking => Signal::Q,
+        Quantity::Torque => Signal::Tau,
+        Quantity::Error | Quantity::SamplingSummary => Signal::E,
+    };
     let panels = (0..dof)
         .map(|j| {
             let mut series: Vec<Series> = runs
                 .iter()
-                .map(|r| {
-                    let y = match what {
-                        Quantity::Tracking => r.trace.q[j].clone(),
-                        Quantity::Error => r.trace.error(j),
-                        Quantity::Torque => r.trace.tau[j].clone(),
-                    };
+                .filter_map(|r| {
+                    let data = r.envelope.as_ref()?.series(signal, j)?;
                     // Diverged runs are cut where they leave the scale of the stable ones.
-                    let diverged = r.trace.metrics.diverged;
-                    let mut s = Series::line(legend(r), r.trace.t.clone(), y);
+                    let diverged = r.metrics().diverged;
+                    let mut s = Series::line(legend(r), data.t.clone(), data.y.clone());
                     s.fit = !(diverged && any_stable);
                     if !s.fit {
                         s.label.push_str(", cut where it leaves the scale");
                     }
-                    s
+                    Some(s)
                 })
                 .collect();
             if what == Quantity::Tracking {
-                if let Some(longest) = runs.iter().max_by_key(|r| r.trace.t.len()) {
-                    let mut reference =
-                        Series::line("reference q_d", longest.trace.t.clone(), longest.trace.q_ref[j].clone());
+                let longest = runs
+                    .iter()
+                    .filter_map(|r| r.envelope.as_ref()?.series(Signal::QRef, j))
+                    .max_by_key(|s| s.t.len());
+                if let Some(r) = longest {
+                    let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone());
                     reference.dashed = true;
                     series.push(reference);
                 }
             }
             let y_label = match what {
                 Quantity::Tracking => format!("q{} (rad)", j + 1),
-                Quantity::Error => format!("e{} = q{} − qd{} (rad)", j + 1, j + 1, j + 1),
                 Quantity::Torque => format!("τ{} (N·m)", j + 1),
+                _ => format!("e{} = q{} − qd{} (rad)", j + 1, j + 1, j + 1),
             };
             Panel {
                 y_label,
@@ -84,69 +79,18 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
     }
 }
 
-struct Writer<'a> {
-    out: &'a Path,
-    files: Vec<FigureFile>,
-}
-
-impl Writer<'_> {
-    fn write(&mut self, name: &str, caption: String, figure: &Figure) -> Result<()> {
-        let rel = format!("figures/{name}.svg");
-        figure.write_svg(&self.out.join(&rel))?;
-        self.files.push(FigureFile { file: rel, caption });
-        Ok(())
-    }
-
-    fn paper_figures(
-        &mut self,
-        rec: &ExperimentRecord,
-        runs: &[&RunRecord],
-        figs: &[(u8, Quantity)],
-        setting: &str,
-    ) -> Result<()> {
-        for &(n, what) in figs {
-            let noun = match what {
-                Quantity::Tracking => "position tracking",
-                Quantity::Error => "tracking error",
-                Quantity::Torque => "control input",
-            };
-            let title = format!("Figure {n} ({setting}): {noun}, {}", rec.experiment.id);
-            let caption = format!("Figure {n}, {noun} — {setting} (experiment `{}`).", rec.experiment.id);
-            self.write(
-                &format!("fig{n}_{}", rec.experiment.id),
-                caption,
-                &joint_figure(title, runs, what),
-            )?;
-        }
-        Ok(())
-    }
-}
-
-fn pick<'a>(rec: &'a ExperimentRecord, labels: &[&str]) -> Vec<&'a RunRecord> {
-    rec.runs
+fn sampling_figure(runs: &[&RunRecord]) -> Figure {
+    let ts: Vec<f64> = runs.iter().map(|r| r.scenario().simulation.ts).collect();
+    let horizon = runs.first().map_or(0.0, |r| r.scenario().simulation.horizon);
+    let reached: Vec<f64> = runs
         .iter()
-        .filter(|r| labels.is_empty() || labels.contains(&r.label.as_str()))
-        .collect()
-}
-
-fn pick_containing<'a>(rec: &'a ExperimentRecord, needle: &str) -> Vec<&'a RunRecord> {
-    rec.runs.iter().filter(|r| r.label.contains(needle)).collect()
-}
-
-fn sampling_figure(rec: &ExperimentRecord) -> Figure {
-    let ts: Vec<f64> = rec.runs.iter().map(|r| r.scenario.ts).collect();
-    let horizon = rec.runs.first().map_or(0.0, |r| r.scenario.horizon);
-    let reached: Vec<f64> = rec
-        .runs
-        .iter()
-        .map(|r| r.trace.metrics.diverged_at.unwrap_or(horizon))
+        .map(|r| r.metrics().diverged_at.unwrap_or(horizon))
         .collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let rmse: Vec<f64> = rec.runs.iter().map(|r| mean(&r.trace.metrics.rmse)).collect();
-    let peak: Vec<f64> = rec
-        .runs
+    let rmse: Vec<f64> = runs.iter().map(|r| mean(&r.metrics().rmse)).collect();
+    let peak: Vec<f64> = runs
         .iter()
-        .map(|r| r.trace.metrics.peak_torque.iter().copied().fold(0.0, f64::max))
+        .map(|r| r.metrics().peak_torque.iter().copied().fold(0.0, f64::max))
         .collect();
     let points = |label: &str, y: Vec<f64>| {
         let mut s = Series::line(label, ts.clone(), y);
@@ -154,7 +98,7 @@ fn sampling_figure(rec: &ExperimentRecord) -> Figure {
         s
     };
     Figure {
-        title: format!("Sampling study: α = 0.1 from q(0) = −π/16, h = Ts/10, {horizon} s"),
+        title: format!("Sampling study: time reached, RMSE and peak torque against Ts ({horizon} s runs)"),
         x_label: "control period Ts (s)".into(),
         log_x: true,
         panels: vec![
@@ -177,84 +121,57 @@ fn sampling_figure(rec: &ExperimentRecord) -> Figure {
     }
 }
 
+fn noun(q: Quantity) -> &'static str {
+    match q {
+        Quantity::Tracking => "position tracking",
+        Quantity::Error => "tracking error",
+        Quantity::Torque => "control input",
+        Quantity::SamplingSummary => "divergence time, RMSE and peak torque against the control period",
+    }
+}
+
+fn figure_of(rec: &ExperimentRecord, spec: &FigureSpec) -> (Figure, String) {
+    let runs: Vec<&RunRecord> = rec
+        .runs
+        .iter()
+        .filter(|r| spec.runs.is_empty() || spec.runs.contains(&r.label))
+        .collect();
+    let id = rec.experiment.id();
+    let what = noun(spec.show);
+    let (title, caption) = match spec.paper_figure {
+        Some(n) => (
+            format!("Figure {n} ({}): {what}, {id}", spec.setting),
+            format!("Figure {n}, {what} — {} (experiment `{id}`).", spec.setting),
+        ),
+        None => (
+            format!("{id}: {what}"),
+            format!("{} — {what} (experiment `{id}`).", spec.setting),
+        ),
+    };
+    let figure = match spec.show {
+        Quantity::SamplingSummary => sampling_figure(&runs),
+        q => joint_figure(title, &runs, q),
+    };
+    (figure, caption)
+}
+
 /// Writes every figure into `out/figures/` and returns them per experiment id.
 ///
 /// # Errors
 /// An I/O or plotting failure, naming the file.
-pub fn write_figures(records: &[ExperimentRecord], out: &Path) -> Result<Vec<(&'static str, Vec<FigureFile>)>> {
+pub fn write_figures(records: &[ExperimentRecord], out: &Path) -> Result<Vec<(String, Vec<FigureFile>)>> {
     let dir = out.join("figures");
     std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
     let mut all = Vec::new();
-    use Quantity::{Error, Torque, Tracking};
     for rec in records {
-        let mut w = Writer { out, files: Vec::new() };
-        let paper = "paper setting";
-        let nearest = "nearest non-diverging setting: started on the reference, e(0) = 0";
-        match rec.experiment.id {
-            "alpha_sweep" => w.paper_figures(rec, &pick(rec, &[]), &[(1, Error), (2, Torque)], paper)?,
-            "initial_conditions" => w.paper_figures(rec, &pick(rec, &[]), &[(3, Tracking), (4, Error)], paper)?,
-            "faults" => w.paper_figures(rec, &pick(rec, &[]), &[(7, Tracking), (8, Error), (9, Torque)], paper)?,
-            "zero_initial_error" => {
-                let sweep = pick(rec, &["alpha=0.1", "alpha=0.3", "alpha=0.6"]);
-                w.paper_figures(rec, &sweep, &[(1, Error), (2, Torque)], nearest)?;
-                w.paper_figures(rec, &pick(rec, &["alpha=0.1"]), &[(3, Tracking), (4, Error)], nearest)?;
-                w.paper_figures(
-                    rec,
-                    &pick(rec, &["alpha=0.1+faults"]),
-                    &[(7, Tracking), (8, Error), (9, Torque)],
-                    nearest,
-                )?;
-            }
-            "sampling_study" => {
-                w.write(
-                    "sampling_study",
-                    "Divergence time, RMSE and peak torque against the control period.".into(),
-                    &sampling_figure(rec),
-                )?;
-                let title = "Sampling study: tracking error at each control period".to_owned();
-                w.write(
-                    "sampling_study_error",
-                    "Tracking error of each run of the sampling study.".into(),
-                    &joint_figure(title, &pick(rec, &[]), Error),
-                )?;
-            }
-            "readings" => {
-                for (suffix, runs) in [
-                    ("paper_ic", pick_containing(rec, "q0=")),
-                    ("zero_ic", pick_containing(rec, "e(0)=0")),
-                ] {
-                    let title = format!("Readings of eqs. (14) and (19), α = 0.1 ({suffix}): tracking error");
-                    let caption = format!(
-                        "Tracking error under each reading ({}).",
-                        if suffix == "paper_ic" {
-                            "q(0) = −π/16"
-                        } else {
-                            "e(0) = 0"
-                        }
-                    );
-                    w.write(
-                        &format!("readings_{suffix}_error"),
-                        caption,
-                        &joint_figure(title, &runs, Error),
-                    )?;
-                }
-            }
-            id => {
-                let title = format!("{}: tracking error", rec.experiment.id);
-                w.write(
-                    &format!("{id}_error"),
-                    format!("Tracking error, experiment `{id}`."),
-                    &joint_figure(title, &pick(rec, &[]), Error),
-                )?;
-                let title = format!("{}: control input", rec.experiment.id);
-                w.write(
-                    &format!("{id}_torque"),
-                    format!("Control input, experiment `{id}`."),
-                    &joint_figure(title, &pick(rec, &[]), Torque),
-                )?;
-            }
+        let mut files = Vec::new();
+        for spec in rec.experiment.figures() {
+            let (figure, caption) = figure_of(rec, &spec);
+            let file = format!("figures/{}.svg", crate::reproduce::file_stem(&spec.name));
+            figure.write_svg(&out.join(&file))?;
+            files.push(FigureFile { file, caption });
         }
-        all.push((rec.experiment.id, w.files));
+        all.push((rec.experiment.id().to_owned(), files));
     }
     Ok(all)
 }

@@ -1,36 +1,33 @@
-//! `metrics.json`: every run's metrics, settings and diagnostics.
+//! `metrics.json`: every run's metrics, settings (its whole scenario) and diagnostics, keyed
+//! by experiment and run label.
 
 use serde_json::{Map, Value, json};
 
 use crate::reproduce::{ExperimentRecord, RunRecord};
 
 fn run_json(run: &RunRecord) -> Value {
-    let m = &run.trace.metrics;
-    let mut obj = match serde_json::to_value(m) {
+    let r = &run.result;
+    let mut obj = match serde_json::to_value(&r.metrics) {
         Ok(Value::Object(o)) => o,
         _ => Map::new(),
     };
-    let mut settings = match serde_json::to_value(&run.scenario) {
-        Ok(Value::Object(o)) => o,
-        _ => Map::new(),
-    };
-    settings.insert("integrator".into(), json!("rk4-fixed-step, zero-order hold"));
-    settings.insert(
-        "fractional".into(),
-        json!({"method": "grunwald-letnikov", "backend": "full"}),
+    obj.insert("id".into(), json!(r.id.to_string()));
+    obj.insert(
+        "settings".into(),
+        serde_json::to_value(&r.scenario).unwrap_or(Value::Null),
     );
-    obj.insert("settings".into(), Value::Object(settings));
-    obj.insert("estimate_names".into(), json!(run.trace.estimate_names));
+    obj.insert("controller".into(), json!(r.controller));
+    obj.insert("estimate_names".into(), json!(r.estimate_names));
     obj.insert(
         "diagnostics".into(),
         json!({
-            "initial_surface": run.trace.initial_surface(),
-            "estimates_after_first_sample": run.trace.estimates_after_first_sample(),
-            "divergence": run.trace.divergence.as_ref().map(|d| json!({
-                "t": d.t, "reason": d.reason, "q": d.q, "qd": d.qd,
-            })),
-            "samples": run.trace.t.len(),
-            "wall_time_s": run.elapsed.as_secs_f64(),
+            "initial_surface": r.diagnostics.initial_surface,
+            "estimates_after_first_sample": r.diagnostics.estimates_after_first_sample,
+            "peak_acceleration_early": r.diagnostics.peak_acceleration_early,
+            "divergence": r.divergence,
+            "samples": r.diagnostics.samples,
+            "wall_time_s": r.provenance.wall_time_s,
+            "warnings": r.warnings,
         }),
     );
     obj.insert(
@@ -54,10 +51,11 @@ pub fn metrics_document(records: &[ExperimentRecord]) -> Value {
         .map(|rec| {
             let runs: Map<String, Value> = rec.runs.iter().map(|r| (r.label.clone(), run_json(r))).collect();
             (
-                rec.experiment.id.to_owned(),
+                rec.experiment.id().to_owned(),
                 json!({
-                    "title": rec.experiment.title,
-                    "paper": rec.experiment.paper,
+                    "title": rec.experiment.spec.title,
+                    "paper": rec.experiment.spec.paper,
+                    "kind": rec.experiment.spec.kind,
                     "runs": runs,
                 }),
             )

@@ -3,9 +3,13 @@
 
 use std::fmt::Write;
 
+use smc_ftc::ControllerSpec;
+
 use super::figures::FigureFile;
+use crate::experiment::ExperimentKind;
 use crate::metrics::Metrics;
 use crate::reproduce::{ExperimentRecord, HALVING_TOLERANCE, RunRecord};
+use crate::scenario::{Scenario, TrajectorySpec, UncertaintySpec};
 
 /// A table cell: pipes escaped.
 fn cell(s: &str) -> String {
@@ -42,78 +46,161 @@ fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(0.0, f64::max)
 }
 
-/// How the runs' fractional operators were computed, e.g. "GrunwaldLetnikov with the Soe …".
-fn fractional_description(records: &[ExperimentRecord]) -> String {
-    let mut kinds: Vec<String> = Vec::new();
-    for r in records
+/// The runs of every experiment except those of `skip`.
+fn runs_except(records: &[ExperimentRecord], skip: ExperimentKind) -> impl Iterator<Item = &RunRecord> {
+    records
         .iter()
-        .filter(|e| e.experiment.id != "backends")
+        .filter(move |e| e.experiment.spec.kind != skip)
         .flat_map(|e| e.runs.iter())
-    {
-        let k = match r.scenario.fractional_backend {
-            fracal::Backend::Full => "the full history (exact direct sum)".to_owned(),
-            fracal::Backend::Soe { tolerance, window } => {
-                format!(
-                    "the sum-of-exponentials history (relative tolerance {tolerance:e} on the weights, {window} recent samples exact)"
-                )
+}
+
+/// Every distinct value of `f` over `runs`, in order of appearance.
+fn distinct<'a>(runs: impl Iterator<Item = &'a RunRecord>, f: impl Fn(&Scenario) -> Option<String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in runs {
+        if let Some(v) = f(r.scenario()) {
+            if !out.contains(&v) {
+                out.push(v);
             }
-            other => format!("{other:?}"),
-        };
-        let k = format!("{:?} with {k}", r.scenario.fractional_method);
-        if !kinds.contains(&k) {
-            kinds.push(k);
         }
     }
-    kinds.join("; ")
+    out
+}
+
+fn fractional(s: &Scenario) -> Option<String> {
+    let ControllerSpec::FonftsmFtc(c) = &s.controller else {
+        return None;
+    };
+    let history = match c.backend {
+        fracal::Backend::Full { capacity } => format!("the full history (exact direct sum, capacity {capacity})"),
+        fracal::Backend::Soe {
+            tolerance,
+            window,
+            horizon,
+        } => format!(
+            "the sum-of-exponentials history (relative tolerance {tolerance:e} on the weights up to lag {horizon}, {window} recent samples exact)"
+        ),
+        other => format!("{other:?}"),
+    };
+    Some(format!("{:?} with {history}", c.method))
+}
+
+fn gains(s: &Scenario) -> Option<String> {
+    let ControllerSpec::FonftsmFtc(c) = &s.controller else {
+        return None;
+    };
+    let g = |x: &smc_ftc::Gain| match x {
+        smc_ftc::Gain::Uniform(v) => format!("{v} I"),
+        smc_ftc::Gain::PerJoint(v) => format!("diag{v:?}"),
+    };
+    Some(format!(
+        "k1 = {}, k2 = {}, r = l/q = {}, φ = {}, K = {}, μ = {}, Γ = {:?}, β̂(0) = {:?}",
+        g(&c.k1),
+        g(&c.k2),
+        c.r,
+        c.phi,
+        g(&c.k),
+        c.mu,
+        c.gamma,
+        c.beta_init
+    ))
+}
+
+fn model_of(s: &Scenario) -> Option<String> {
+    let name = s.model.name.as_deref()?;
+    let d = robodyn::catalog::MODELS
+        .iter()
+        .find(|i| i.name == name)
+        .map_or("", |i| i.description);
+    Some(format!("`{name}` ({d})"))
+}
+
+fn loop_of(s: &Scenario) -> Option<String> {
+    let h = s.simulation.integrator.build(s.simulation.ts).ok()?.step();
+    Some(format!(
+        "h = {} ms, bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
+        h * 1e3,
+        s.simulation.bounds.q,
+        s.simulation.bounds.qd
+    ))
+}
+
+fn trajectory_of(s: &Scenario) -> Option<String> {
+    Some(match &s.trajectory {
+        TrajectorySpec::Paper { time_scale } => format!(
+            "the paper's q_d = [cos(ωt) − 1, cos(ωt + π/2), sin(ωt + π/2) − 1] with ω = {} rad/s ({time_scale:?})",
+            time_scale.omega()
+        ),
+        other => format!("{other:?}"),
+    })
+}
+
+fn uncertainty_of(s: &Scenario) -> Option<String> {
+    Some(match &s.uncertainty {
+        UncertaintySpec::None => "none".to_owned(),
+        UncertaintySpec::Section61 {
+            viscous,
+            position_amplitude,
+            position_frequency,
+            load_amplitude,
+        } => format!(
+            "F_i = b_i q̇_i + a_i sin(ω_i q_i), W_i = w_i sin(q̇_i) with b = {viscous:?}, a = {position_amplitude:?}, \
+             ω = {position_frequency:?}, w = {load_amplitude:?}"
+        ),
+    })
 }
 
 fn setup(out: &mut String, records: &[ExperimentRecord]) {
-    let mut models: Vec<&str> = Vec::new();
-    for r in records
-        .iter()
-        .filter(|e| e.experiment.id != "models")
-        .flat_map(|e| e.runs.iter())
-    {
-        if !models.contains(&r.scenario.model.as_str()) {
-            models.push(&r.scenario.model);
-        }
-    }
-    let described: Vec<String> = models
-        .iter()
-        .map(|m| {
-            let d = robodyn::catalog::MODELS
-                .iter()
-                .find(|i| i.name == *m)
-                .map_or("", |i| i.description);
-            format!("`{m}` ({d})")
-        })
-        .collect();
+    let list = |v: Vec<String>| v.join("; ");
+    let paper = || runs_except(records, ExperimentKind::Models);
     let _ = writeln!(
         out,
-        "Plant and nominal model of every run except the `models` experiment: {}.\n\n\
-         Fractional operators of every run except the `backends` experiment: {}. The `backends` experiment \
-         shows the full and SOE histories give the same metrics.\n",
-        described.join("; "),
-        fractional_description(records)
-    );
-    out.push_str(
         "## Setup\n\n\
-         - **Plant**: see above, plus the §6.1 friction F and load W as printed; the controller's nominal \
-         model is the same model without F and W.\n\
-         - **Controller**: FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them, §6.2 gains: \
-         k1 = 1800 I, k2 = 200 I, r = l/q = 1.05, φ = 1.5, K = 10 I, μ = 0.9, Γ0 = Γ1 = Γχ = 5, \
-         β̂(0) = 1. D^α and D^−α are streaming operators at the control period (see above for \
-         the method and history); the estimates are integrated by explicit Euler.\n\
-         - **Loop**: the controller samples every Ts (default 1 ms) and its torque is held \
-         (zero-order hold); the plant is integrated by fixed-step RK4 with h = Ts/10 (default \
-         0.1 ms), with steps ending at fault onsets. A run diverges when the state is NaN/Inf, \
-         |q_i| > 4π rad or |q̇_i| > 1000 rad/s; it then stops and keeps its metrics so far.\n\
-         - **Reference**: q_d = [cos(πt/5) − 1, cos(πt/5 + π/2), sin(πt/5 + π/2) − 1].\n\
+         Every setting below is read from the runs' scenarios (`settings` in `metrics.json`); the shipped \
+         scenario files are in `scenarios/paper/`.\n\n\
+         - **Plant and nominal model** (all experiments but `models`): {}. The controller's nominal model is the \
+         same model; it does not know the friction and load.\n\
+         - **Friction and load**: {}.\n\
+         - **Controller gains** (FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them): {}. The estimates \
+         are integrated by explicit Euler at the control period.\n\
+         - **Fractional operators** (all experiments but `backends`): {}. The `backends` experiment shows the \
+         full and SOE histories give the same metrics.\n\
+         - **Loop**: the controller samples every Ts and its torque is held (zero-order hold); the plant is \
+         integrated by fixed-step RK4 with steps ending at fault onsets: {}. A run diverges when the state is \
+         NaN/Inf or leaves the bounds, or the controller's numbers blow up; it then stops and keeps its metrics \
+         so far.\n\
+         - **Reference**: {}.\n\
          - **Metrics** (per joint, at the control samples): RMSE over the run and over t ≥ 2 s, \
          max |e| over t ≥ 2 s, IAE = Σ|e|Ts, ITAE = Σ t|e|Ts, peak |τ|, control total variation \
-         Σ|τ_k − τ_{k−1}|, final estimates (β̂0, β̂1, β̂χ). Units: rad, s, N·m. A windowed metric \
-         is '—' when the run did not reach the window.\n\n",
+         Σ|τ_k − τ_{{k−1}}|, final estimates (β̂0, β̂1, β̂χ). Units: rad, s, N·m. A windowed metric \
+         is '—' when the run did not reach the window.\n",
+        list(distinct(paper(), model_of)),
+        list(distinct(paper(), uncertainty_of)),
+        list(distinct(paper(), gains)),
+        list(distinct(runs_except(records, ExperimentKind::Backends), fractional)),
+        list(distinct(paper(), loop_of)),
+        list(distinct(paper(), trajectory_of)),
     );
+    let mut warnings: Vec<&String> = Vec::new();
+    for w in records
+        .iter()
+        .flat_map(|e| e.runs.iter())
+        .flat_map(|r| r.result.warnings.iter())
+    {
+        if !warnings.contains(&w) {
+            warnings.push(w);
+        }
+    }
+    if !warnings.is_empty() {
+        let _ = writeln!(
+            out,
+            "Model warnings (physically impossible parameters, computed regardless):\n"
+        );
+        for w in warnings {
+            let _ = writeln!(out, "- {w}");
+        }
+        out.push('\n');
+    }
 }
 
 fn readings(out: &mut String) {
@@ -138,7 +225,7 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
         .iter()
         .flat_map(|e| e.runs.iter().map(move |r| (e, r)))
         .collect();
-    let diverged: Vec<_> = all.iter().filter(|(_, r)| r.trace.metrics.diverged).collect();
+    let diverged: Vec<_> = all.iter().filter(|(_, r)| r.metrics().diverged).collect();
     let _ = writeln!(
         out,
         "## Which runs diverged, when and why\n\n{} of {} runs diverged. For each: the time, what was detected, the \
@@ -150,18 +237,21 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
     );
     out.push_str("| experiment | run | diverged at (s) | detected | S(0) | β̂ after 1st sample | peak \\|q̈\\|, first 5 ms (rad/s²) | peak \\|τ\\| (N·m) | β̂ at the end |\n|---|---|---|---|---|---|---|---|---|\n");
     for (e, r) in &diverged {
-        let m = &r.trace.metrics;
-        let d = r.trace.divergence.as_ref();
+        let m = r.metrics();
+        let d = r.result.divergence.as_ref();
+        let diag = &r.result.diagnostics;
         let _ = writeln!(
             out,
             "| {} | {} | {:.4} | {} | {} | {} | {} | {} | {} |",
-            e.experiment.id,
+            e.experiment.id(),
             cell(&r.label),
             m.diverged_at.unwrap_or(f64::NAN),
             cell(d.map_or("", |d| d.reason.as_str())),
-            r.trace.initial_surface().map_or("—".into(), |s| list(&s)),
-            r.trace.estimates_after_first_sample().map_or("—".into(), |s| list(&s)),
-            r.trace.peak_acceleration(5e-3).map_or("—".into(), e3),
+            diag.initial_surface.as_ref().map_or("—".into(), |s| list(s)),
+            diag.estimates_after_first_sample
+                .as_ref()
+                .map_or("—".into(), |s| list(s)),
+            diag.peak_acceleration_early.map_or("—".into(), e3),
             list(&m.peak_torque),
             list(&m.final_estimates),
         );
@@ -176,7 +266,7 @@ fn opt(v: Option<&Vec<f64>>, j: usize) -> String {
 fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
     out.push_str("| run | joint | RMSE | RMSE t≥2 s | max\\|e\\| t≥2 s | IAE | ITAE | peak \\|τ\\| | TV(τ) | end |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &rec.runs {
-        let m = &r.trace.metrics;
+        let m = r.metrics();
         for j in 0..m.rmse.len() {
             let end = if j == 0 {
                 match m.diverged_at {
@@ -205,8 +295,8 @@ fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
     let est: Vec<String> = rec
         .runs
         .iter()
-        .filter(|r| !r.trace.metrics.final_estimates.is_empty())
-        .map(|r| format!("{}: {}", r.label, list(&r.trace.metrics.final_estimates)))
+        .filter(|r| !r.metrics().final_estimates.is_empty())
+        .map(|r| format!("{}: {}", r.label, list(&r.metrics().final_estimates)))
         .collect();
     if !est.is_empty() {
         let _ = writeln!(out, "\nFinal estimates (β̂0, β̂1, β̂χ): {}.\n", est.join("; "));
@@ -236,7 +326,7 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
     for e in records {
         for r in &e.runs {
             let Some(h) = &r.halving else { continue };
-            let _ = write!(out, "| {} | {} |", e.experiment.id, cell(&r.label));
+            let _ = write!(out, "| {} | {} |", e.experiment.id(), cell(&r.label));
             for name in names {
                 let c = h.changes.iter().find(|(n, _)| *n == name).map(|(_, c)| *c);
                 let _ = match c {
@@ -269,7 +359,7 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
                 let _ = writeln!(
                     out,
                     "| {} | {} | {} | {} | {} | {:.2} | {} | {:+.2} % |",
-                    e.experiment.id,
+                    e.experiment.id(),
                     cell(&r.label),
                     c.metric,
                     c.joint + 1,
@@ -284,36 +374,49 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
     out.push('\n');
 }
 
+/// The fractional order of a run's controller, if it has one.
+fn alpha(r: &RunRecord) -> Option<f64> {
+    match &r.scenario().controller {
+        ControllerSpec::FonftsmFtc(c) => Some(c.alpha),
+        _ => None,
+    }
+}
+
 /// Compares the α runs of the non-diverging setting metric by metric.
 fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
     out.push_str("## Is α = 0.1 the best order?\n\n");
-    let paper = records.iter().find(|e| e.experiment.id == "alpha_sweep");
-    if let Some(p) = paper {
+    let of_kind = |k| records.iter().find(|e| e.experiment.spec.kind == k);
+    if let Some(p) = of_kind(ExperimentKind::AlphaSweep) {
         let times: Vec<String> = p
             .runs
             .iter()
-            .map(|r| match r.trace.metrics.diverged_at {
+            .map(|r| match r.metrics().diverged_at {
                 Some(t) => format!("{} diverges at {:.4} s", r.label, t),
                 None => format!("{} does not diverge", r.label),
             })
             .collect();
         let _ = writeln!(
             out,
-            "In the paper's setting (q(0) = −π/16, 1 ms): {}.\n",
+            "In the paper's setting (experiment `{}`): {}.\n",
+            p.experiment.id(),
             times.join("; ")
         );
     }
-    let Some(zero) = records.iter().find(|e| e.experiment.id == "zero_initial_error") else {
+    let Some(zero) = of_kind(ExperimentKind::ZeroInitialError) else {
         return;
     };
-    let sweep: Vec<&RunRecord> = zero.runs.iter().filter(|r| r.scenario.faults.is_empty()).collect();
-    let stable: Vec<&RunRecord> = sweep.iter().copied().filter(|r| !r.trace.metrics.diverged).collect();
-    for r in sweep.iter().filter(|r| r.trace.metrics.diverged) {
+    let sweep: Vec<&RunRecord> = zero
+        .runs
+        .iter()
+        .filter(|r| r.scenario().faults.is_empty() && alpha(r).is_some())
+        .collect();
+    let stable: Vec<&RunRecord> = sweep.iter().copied().filter(|r| !r.metrics().diverged).collect();
+    for r in sweep.iter().filter(|r| r.metrics().diverged) {
         let _ = writeln!(
             out,
             "Started on the reference (e(0) = 0), {} diverges at {:.4} s.",
             r.label,
-            r.trace.metrics.diverged_at.unwrap_or(f64::NAN)
+            r.metrics().diverged_at.unwrap_or(f64::NAN)
         );
     }
     if stable.is_empty() {
@@ -326,10 +429,10 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
     out.push_str(" lowest |\n|---|");
     out.push_str(&"---|".repeat(stable.len() + 1));
     out.push('\n');
-    let names: Vec<&'static str> = stable[0].trace.metrics.named().into_iter().map(|(n, _)| n).collect();
+    let names: Vec<&'static str> = stable[0].metrics().named().into_iter().map(|(n, _)| n).collect();
     let mut wins = vec![0usize; stable.len()];
     for name in names {
-        let values: Vec<f64> = stable.iter().map(|r| metric_mean(&r.trace.metrics, name)).collect();
+        let values: Vec<f64> = stable.iter().map(|r| metric_mean(r.metrics(), name)).collect();
         let best = values
             .iter()
             .enumerate()
@@ -347,12 +450,13 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
         .zip(&wins)
         .map(|(r, w)| format!("{} lowest in {w}", r.label))
         .collect();
+    let is_tenth = |r: &RunRecord| alpha(r).is_some_and(|a| (a - 0.1).abs() < 1e-12);
     let _ = writeln!(
         out,
         "\nCount of metrics: {}. The paper's claim that α = 0.1 is best {}.\n",
         verdict.join(", "),
         match stable.iter().zip(&wins).max_by_key(|(_, w)| **w) {
-            Some((r, _)) if r.label == "alpha=0.1" && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
+            Some((r, _)) if is_tenth(r) && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
                 "holds here in the count of metrics, in this non-paper setting only".to_owned(),
             Some((r, _)) => format!(
                 "does not hold as a clear win here: {} wins the most metrics (or ties)",
@@ -368,24 +472,31 @@ fn max_wins(w: &[usize]) -> usize {
 }
 
 fn metric_mean(m: &Metrics, name: &str) -> f64 {
-    m.named()
-        .into_iter()
-        .find(|(n, _)| *n == name)
-        .map_or(f64::NAN, |(_, v)| mean(v))
+    m.get(name).map_or(f64::NAN, mean)
 }
 
 fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
-    let Some(rec) = records.iter().find(|e| e.experiment.id == "sampling_study") else {
+    let Some(rec) = records
+        .iter()
+        .find(|e| e.experiment.spec.kind == ExperimentKind::SamplingStudy)
+    else {
         return;
     };
-    out.push_str("## Where the method works: control period\n\n| Ts (ms) | h (ms) | diverged at (s) | RMSE mean (rad) | peak \\|τ\\| (N·m) | max\\|e\\| t≥2 s (rad) |\n|---|---|---|---|---|---|\n");
+    let _ = writeln!(
+        out,
+        "## Where the method works: control period (experiment `{}`)\n\n| run | Ts (ms) | h (ms) | diverged at (s) | RMSE mean (rad) | peak \\|τ\\| (N·m) | max\\|e\\| t≥2 s (rad) |\n|---|---|---|---|---|---|---|",
+        rec.experiment.id()
+    );
     for r in &rec.runs {
-        let m = &r.trace.metrics;
+        let m = r.metrics();
+        let sim = &r.scenario().simulation;
+        let h = sim.integrator.build(sim.ts).map_or(f64::NAN, |i| i.step());
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} |",
-            r.scenario.ts * 1e3,
-            r.scenario.h * 1e3,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            cell(&r.label),
+            sim.ts * 1e3,
+            h * 1e3,
             m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
             e3(mean(&m.rmse)),
             e3(max(&m.peak_torque)),
@@ -395,35 +506,64 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     out.push('\n');
 }
 
-/// Full history against SOE history: the largest relative difference of any metric.
+/// The scenario with its fractional backend replaced by a marker, to pair runs that differ
+/// only in the backend.
+fn without_backend(s: &Scenario) -> Scenario {
+    let mut s = s.clone();
+    if let ControllerSpec::FonftsmFtc(c) = &mut s.controller {
+        c.backend = fracal::Backend::ShortMemory { window: 1 };
+    }
+    s
+}
+
+/// Full history against SOE history: the largest relative difference of any metric, for
+/// every pair of runs whose scenarios differ only in the backend.
 fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
-    let Some(rec) = records.iter().find(|e| e.experiment.id == "backends") else {
+    let Some(rec) = records
+        .iter()
+        .find(|e| e.experiment.spec.kind == ExperimentKind::Backends)
+    else {
         return;
     };
-    out.push_str(
-        "## Full history against sum-of-exponentials history\n\n| run | largest relative difference of any metric (full vs SOE) | in metric |\n|---|---|---|\n",
+    let _ = writeln!(
+        out,
+        "## Full history against sum-of-exponentials history (experiment `{}`)\n\n| full-history run | SOE run | largest relative difference of any metric | in metric |\n|---|---|---|---|",
+        rec.experiment.id()
     );
-    for full in rec.runs.iter().filter(|r| r.label.ends_with(",full")) {
-        let stem = full.label.trim_end_matches(",full");
-        let Some(soe) = rec.runs.iter().find(|r| r.label == format!("{stem},soe")) else {
-            continue;
-        };
-        let check = crate::reproduce::HalvingCheck::compare(&full.trace.metrics, &soe.trace.metrics);
-        let (name, worst) = check.worst().unwrap_or(("—", 0.0));
-        let _ = writeln!(out, "| {} | {} | {} |", cell(stem), e3(worst), name);
+    let backend = |r: &RunRecord| r.scenario().controller.backend();
+    for full in rec
+        .runs
+        .iter()
+        .filter(|r| matches!(backend(r), Some(fracal::Backend::Full { .. })))
+    {
+        let base = without_backend(full.scenario());
+        for soe in rec.runs.iter().filter(|r| {
+            matches!(backend(r), Some(fracal::Backend::Soe { .. })) && without_backend(r.scenario()) == base
+        }) {
+            let check = crate::reproduce::HalvingCheck::compare(full.metrics(), soe.metrics());
+            let (name, worst) = check.worst().unwrap_or(("—", 0.0));
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} |",
+                cell(&full.label),
+                cell(&soe.label),
+                e3(worst),
+                name
+            );
+        }
     }
     out.push('\n');
 }
 
 /// The whole report.
-pub fn report_markdown(records: &[ExperimentRecord], figures: &[(&'static str, Vec<FigureFile>)]) -> String {
+pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<FigureFile>)]) -> String {
     let mut out = String::new();
     out.push_str(
         "# FONFTSM-FTC: reproduction of the paper's Section 6\n\n\
          Generated by `cargo xtask reproduce`. Every number and figure below was computed in this run by \
          the workspace's dynamics (`robodyn`), fractional operators (`fracal`), fault models (`faults`), \
-         controller (`smc-ftc`) and harness (`bench-sims`); the raw numbers are in `metrics.json` and the \
-         traces in `traces/`.\n\n",
+         controller (`smc-ftc`) and harness (`bench-sims`); the raw numbers are in `metrics.json` (and one \
+         result per line in `results.jsonl`).\n\n",
     );
     setup(&mut out, records);
     backends_section(&mut out, records);
@@ -436,14 +576,16 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(&'static str, V
         let _ = writeln!(
             out,
             "### `{}`: {}\n\nReproduces: {}.\n",
-            rec.experiment.id, rec.experiment.title, rec.experiment.paper
+            rec.experiment.id(),
+            rec.experiment.spec.title,
+            rec.experiment.spec.paper
         );
-        if let Some((_, files)) = figures.iter().find(|(id, _)| *id == rec.experiment.id) {
+        if let Some((_, files)) = figures.iter().find(|(id, _)| id == rec.experiment.id()) {
             for f in files {
                 let _ = writeln!(out, "![{}]({})\n\n*{}*\n", f.caption, f.file, f.caption);
             }
         }
-        let diverged = rec.runs.iter().filter(|r| r.trace.metrics.diverged).count();
+        let diverged = rec.runs.iter().filter(|r| r.metrics().diverged).count();
         if diverged == rec.runs.len() && !rec.runs.is_empty() {
             let _ = writeln!(
                 out,

@@ -1,6 +1,10 @@
 //! `ftc bench`: the micro-benchmarks, as a table or one JSON object per line.
 
+use std::io::Write;
+
 use bench_sims::bench::{Row, fracal_rows, robodyn_rows};
+
+use crate::{Outcome, stdout};
 
 /// Arguments of `ftc bench`.
 #[derive(clap::Args)]
@@ -13,13 +17,15 @@ pub struct Args {
     filter: Option<String>,
 }
 
-fn print_table(rows: &[Row]) {
-    println!(
+fn print_table(out: &mut dyn Write, rows: &[Row]) -> std::io::Result<()> {
+    writeln!(
+        out,
         "{:<34} {:>10} {:>12} {:>14} {:>6} {:>11} {:>9}",
         "name", "history", "ns/op", "bytes/channel", "modes", "pinocchio", "ratio"
-    );
+    )?;
     for r in rows {
-        println!(
+        writeln!(
+            out,
             "{:<34} {:>10} {:>12.1} {:>14} {:>6} {:>11} {:>9}",
             r.name,
             r.history.map_or("—".into(), |h| h.to_string()),
@@ -28,24 +34,26 @@ fn print_table(rows: &[Row]) {
             r.modes.map_or("—".into(), |m| m.to_string()),
             r.pinocchio_ns.map_or("—".into(), |p| format!("{p:.0}")),
             r.pinocchio_ns.map_or("—".into(), |p| format!("{:.2}", r.ns_per_op / p)),
-        );
+        )?;
     }
     // Ratios measured in this run.
     for r in rows.iter().filter(|r| r.name.starts_with("fracal/full/")) {
         let soe_name = r.name.replace("/full/", "/soe/");
         if let Some(s) = rows.iter().find(|s| s.name == soe_name && s.history == r.history) {
-            println!(
+            writeln!(
+                out,
                 "ratio full/soe {:<12} history {:>8}: {:>10.1}x",
                 r.name.trim_start_matches("fracal/full/"),
                 r.history.unwrap_or(0),
                 r.ns_per_op / s.ns_per_op
-            );
+            )?;
         }
     }
+    Ok(())
 }
 
 /// Runs the subcommand.
-pub fn run(args: &Args) -> Result<(), String> {
+pub fn run(args: &Args) -> Outcome {
     // Warm up (CPU frequency, caches) for a fraction of a second before measuring.
     let start = std::time::Instant::now();
     let mut x = 0.0f64;
@@ -57,12 +65,14 @@ pub fn run(args: &Args) -> Result<(), String> {
     if let Some(f) = &args.filter {
         rows.retain(|r| r.name.contains(f.as_str()));
     }
+    let mut out = stdout();
     if args.json {
         for r in &rows {
-            println!("{}", serde_json::to_string(r).map_err(|e| e.to_string())?);
+            writeln!(out, "{}", serde_json::to_string(r).map_err(|e| e.to_string())?)?;
         }
     } else {
-        print_table(&rows);
+        print_table(&mut out, &rows)?;
     }
+    out.flush()?;
     Ok(())
 }

@@ -4,7 +4,9 @@ use robodyn::catalog::{self, AnyModel, MODELS};
 use robodyn::{Manipulator, Matrix, Vector};
 use serde_json::json;
 
-use crate::parse_list;
+use std::io::Write;
+
+use crate::{Outcome, parse_list, stdout};
 
 /// Arguments of `ftc dynamics`.
 #[derive(clap::Args)]
@@ -48,7 +50,7 @@ fn rows<const N: usize>(m: &Matrix<N>) -> Vec<Vec<f64>> {
     (0..N).map(|i| (0..N).map(|j| m[(i, j)]).collect()).collect()
 }
 
-fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(), String> {
+fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Outcome {
     let q = vector::<N>("q", args.q.as_ref())?;
     let qd = vector::<N>("qd", args.qd.as_ref())?;
     let qdd = vector::<N>("qdd", args.qdd.as_ref())?;
@@ -59,36 +61,45 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Result<(),
     let tau = model.inverse_dynamics(&q, &qd, &qdd);
     let friction = model.friction(&qd);
     let vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
+    for issue in model.physical_issues() {
+        eprintln!("ftc: warning: {}: {issue}", model.name());
+    }
+    let mut out = stdout();
     if args.json {
         let doc = json!({"M": rows(&m), "C": rows(&c), "Cqd": vec(&cqd), "G": vec(&g), "tau": vec(&tau), "friction": vec(&friction)});
-        println!("{doc}");
+        writeln!(out, "{doc}")?;
     } else {
-        println!("model {} ({N} joints)", model.name());
+        writeln!(out, "model {} ({N} joints)", model.name())?;
         for (name, mat) in [("M", &m), ("C", &c)] {
-            println!("{name} =");
+            writeln!(out, "{name} =")?;
             for r in rows(mat) {
-                println!(
+                writeln!(
+                    out,
                     "  {}",
                     r.iter().map(|x| format!("{x:>14.8}")).collect::<Vec<_>>().join(" ")
-                );
+                )?;
             }
         }
         for (name, v) in [("Cqd", &cqd), ("G", &g), ("friction", &friction), ("tau", &tau)] {
-            println!(
+            writeln!(
+                out,
                 "{name} = {}",
                 vec(v).iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", ")
-            );
+            )?;
         }
     }
+    out.flush()?;
     Ok(())
 }
 
 /// Runs the subcommand.
-pub fn run(args: &Args) -> Result<(), String> {
+pub fn run(args: &Args) -> Outcome {
     if args.list {
+        let mut out = stdout();
         for m in MODELS {
-            println!("{}", m.name);
+            writeln!(out, "{}", m.name)?;
         }
+        out.flush()?;
         return Ok(());
     }
     if let Some(path) = &args.urdf {
@@ -102,7 +113,7 @@ pub fn run(args: &Args) -> Result<(), String> {
                         let chain = if args.rigid { chain.rigid() } else { chain };
                         report::<$n>(&chain, args)
                     })*
-                    other => Err(format!("{}: {other} movable joints (1 to 7 are supported)", path.display())),
+                    other => Err(format!("{}: {other} movable joints (1 to 7 are supported)", path.display()).into()),
                 }
             };
         }

@@ -4,6 +4,8 @@ use std::io::{BufRead, Write};
 
 use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 
+use crate::Outcome;
+
 /// Arguments of `ftc fracop`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -38,10 +40,13 @@ pub struct Args {
     /// Oustaloup: order N (2N + 1 sections).
     #[arg(long, default_value_t = 5)]
     order: usize,
+    /// Full history: samples it holds (the stream stops with an error after that many).
+    #[arg(long, default_value_t = 1_000_000)]
+    capacity: usize,
 }
 
 impl Args {
-    fn spec(&self, samples: usize) -> OperatorSpec {
+    fn spec(&self) -> OperatorSpec {
         let operation = match self.op.as_str() {
             "integral" => Operation::Integral(self.alpha),
             "caputo" => Operation::CaputoDerivative(self.alpha),
@@ -57,6 +62,7 @@ impl Args {
             "soe" => Backend::Soe {
                 tolerance: self.tolerance,
                 window: self.window,
+                horizon: Backend::SOE_HORIZON,
             },
             "short" => Backend::ShortMemory { window: self.window },
             "oustaloup" => Backend::Oustaloup {
@@ -64,36 +70,33 @@ impl Args {
                 high: self.high.unwrap_or(0.1 * std::f64::consts::PI / self.h),
                 order: self.order,
             },
-            _ => Backend::Full,
+            _ => Backend::full(self.capacity),
         };
-        OperatorSpec::new(operation, self.h, 1, samples)
+        OperatorSpec::new(operation, self.h, 1)
             .with_method(method)
             .with_backend(backend)
     }
 }
 
-/// Runs the subcommand: reads f(t_k), one per line, writes the operator at each t_k.
-pub fn run(args: &Args) -> Result<(), String> {
+/// Runs the subcommand: reads f(t_k), one per line, and writes the operator at t_k before
+/// reading the next line (so it works in a pipe fed as it goes).
+pub fn run(args: &Args) -> Outcome {
+    let mut op = args.spec().build().map_err(|e| e.to_string())?;
     let stdin = std::io::stdin();
-    let mut samples = Vec::new();
+    let mut out = std::io::stdout().lock();
+    let mut y = [0.0];
     for (i, line) in stdin.lock().lines().enumerate() {
         let line = line.map_err(|e| format!("reading stdin: {e}"))?;
         let text = line.trim();
-        let v: f64 = text
+        if text.is_empty() {
+            continue;
+        }
+        let x: f64 = text
             .parse()
             .map_err(|_| format!("line {}: `{text}` is not a number", i + 1))?;
-        samples.push(v);
+        op.step(&[x], &mut y).map_err(|e| format!("line {}: {e}", i + 1))?;
+        writeln!(out, "{}", y[0])?;
+        out.flush()?;
     }
-    if samples.is_empty() {
-        return Ok(());
-    }
-    let mut op = args.spec(samples.len()).build().map_err(|e| e.to_string())?;
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    let mut y = [0.0];
-    for (k, &x) in samples.iter().enumerate() {
-        op.step(&[x], &mut y).map_err(|e| format!("line {}: {e}", k + 1))?;
-        writeln!(out, "{}", y[0]).map_err(|e| format!("writing stdout: {e}"))?;
-    }
-    out.flush().map_err(|e| format!("writing stdout: {e}"))
+    Ok(())
 }

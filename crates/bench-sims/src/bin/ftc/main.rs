@@ -4,11 +4,16 @@
 //! ftc dynamics --model NAME --q Q --qd QD --qdd QDD [--json]   model terms at one state
 //! ftc dynamics --list                                          the model names
 //! ftc fracop --op integral|derivative --alpha A --h H          fractional operator on stdin
-//! ftc reproduce [--out DIR] [--threads N] [--only IDS]         the paper's §6 experiments
+//! ftc run FILE.toml [--set KEY=VALUE]... [--out DIR]           one scenario file
+//! ftc run --example                                            an example scenario (TOML)
+//! ftc reproduce [--out DIR] [--only IDS] [--backend B]         the paper's §6 experiments
 //! ftc bench [--json] [--filter S]                              micro-benchmarks
 //! ftc regress [--metrics F] [--reference F] [--write]          regression check of a reproduce run
-//! ftc run --scenario FILE.json [--csv F] | --example           one scenario from a file
 //! ```
+//!
+//! Results go to stdout, progress and errors to stderr; a closed stdout (`ftc … | head`)
+//! ends the program quietly. Exit status: 0 on success, 1 for a failure, 2 for bad
+//! arguments.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod bench;
@@ -18,13 +23,20 @@ mod regress;
 mod reproduce;
 mod run;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 /// Fault-tolerant control of robot manipulators: dynamics, fractional operators, experiments.
 #[derive(Parser)]
-#[command(name = "ftc", version, about)]
+#[command(
+    name = "ftc",
+    version,
+    about,
+    subcommand_required = true,
+    arg_required_else_help = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -36,48 +48,78 @@ enum Command {
     Dynamics(dynamics::Args),
     /// A streaming fractional operator applied to samples read from stdin.
     Fracop(fracop::Args),
+    /// Run one scenario file and print its metrics; write its result, trace and figures.
+    Run(run::Args),
     /// Re-run every experiment of the paper's Section 6 and write figures, metrics and a report.
     Reproduce(reproduce::Args),
     /// Micro-benchmarks (ns per operation).
     Bench(bench::Args),
     /// Check a reproduce run's metrics against the committed reference numbers.
     Regress(regress::Args),
-    /// Run one scenario from a JSON file and print its metrics.
-    Run(run::Args),
+}
+
+/// Why a subcommand failed.
+#[derive(Debug)]
+pub(crate) enum Failure {
+    /// Something the user can fix, said in one line.
+    Message(String),
+    /// Writing to stdout failed (a closed pipe ends the program quietly).
+    Stdout(std::io::Error),
+}
+
+impl From<String> for Failure {
+    fn from(s: String) -> Self {
+        Failure::Message(s)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(s: &str) -> Self {
+        Failure::Message(s.to_owned())
+    }
+}
+
+impl From<std::io::Error> for Failure {
+    fn from(e: std::io::Error) -> Self {
+        Failure::Stdout(e)
+    }
+}
+
+/// Shorthand for the subcommands' results.
+pub(crate) type Outcome = Result<(), Failure>;
+
+/// Standard output, locked and buffered; write to it with `writeln!(out, …)?`.
+pub(crate) fn stdout() -> std::io::BufWriter<std::io::StdoutLock<'static>> {
+    std::io::BufWriter::new(std::io::stdout().lock())
 }
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
-                print!("{e}");
-                return ExitCode::SUCCESS;
-            }
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("ftc: {}", first.trim_start_matches("error: "));
-            return ExitCode::from(2);
+            // clap's whole message (what is wrong, the usage, the help hint); help and
+            // version go to stdout with status 0, errors to stderr with status 2.
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
         }
     };
     let result = match cli.command {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Fracop(args) => fracop::run(&args),
+        Command::Run(args) => run::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Regress(args) => regress::run(&args),
-        Command::Run(args) => run::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("ftc: {message}");
+        Err(Failure::Stdout(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(Failure::Stdout(e)) => {
+            let _ = writeln!(std::io::stderr(), "ftc: writing stdout: {e}");
+            ExitCode::FAILURE
+        }
+        Err(Failure::Message(message)) => {
+            let _ = writeln!(std::io::stderr(), "ftc: {message}");
             ExitCode::FAILURE
         }
     }

@@ -1,0 +1,325 @@
+//! Scenarios: one closed-loop run described as plain data, read from a TOML (or JSON) file.
+//!
+//! A scenario has the sections `model`, `uncertainty`, `trajectory`, `controller`,
+//! `faults`, `initial_state`, `simulation` and `output` (see `docs/scenarios.md` for every
+//! key). Unknown keys are rejected; every error names the key path and, for files, the line.
+//! [`Scenario::run`] builds everything from the spec and runs it into a
+//! [`RunResult`](crate::result::RunResult): nothing of the run is decided anywhere else.
+
+mod load;
+mod run;
+
+use std::path::PathBuf;
+
+use faults::{Basis, FaultEffect, JointFault, Term, TimeProfile, Variable};
+use robodyn::catalog::Adjustments;
+use serde::{Deserialize, Serialize};
+use smc_ftc::ControllerSpec;
+use smc_ftc::fonftsm::FonftsmConfig;
+use smc_ftc::reference::TimeScaleReading;
+
+use crate::integrator::IntegratorSpec;
+use crate::sim::Bounds;
+use crate::trace::Signal;
+
+pub use load::{Format, Override, parse, read};
+pub use run::{Recording, RunOutput};
+
+/// One closed-loop run, as data (SI units: m, kg, s, rad, N·m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name (for file names and reports; not part of the run's identity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// What the run is for (not part of the run's identity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The arm: the simulated plant and the controller's nominal model.
+    pub model: ModelSpec,
+    /// The friction and load the plant adds, unknown to the controller.
+    #[serde(default)]
+    pub uncertainty: UncertaintySpec,
+    /// The reference trajectory.
+    pub trajectory: TrajectorySpec,
+    /// The control law and its whole configuration.
+    pub controller: ControllerSpec,
+    /// Actuator faults (joints 0-based).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<JointFault>,
+    /// The state at `t = 0`.
+    pub initial_state: InitialState,
+    /// Control period, integrator, horizon and divergence bounds.
+    pub simulation: SimulationSpec,
+    /// What a run writes besides its result (trace stride and signals).
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// The `[model]` section: which arm, and how the plant and the controller's nominal model
+/// differ from its published parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// A built-in model (`ftc dynamics --list`); exactly one of `name` and `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// A URDF file (relative to the scenario file) with 2, 3 or 6 movable joints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<PathBuf>,
+    /// The simulated arm: variant (full/rigid) and parameter changes (default: as published).
+    #[serde(default, skip_serializing_if = "Adjustments::is_default")]
+    pub plant: Adjustments,
+    /// The controller's nominal model: variant and changes (default: as published, so that
+    /// changing only `plant` is a plant/model mismatch).
+    #[serde(default, skip_serializing_if = "Adjustments::is_default")]
+    pub nominal: Adjustments,
+}
+
+trait IsDefault {
+    fn is_default(&self) -> bool;
+}
+
+impl IsDefault for Adjustments {
+    fn is_default(&self) -> bool {
+        *self == Adjustments::default()
+    }
+}
+
+/// The `[uncertainty]` section: friction `F` and load `W` of eq. (8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum UncertaintySpec {
+    /// No friction, no load.
+    #[default]
+    None,
+    /// The form of §6.1, per joint: `F_i = viscous_i q̇_i + position_amplitude_i
+    /// sin(position_frequency_i q_i)`, `W_i = load_amplitude_i sin(q̇_i)` (one entry per
+    /// joint in every list).
+    #[serde(rename = "section_6_1")]
+    Section61 {
+        /// Viscous coefficients (N·m·s/rad).
+        viscous: Vec<f64>,
+        /// Amplitudes of the position-dependent friction (N·m).
+        position_amplitude: Vec<f64>,
+        /// Frequencies of the position-dependent friction (1/rad).
+        position_frequency: Vec<f64>,
+        /// Amplitudes of the load disturbance (N·m).
+        load_amplitude: Vec<f64>,
+    },
+}
+
+impl UncertaintySpec {
+    /// The paper's §6.1 coefficients.
+    pub fn paper_section_6_1() -> Self {
+        UncertaintySpec::Section61 {
+            viscous: vec![0.5, 1.3, -1.8],
+            position_amplitude: vec![1.0, -1.8, -2.0],
+            position_frequency: vec![3.0, 2.0, 1.0],
+            load_amplitude: vec![0.5, 1.1, 0.15],
+        }
+    }
+}
+
+/// The `[trajectory]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum TrajectorySpec {
+    /// The paper's §6.1 trajectory (3 joints), `q_d = [cos(ωt) − 1, cos(ωt + π/2),
+    /// sin(ωt + π/2) − 1]`.
+    Paper {
+        /// How `t/5π` is read: `pi_t_over_five` (ω = π/5, the default) or `t_over_five_pi`.
+        #[serde(default)]
+        time_scale: TimeScaleReading,
+    },
+    /// The two-link benchmark trajectory (REFERENCES.md §2.4, 2 joints).
+    Feng2002,
+    /// `q_d,i = offset_i + amplitude_i sin(ω t + i π/N)`.
+    Sinusoid {
+        /// Centre of each joint's motion (rad).
+        offset: Vec<f64>,
+        /// Amplitude of each joint's motion (rad).
+        amplitude: Vec<f64>,
+        /// Angular frequency ω > 0 (rad/s).
+        omega: f64,
+    },
+    /// A constant set point (rad).
+    SetPoint {
+        /// The set point.
+        q: Vec<f64>,
+    },
+}
+
+/// The `[initial_state]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialState {
+    /// Joint positions at `t = 0` (rad).
+    pub q: Vec<f64>,
+    /// Joint velocities at `t = 0` (rad/s); at rest if omitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<Vec<f64>>,
+}
+
+/// The `[simulation]` section: the executor's settings. The control period is given here
+/// once; everything that needs it (controller, integrator, metrics) is built from it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Control period `Ts` (s).
+    pub ts: f64,
+    /// Length of the run (s).
+    pub horizon: f64,
+    /// How the plant is integrated between samples (default: RK4, 10 steps per period).
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// Divergence bounds (default: `q = 4π` rad, `qd = 1000` rad/s).
+    #[serde(default)]
+    pub bounds: Bounds,
+}
+
+fn one() -> u64 {
+    1
+}
+
+fn all_signals() -> Vec<Signal> {
+    Signal::ALL.to_vec()
+}
+
+/// The `[output]` section: what a run writes besides its result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write every `trace_stride`-th sample to the trace CSV (default 1: every sample).
+    #[serde(default = "one")]
+    pub trace_stride: u64,
+    /// The trace's signals (default: all of `q`, `qd`, `q_ref`, `e`, `tau`, `surface`,
+    /// `estimates`).
+    #[serde(default = "all_signals")]
+    pub signals: Vec<Signal>,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            trace_stride: 1,
+            signals: all_signals(),
+        }
+    }
+}
+
+/// The paper's first initial state, `q(0) = −π/16` on every joint.
+pub fn paper_q0() -> Vec<f64> {
+    vec![-core::f64::consts::PI / 16.0; 3]
+}
+
+/// The paper's second initial state, `q(0) = (−π/12, −π/9, π/12)`.
+pub fn paper_q0_second() -> Vec<f64> {
+    use core::f64::consts::PI;
+    vec![-PI / 12.0, -PI / 9.0, PI / 12.0]
+}
+
+/// How the paper's printed `0.75 τ3 (75 % partial loss)` is read (NOTES.md §6.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LossReading {
+    /// The joint delivers `0.25 τ3`: `Gτ3 = −0.75 τ3` (default).
+    #[default]
+    Loss,
+    /// The literal `Gτ3 = +0.75 τ3` (a 75 % gain increase).
+    LiteralPlus,
+}
+
+/// The §6.4 fault vector: joint 2 from 10 s `20 q2² + 15 q̇2² + 25 cos q2`, joint 3 from
+/// 20 s a 75 % loss (or the literal `+0.75 τ3`), abrupt (the paper gives no ς).
+pub fn paper_faults(reading: LossReading) -> Vec<JointFault> {
+    vec![
+        JointFault {
+            joint: 1,
+            profile: TimeProfile::Abrupt { onset: 10.0 },
+            effect: FaultEffect::Additive {
+                terms: vec![
+                    Term::new(20.0, Variable::Position(1), Basis::Power(2)),
+                    Term::new(15.0, Variable::Velocity(1), Basis::Power(2)),
+                    Term::new(25.0, Variable::Position(1), Basis::Cos),
+                ],
+            },
+        },
+        JointFault {
+            joint: 2,
+            profile: TimeProfile::Abrupt { onset: 20.0 },
+            effect: match reading {
+                LossReading::Loss => FaultEffect::LossOfEffectiveness { loss: 0.75 },
+                LossReading::LiteralPlus => FaultEffect::Proportional { gain: 0.75 },
+            },
+        },
+    ]
+}
+
+impl Scenario {
+    /// FONFTSM-FTC with the §6.2 gains (α given) on the AK&B explicit PUMA with the §6.1
+    /// uncertainty and trajectory, from `q0` at rest, 1 ms control and RK4 at 0.1 ms, no
+    /// faults: the setting of the shipped `scenarios/paper/*.toml` files.
+    pub fn paper(alpha: f64, q0: Vec<f64>, horizon: f64) -> Self {
+        Self {
+            name: None,
+            description: None,
+            model: ModelSpec {
+                name: Some(robodyn::models::Puma560AkbExplicit::NAME.to_owned()),
+                urdf: None,
+                plant: Adjustments::default(),
+                nominal: Adjustments::default(),
+            },
+            uncertainty: UncertaintySpec::paper_section_6_1(),
+            trajectory: TrajectorySpec::Paper {
+                time_scale: TimeScaleReading::default(),
+            },
+            controller: ControllerSpec::FonftsmFtc(FonftsmConfig::paper_section_6_2(alpha)),
+            faults: Vec::new(),
+            initial_state: InitialState {
+                qd: Some(vec![0.0; q0.len()]),
+                q: q0,
+            },
+            simulation: SimulationSpec {
+                ts: 1e-3,
+                horizon,
+                integrator: IntegratorSpec::default(),
+                bounds: Bounds::default(),
+            },
+            output: OutputSpec::default(),
+        }
+    }
+
+    /// The same scenario with the control period divided by `factor` (the integrator keeps
+    /// its steps per period, so its step is divided too): the step-halving check.
+    pub fn refined(&self, factor: f64) -> Self {
+        let mut s = self.clone();
+        s.simulation.ts /= factor;
+        s
+    }
+
+    /// The number of control samples of the run.
+    ///
+    /// # Errors
+    /// Invalid simulation settings.
+    pub fn samples(&self) -> crate::Result<u64> {
+        self.sim_settings().samples()
+    }
+
+    fn sim_settings(&self) -> crate::sim::SimSettings {
+        crate::sim::SimSettings {
+            ts: self.simulation.ts,
+            horizon: self.simulation.horizon,
+            bounds: self.simulation.bounds,
+        }
+    }
+
+    /// The scenario as TOML (the format of scenario files).
+    ///
+    /// # Errors
+    /// A value TOML cannot hold (a non-finite number).
+    pub fn to_toml(&self) -> crate::Result<String> {
+        toml::to_string(self).map_err(|e| crate::SimError::Scenario(format!("cannot write the scenario as TOML: {e}")))
+    }
+}

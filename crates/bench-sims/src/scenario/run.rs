@@ -1,0 +1,388 @@
+//! Building a scenario into a closed loop and running it: the one place each setting of the
+//! spec becomes an object.
+
+use std::io::Write;
+use std::time::Instant;
+
+use faults::FaultSet;
+use robodyn::catalog::{self, AnyModel};
+use robodyn::{Manipulator, Vector};
+use smc_ftc::reference::{Feng2002Trajectory, PaperTrajectory3, ReferenceSample, SetPoint, Sinusoid, Trajectory};
+use smc_ftc::{AnyController, Controller};
+
+use super::{Scenario, TrajectorySpec, UncertaintySpec};
+use crate::error::{Result, SimError};
+use crate::integrator::Rk4;
+use crate::metrics::MetricsAccumulator;
+use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, Uncertainty};
+use crate::result::{Provenance, RunId, RunResult};
+use crate::sim::{Observer, SimSettings, simulate};
+use crate::trace::{CsvTrace, Envelope};
+
+/// What a run records besides its result.
+#[derive(Default)]
+pub struct Recording<'a> {
+    /// Write the trace (the scenario's `output` signals and stride) as CSV here.
+    pub trace: Option<&'a mut dyn Write>,
+    /// Keep a bounded envelope of `q`, `q_ref`, `e`, `τ` for figures.
+    pub envelope: bool,
+}
+
+/// A run's result, and its envelope if one was asked for.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The typed result.
+    pub result: RunResult,
+    /// The figures' data.
+    pub envelope: Option<Envelope>,
+}
+
+/// A setting that cannot be built: its key path and why.
+type Issue = (String, SimError);
+
+fn issue(path: &str, e: impl Into<SimError>) -> Issue {
+    (path.to_owned(), e.into())
+}
+
+fn scenario_issue(path: &str, message: String) -> Issue {
+    (path.to_owned(), SimError::Scenario(message))
+}
+
+type Model<const N: usize> = Box<dyn Manipulator<N> + Send + Sync>;
+
+/// Everything a run needs, built from the spec.
+struct Prepared<const N: usize> {
+    plant: ManipulatorPlant<Model<N>, Box<dyn Uncertainty<N>>, N>,
+    controller: AnyController<Model<N>, N>,
+    trajectory: Box<dyn Trajectory<N>>,
+    integrator: Rk4,
+    x0: State<N>,
+    settings: SimSettings,
+    samples: u64,
+    warnings: Vec<String>,
+}
+
+/// Work to do once the number of joints is known.
+trait ForJoints {
+    type Out;
+    fn apply<const N: usize>(
+        self,
+        s: &Scenario,
+        plant: Model<N>,
+        nominal: Model<N>,
+    ) -> core::result::Result<Self::Out, Issue>;
+}
+
+fn vector<const N: usize>(path: &str, v: &[f64]) -> core::result::Result<Vector<N>, Issue> {
+    if v.len() != N {
+        return Err(scenario_issue(
+            path,
+            format!("has {} entries, the model has {N} joints", v.len()),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(scenario_issue(path, format!("{x} is not finite")));
+    }
+    Ok(Vector::<N>::from_column_slice(v))
+}
+
+/// An `M`-joint trajectory seen as one of `N` joints (built only when `N == M`).
+struct Embed<const M: usize, T>(T);
+
+impl<const M: usize, const N: usize, T: Trajectory<M>> Trajectory<N> for Embed<M, T> {
+    fn sample(&self, t: f64) -> ReferenceSample<N> {
+        let r = self.0.sample(t);
+        let widen = |v: &Vector<M>| Vector::<N>::from_fn(|i, _| v[i]);
+        ReferenceSample {
+            q: widen(&r.q),
+            qd: widen(&r.qd),
+            qdd: widen(&r.qdd),
+        }
+    }
+}
+
+impl Scenario {
+    /// The run's identity (see [`RunId`]).
+    pub fn run_id(&self) -> RunId {
+        RunId::of(self)
+    }
+
+    /// Builds every part of the run once without running it; the error names the key path.
+    pub(crate) fn check(&self) -> core::result::Result<(), (String, String)> {
+        struct Check;
+        impl ForJoints for Check {
+            type Out = ();
+            fn apply<const N: usize>(self, s: &Scenario, p: Model<N>, n: Model<N>) -> core::result::Result<(), Issue> {
+                s.prepare::<N>(p, n).map(drop)
+            }
+        }
+        self.for_joints(Check).map_err(|(path, e)| (path, e.to_string()))
+    }
+
+    /// Runs the scenario, recording what `recording` asks for.
+    ///
+    /// # Errors
+    /// [`SimError::InScenario`] naming the key path of a setting that cannot be built; a
+    /// trace write failure. A divergence is a result.
+    pub fn run(&self, recording: Recording<'_>) -> Result<RunOutput> {
+        struct Run<'a>(Recording<'a>);
+        impl ForJoints for Run<'_> {
+            type Out = Result<RunOutput>;
+            fn apply<const N: usize>(
+                self,
+                s: &Scenario,
+                p: Model<N>,
+                n: Model<N>,
+            ) -> core::result::Result<Self::Out, Issue> {
+                let prepared = s.prepare::<N>(p, n)?;
+                Ok(s.execute(prepared, self.0))
+            }
+        }
+        self.for_joints(Run(recording))
+            .map_err(|(path, source)| SimError::InScenario {
+                path,
+                source: Box::new(source),
+            })?
+    }
+
+    /// Builds the plant and nominal models and hands them to `job` with their joint count.
+    fn for_joints<J: ForJoints>(&self, job: J) -> core::result::Result<J::Out, Issue> {
+        let m = &self.model;
+        match (&m.name, &m.urdf) {
+            (Some(name), None) => {
+                let plant = catalog::build(name, &m.plant).map_err(|e| issue("model.plant", e))?;
+                let nominal = catalog::build(name, &m.nominal).map_err(|e| issue("model.nominal", e))?;
+                match (plant, nominal) {
+                    (AnyModel::Dof2(p), AnyModel::Dof2(n)) => job.apply::<2>(self, p, n),
+                    (AnyModel::Dof3(p), AnyModel::Dof3(n)) => job.apply::<3>(self, p, n),
+                    (AnyModel::Dof6(p), AnyModel::Dof6(n)) => job.apply::<6>(self, p, n),
+                    _ => Err(scenario_issue(
+                        "model",
+                        "plant and nominal models differ in joints".into(),
+                    )),
+                }
+            }
+            (None, Some(path)) => {
+                let xml = std::fs::read_to_string(path).map_err(|e| {
+                    issue(
+                        "model.urdf",
+                        SimError::Io {
+                            path: path.display().to_string(),
+                            source: e,
+                        },
+                    )
+                })?;
+                let dof = robodyn::urdf::urdf_dof(&xml).map_err(|e| issue("model.urdf", e))?;
+                macro_rules! urdf {
+                    ($n:literal) => {{
+                        let chain = robodyn::urdf::chain_from_urdf::<$n>(&xml).map_err(|e| issue("model.urdf", e))?;
+                        let p = catalog::adjust_chain(chain.clone(), &m.plant).map_err(|e| issue("model.plant", e))?;
+                        let n = catalog::adjust_chain(chain, &m.nominal).map_err(|e| issue("model.nominal", e))?;
+                        job.apply::<$n>(self, Box::new(p), Box::new(n))
+                    }};
+                }
+                match dof {
+                    2 => urdf!(2),
+                    3 => urdf!(3),
+                    6 => urdf!(6),
+                    other => Err(scenario_issue(
+                        "model.urdf",
+                        format!("{other} movable joints: scenarios run arms of 2, 3 or 6 joints"),
+                    )),
+                }
+            }
+            _ => Err(scenario_issue(
+                "model",
+                "give exactly one of `name` (a built-in model) and `urdf` (a file)".into(),
+            )),
+        }
+    }
+
+    fn trajectory_for<const N: usize>(&self) -> core::result::Result<Box<dyn Trajectory<N>>, Issue> {
+        let path = "trajectory";
+        let misfit = |what: &str, joints: usize| {
+            scenario_issue(
+                path,
+                format!("the {what} trajectory is for {joints} joints, the model has {N}"),
+            )
+        };
+        Ok(match &self.trajectory {
+            TrajectorySpec::Paper { time_scale } if N == 3 => {
+                Box::new(Embed::<3, _>(PaperTrajectory3 { reading: *time_scale }))
+            }
+            TrajectorySpec::Paper { .. } => return Err(misfit("paper's", 3)),
+            TrajectorySpec::Feng2002 if N == 2 => Box::new(Embed::<2, _>(Feng2002Trajectory)),
+            TrajectorySpec::Feng2002 => return Err(misfit("Feng 2002", 2)),
+            TrajectorySpec::Sinusoid {
+                offset,
+                amplitude,
+                omega,
+            } => {
+                if !(omega.is_finite() && *omega > 0.0) {
+                    return Err(scenario_issue(
+                        "trajectory.omega",
+                        format!("{omega} must be finite and > 0"),
+                    ));
+                }
+                Box::new(Sinusoid {
+                    offset: vector::<N>("trajectory.offset", offset)?,
+                    amplitude: vector::<N>("trajectory.amplitude", amplitude)?,
+                    omega: *omega,
+                })
+            }
+            TrajectorySpec::SetPoint { q } => Box::new(SetPoint(vector::<N>("trajectory.q", q)?)),
+        })
+    }
+
+    fn uncertainty_for<const N: usize>(&self) -> core::result::Result<Box<dyn Uncertainty<N>>, Issue> {
+        Ok(match &self.uncertainty {
+            UncertaintySpec::None => Box::new(NoUncertainty),
+            UncertaintySpec::Section61 {
+                viscous,
+                position_amplitude,
+                position_frequency,
+                load_amplitude,
+            } => Box::new(JointUncertainty::<N> {
+                viscous: vector("uncertainty.viscous", viscous)?,
+                position_amplitude: vector("uncertainty.position_amplitude", position_amplitude)?,
+                position_frequency: vector("uncertainty.position_frequency", position_frequency)?,
+                load_amplitude: vector("uncertainty.load_amplitude", load_amplitude)?,
+            }),
+        })
+    }
+
+    fn prepare<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Prepared<N>, Issue> {
+        let settings = self.sim_settings();
+        let samples = settings.samples().map_err(|e| issue("simulation", e))?;
+        let integrator = self
+            .simulation
+            .integrator
+            .build(settings.ts)
+            .map_err(|e| issue("simulation.integrator", e))?;
+        let q0 = vector::<N>("initial_state.q", &self.initial_state.q)?;
+        let qd0 = match &self.initial_state.qd {
+            Some(qd) => vector::<N>("initial_state.qd", qd)?,
+            None => Vector::zeros(),
+        };
+        for (i, f) in self.faults.iter().enumerate() {
+            FaultSet::new(N, vec![f.clone()]).map_err(|e| issue(&format!("faults[{i}]"), e))?;
+        }
+        let faults = FaultSet::new(N, self.faults.clone()).map_err(|e| issue("faults", e))?;
+        if let Some(capacity) = self.controller.backend().and_then(|b| b.capacity()) {
+            if (capacity as u64) < samples {
+                return Err(scenario_issue(
+                    "controller.backend.capacity",
+                    format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
+                ));
+            }
+        }
+        let mut warnings: Vec<String> = plant
+            .physical_issues()
+            .iter()
+            .map(|i| format!("plant model `{}`: {i}", plant.name()))
+            .collect();
+        if let Some(path) = &self.model.urdf {
+            warnings
+                .iter_mut()
+                .for_each(|w| w.push_str(&format!(" ({})", path.display())));
+        }
+        let controller = self
+            .controller
+            .build::<_, N>(nominal, settings.ts)
+            .map_err(|e| controller_issue(&e, e.clone()))?;
+        let plant =
+            ManipulatorPlant::new(plant, self.uncertainty_for::<N>()?, faults).map_err(|e| issue("faults", e))?;
+        Ok(Prepared {
+            plant,
+            controller,
+            trajectory: self.trajectory_for::<N>()?,
+            integrator,
+            x0: State { q: q0, qd: qd0 },
+            settings,
+            samples,
+            warnings,
+        })
+    }
+
+    fn execute<const N: usize>(&self, p: Prepared<N>, recording: Recording<'_>) -> Result<RunOutput> {
+        let start = Instant::now();
+        let Prepared {
+            plant,
+            mut controller,
+            trajectory,
+            mut integrator,
+            x0,
+            settings,
+            samples,
+            warnings,
+        } = p;
+        let mut metrics = MetricsAccumulator::<N>::new(settings.ts);
+        let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
+        let mut trace = recording.trace.map(|w| {
+            CsvTrace::new(
+                w,
+                &self.output.signals,
+                self.output.trace_stride,
+                controller.estimate_names(),
+                controller.surface().is_some(),
+            )
+        });
+        let outcome = {
+            let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut metrics];
+            if let Some(e) = envelope.as_mut() {
+                observers.push(e);
+            }
+            if let Some(t) = trace.as_mut() {
+                observers.push(t);
+            }
+            simulate(
+                &plant,
+                &mut controller,
+                trajectory.as_ref(),
+                &mut integrator,
+                x0,
+                settings,
+                &mut observers,
+            )?
+        };
+        if let Some(t) = trace {
+            t.finish().map_err(|source| SimError::Io {
+                path: "trace".into(),
+                source,
+            })?;
+        }
+        if let Some(e) = envelope.as_mut() {
+            e.finish();
+        }
+        let (metrics, diagnostics) = metrics.finish(&outcome);
+        Ok(RunOutput {
+            result: RunResult {
+                id: self.run_id(),
+                tag: None,
+                scenario: self.clone(),
+                controller: controller.name().to_owned(),
+                estimate_names: controller.estimate_names().iter().map(|s| (*s).to_owned()).collect(),
+                metrics,
+                divergence: outcome.divergence,
+                diagnostics,
+                warnings,
+                provenance: Provenance {
+                    generator: concat!("bench-sims ", env!("CARGO_PKG_VERSION")).to_owned(),
+                    wall_time_s: start.elapsed().as_secs_f64(),
+                },
+            },
+            envelope,
+        })
+    }
+}
+
+/// The key path of a controller error: `controller.<parameter>`.
+fn controller_issue(e: &smc_ftc::ControlError, source: smc_ftc::ControlError) -> Issue {
+    let path = match e {
+        smc_ftc::ControlError::InvalidParameter { name, .. } => format!("controller.{name}"),
+        smc_ftc::ControlError::DimensionMismatch { name, .. } => format!("controller.{name}"),
+        smc_ftc::ControlError::Fractional(_) => "controller.backend".to_owned(),
+        _ => "controller".to_owned(),
+    };
+    (path, source.into())
+}
