@@ -9,12 +9,18 @@
 //!   operation measured in one run; `--json` prints one object per line.
 //! * `cargo xtask regress [ARGS…]`: the latest reproduce run's `metrics.json` against
 //!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
+//!
+//! `cargo test -p xtask` runs the tidy checks (`tidy.rs`): layering, module docs, and the
+//! paper-to-code map of `docs/architecture.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
+
+#[cfg(test)]
+mod tidy;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -87,7 +87,7 @@ impl SimSettings {
         positive("simulation.bounds.q", self.bounds.q)?;
         positive("simulation.bounds.qd", self.bounds.qd)?;
         let n = (self.horizon / self.ts + 1e-9).floor();
-        if !(n < MAX_SAMPLES as f64) {
+        if n.is_nan() || n >= MAX_SAMPLES as f64 {
             return Err(SimError::InvalidSetting {
                 name: "simulation.horizon",
                 value: self.horizon,

@@ -298,3 +298,34 @@ horizon = 2.0
     assert!(late.iter().all(|e| *e < 1e-4), "{late:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `docs/scenarios.md`: the complete file is the shipped §6.4 scenario, and each option block
+/// put in its place gives a valid scenario.
+#[test]
+fn docs_scenarios_md_examples_parse() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenarios.md")).unwrap();
+    let blocks: Vec<&str> = doc
+        .split("```toml\n")
+        .skip(1)
+        .map(|b| b.split("```").next().unwrap())
+        .collect();
+    assert!(blocks.len() >= 12, "{} blocks", blocks.len());
+    let complete = parse(blocks[0], Format::Toml, "docs/scenarios.md", &[]).unwrap();
+    assert_eq!(complete.run_id(), read(&shipped("faults.toml"), &[]).unwrap().run_id());
+    let base: toml::Table = toml::from_str(blocks[0]).unwrap();
+    for (i, block) in blocks.iter().enumerate().skip(1) {
+        let part: toml::Table = toml::from_str(block).unwrap_or_else(|e| panic!("block {i}: {e}\n{block}"));
+        let mut merged = base.clone();
+        for (k, v) in part {
+            merged.insert(k, v);
+        }
+        let text = toml::to_string(&merged).unwrap();
+        let s = parse(&text, Format::Toml, "merged", &[]).unwrap_or_else(|e| panic!("block {i}: {e}\n{block}"));
+        // And it runs (briefly).
+        let mut short = s.clone();
+        short.simulation.horizon = 0.01;
+        short
+            .run(Default::default())
+            .unwrap_or_else(|e| panic!("block {i}: {e}"));
+    }
+}

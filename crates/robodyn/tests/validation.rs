@@ -26,14 +26,15 @@ fn two_link(edit: impl Fn(&mut DhTable)) -> Result<SerialChain<2>, RobodynError>
 #[test]
 fn non_finite_parameters_are_rejected() {
     assert!(two_link(|_| {}).is_ok());
-    let edits: Vec<Box<dyn Fn(&mut DhTable)>> = vec![
-        Box::new(|t| t.links[0].a = f64::NAN),
-        Box::new(|t| t.links[1].alpha = f64::INFINITY),
-        Box::new(|t| t.links[1].com[2] = f64::NAN),
-        Box::new(|t| t.links[0].coulomb.1 = f64::NEG_INFINITY),
-        Box::new(|t| t.links[0].viscous = f64::NAN),
-        Box::new(|t| t.gravity[1] = f64::NAN),
-        Box::new(|t| t.links[1].limits = Some((f64::NAN, 1.0))),
+    type Edit = fn(&mut DhTable);
+    let edits: [Edit; 7] = [
+        |t| t.links[0].a = f64::NAN,
+        |t| t.links[1].alpha = f64::INFINITY,
+        |t| t.links[1].com[2] = f64::NAN,
+        |t| t.links[0].coulomb.1 = f64::NEG_INFINITY,
+        |t| t.links[0].viscous = f64::NAN,
+        |t| t.gravity[1] = f64::NAN,
+        |t| t.links[1].limits = Some((f64::NAN, 1.0)),
     ];
     for (i, edit) in edits.iter().enumerate() {
         assert!(

@@ -52,8 +52,10 @@ impl ControllerSpec {
     }
 }
 
-/// A built controller of any law (static dispatch: no boxing in the control loop).
+/// A built controller of any law (static dispatch: no boxing in the control loop; built once,
+/// so the size of the largest variant does not matter).
 #[non_exhaustive]
+#[allow(clippy::large_enum_variant)]
 pub enum AnyController<M, const N: usize> {
     /// FONFTSM-FTC.
     FonftsmFtc(FonftsmFtc<M, N>),

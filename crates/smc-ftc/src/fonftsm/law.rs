@@ -27,7 +27,7 @@ use crate::reference::ReferenceSample;
 /// (Grünwald–Letnikov by default; `config.method` and `config.backend` choose others);
 /// `D^-α` acts on the whole bracket, `M(q(t))` included. The estimates are integrated by
 /// explicit Euler. The readings of [`SurfaceDerivative`](super::SurfaceDerivative),
-/// [`ReachingLaw`] and [`AdaptiveModification`](super::AdaptiveModification) are options of
+/// [`ReachingLaw`](super::ReachingLaw) and [`AdaptiveModification`](super::AdaptiveModification) are options of
 /// the config.
 ///
 /// A step is a transaction over the three fractional operators and the estimates: if any
@@ -60,9 +60,9 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
     /// Builds the controller for control period `ts` (s).
     ///
     /// # Errors
-    /// [`ControlError::InvalidParameter`] if the config violates the paper's conditions or
-    /// `ts` is not finite and positive; [`ControlError::DimensionMismatch`] for a per-joint
-    /// gain of the wrong length; [`ControlError::Fractional`] for a backend that cannot be
+    /// [`ControlError::InvalidParameter`](crate::ControlError::InvalidParameter) if the config violates the paper's conditions or
+    /// `ts` is not finite and positive; [`ControlError::DimensionMismatch`](crate::ControlError::DimensionMismatch) for a per-joint
+    /// gain of the wrong length; [`ControlError::Fractional`](crate::ControlError::Fractional) for a backend that cannot be
     /// built.
     pub fn new(config: FonftsmConfig, model: M, ts: f64) -> Result<Self> {
         positive("ts", ts)?;
