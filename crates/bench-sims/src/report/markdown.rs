@@ -72,17 +72,20 @@ fn fractional(s: &Scenario) -> Option<String> {
         return None;
     };
     let history = match c.backend {
-        fracal::Backend::Full { capacity } => format!("the full history (exact direct sum, capacity {capacity})"),
-        fracal::Backend::Soe {
-            tolerance,
-            window,
-            horizon,
-        } => format!(
-            "the sum-of-exponentials history (relative tolerance {tolerance:e} on the weights up to lag {horizon}, {window} recent samples exact)"
+        fracal::Backend::Full { .. } => "the full history (exact direct sum)".to_owned(),
+        fracal::Backend::Soe { tolerance, window, .. } => format!(
+            "the sum-of-exponentials history (relative tolerance {tolerance:e} on the weights, {window} recent samples exact)"
         ),
         other => format!("{other:?}"),
     };
     Some(format!("{:?} with {history}", c.method))
+}
+
+fn soe_horizon(s: &Scenario) -> Option<String> {
+    match s.controller.backend()? {
+        fracal::Backend::Soe { horizon, .. } => Some(horizon.to_string()),
+        _ => None,
+    }
 }
 
 fn gains(s: &Scenario) -> Option<String> {
@@ -116,13 +119,18 @@ fn model_of(s: &Scenario) -> Option<String> {
 }
 
 fn loop_of(s: &Scenario) -> Option<String> {
-    let h = s.simulation.integrator.build(s.simulation.ts).ok()?.step();
+    let crate::integrator::IntegratorSpec::Rk4 { substeps } = s.simulation.integrator else {
+        return Some(format!("{:?}", s.simulation.integrator));
+    };
     Some(format!(
-        "h = {} ms, bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
-        h * 1e3,
-        s.simulation.bounds.q,
-        s.simulation.bounds.qd
+        "RK4 with h = Ts/{substeps}, divergence bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
+        short(s.simulation.bounds.q),
+        short(s.simulation.bounds.qd)
     ))
+}
+
+fn period_of(s: &Scenario) -> Option<String> {
+    Some(format!("{} ms", s.simulation.ts * 1e3))
 }
 
 fn trajectory_of(s: &Scenario) -> Option<String> {
@@ -163,10 +171,11 @@ fn setup(out: &mut String, records: &[ExperimentRecord]) {
          - **Friction and load**: {}.\n\
          - **Controller gains** (FONFTSM-FTC, eqs. (14), (18)–(23) as NOTES.md reads them): {}. The estimates \
          are integrated by explicit Euler at the control period.\n\
-         - **Fractional operators** (all experiments but `backends`): {}. The `backends` experiment shows the \
-         full and SOE histories give the same metrics.\n\
-         - **Loop**: the controller samples every Ts and its torque is held (zero-order hold); the plant is \
-         integrated by fixed-step RK4 with steps ending at fault onsets: {}. A run diverges when the state is \
+         - **Fractional operators** (all experiments but `backends`): {}, fitted up to lag {} (the sampling \
+         study fits each run's own length, see its experiment). The `backends` experiment shows the full and SOE \
+         histories give the same metrics.\n\
+         - **Loop**: the controller samples every Ts = {} and its torque is held (zero-order hold); the plant is \
+         integrated with steps ending at fault onsets: {}. A run diverges when the state is \
          NaN/Inf or leaves the bounds, or the controller's numbers blow up; it then stops and keeps its metrics \
          so far.\n\
          - **Reference**: {}.\n\
@@ -178,6 +187,11 @@ fn setup(out: &mut String, records: &[ExperimentRecord]) {
         list(distinct(paper(), uncertainty_of)),
         list(distinct(paper(), gains)),
         list(distinct(runs_except(records, ExperimentKind::Backends), fractional)),
+        list(distinct(
+            runs_except(records, ExperimentKind::SamplingStudy),
+            soe_horizon
+        )),
+        list(distinct(paper(), period_of)),
         list(distinct(paper(), loop_of)),
         list(distinct(paper(), trajectory_of)),
     );
@@ -504,6 +518,26 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
         );
     }
     out.push('\n');
+    // Runs of one setting that differ only in the fit of their SOE history (weights equal
+    // to the tolerance): how much a 1e-12-level change of the operators moves the results.
+    for (i, a) in rec.runs.iter().enumerate() {
+        let base = without_backend(a.scenario());
+        for b in rec.runs[i + 1..].iter().filter(|b| without_backend(b.scenario()) == base) {
+            let check = crate::reproduce::HalvingCheck::compare(a.metrics(), b.metrics());
+            let (name, worst) = check.worst().unwrap_or(("—", 0.0));
+            let _ = writeln!(
+                out,
+                "Sensitivity: `{}` and `{}` differ only in the fit of their SOE history (both exact to 1e-12 on \
+                 the weights); their metrics differ by up to {} relative (in {name}), their divergence times are {} \
+                 and {}. A run this sensitive is chaotic at this setting: its digits beyond that are not results.\n",
+                a.label,
+                b.label,
+                e3(worst),
+                a.metrics().diverged_at.map_or("none".into(), |t| format!("{t:.5} s")),
+                b.metrics().diverged_at.map_or("none".into(), |t| format!("{t:.5} s")),
+            );
+        }
+    }
 }
 
 /// The scenario with its fractional backend replaced by a marker, to pair runs that differ
