@@ -119,9 +119,7 @@ fn model_of(s: &Scenario) -> Option<String> {
 }
 
 fn loop_of(s: &Scenario) -> Option<String> {
-    let crate::integrator::IntegratorSpec::Rk4 { substeps } = s.simulation.integrator else {
-        return Some(format!("{:?}", s.simulation.integrator));
-    };
+    let crate::integrator::IntegratorSpec::Rk4 { substeps } = s.simulation.integrator;
     Some(format!(
         "RK4 with h = Ts/{substeps}, divergence bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
         short(s.simulation.bounds.q),
