@@ -11,7 +11,7 @@ use crate::sim::{Bounds, Divergence};
 /// Advances a plant from one control sample to the next with the commanded torque held.
 pub trait Integrator<const N: usize> {
     /// Integrates `plant` from `(t0, x0)` to `t1` with `tau` held, ending a step at every
-    /// time of `breakpoints` inside `(t0, t1]`, and checks the state against `bounds` after
+    /// breakpoint of the plant inside `(t0, t1]`, and checks the state against `bounds` after
     /// every step.
     ///
     /// # Errors
@@ -20,7 +20,6 @@ pub trait Integrator<const N: usize> {
     fn advance<P: Plant<N> + ?Sized>(
         &mut self,
         plant: &P,
-        breakpoints: &[f64],
         interval: (f64, f64),
         x0: State<N>,
         tau: &Vector<N>,
@@ -113,15 +112,23 @@ fn rk4_step<P: Plant<N> + ?Sized, const N: usize>(
 
 /// The step ends in `(t0, t1]`: the grid `t0 + j h` with every breakpoint inside the interval
 /// added (a breakpoint within a millionth of a step of a grid point replaces it). Each end is
-/// flagged `true` if it is a breakpoint.
-fn step_ends(breakpoints: &[f64], (t0, t1): (f64, f64), n: usize, h: f64) -> impl Iterator<Item = (f64, bool)> + '_ {
+/// flagged `true` if it is a breakpoint. `next(after)` gives the first breakpoint after
+/// `after`.
+fn step_ends<'a>(
+    next: impl Fn(f64) -> Option<f64> + 'a,
+    (t0, t1): (f64, f64),
+    n: usize,
+    h: f64,
+) -> impl Iterator<Item = (f64, bool)> + 'a {
     let snap = 1e-6 * h;
     let grid = (1..=n).map(move |j| if j == n { t1 } else { t0 + j as f64 * h });
-    let mut inside = breakpoints
-        .iter()
-        .copied()
-        .filter(move |&b| b > t0 + snap && b <= t1 + snap)
-        .peekable();
+    let mut after = t0 + snap;
+    let mut inside = core::iter::from_fn(move || {
+        let b = next(after).filter(|&b| b <= t1 + snap)?;
+        after = b;
+        Some(b)
+    })
+    .peekable();
     let mut pending: Option<f64> = None;
     let mut grid = grid.peekable();
     core::iter::from_fn(move || {
@@ -145,7 +152,6 @@ impl<const N: usize> Integrator<N> for Rk4 {
     fn advance<P: Plant<N> + ?Sized>(
         &mut self,
         plant: &P,
-        breakpoints: &[f64],
         interval: (f64, f64),
         x0: State<N>,
         tau: &Vector<N>,
@@ -153,7 +159,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
     ) -> core::result::Result<State<N>, Divergence> {
         let mut x = x0;
         let mut t = interval.0;
-        for (end, at_breakpoint) in step_ends(breakpoints, interval, self.substeps, self.h) {
+        for (end, at_breakpoint) in step_ends(|after| plant.next_breakpoint(after), interval, self.substeps, self.h) {
             x = rk4_step(plant, t, &x, tau, end - t, at_breakpoint)
                 .map_err(|e| Divergence::at(t, &x, format!("plant: {e}")))?;
             t = end;

@@ -43,24 +43,36 @@ pub trait Plant<const N: usize> {
     /// A fault model failure.
     fn applied_torque(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<Vector<N>, PlantError>;
 
-    /// Times (s) where the dynamics may jump (fault onsets): an integrator ends a step there.
-    fn breakpoints(&self) -> Vec<f64>;
+    /// A new command `tau` is held from time `t` (a control sample) in state `x`: stateful
+    /// actuator models (a rate-limit fault) update here. Called once per sample, before the
+    /// sample's interval is integrated.
+    ///
+    /// # Errors
+    /// A fault model failure.
+    fn latch(&mut self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<(), PlantError> {
+        let _ = (t, x, tau);
+        Ok(())
+    }
+
+    /// The first time after `after` (s) at which the dynamics may jump (a fault onset or
+    /// switch), or `None`: an integrator ends a step there.
+    fn next_breakpoint(&self, after: f64) -> Option<f64>;
 }
 
-/// The unknown joint torques `F(q, q̇) + W(q̇)` the plant adds (friction and load), N·m.
+/// The unknown joint torques `F(q, q̇) + W(t, q̇)` the plant adds (friction and load), N·m.
 pub trait Uncertainty<const N: usize>: Send + Sync {
     /// Friction torque `F(q, q̇)`.
     fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
-    /// Load disturbance `W(q̇)`.
-    fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
+    /// Load disturbance `W(t, q, q̇)` at time `t` (s).
+    fn load(&self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> Vector<N>;
 }
 
 impl<const N: usize, U: Uncertainty<N> + ?Sized> Uncertainty<N> for Box<U> {
     fn friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
         (**self).friction(q, qd)
     }
-    fn load(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
-        (**self).load(q, qd)
+    fn load(&self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        (**self).load(t, q, qd)
     }
 }
 
@@ -72,7 +84,7 @@ impl<const N: usize> Uncertainty<N> for NoUncertainty {
     fn friction(&self, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
         Vector::zeros()
     }
-    fn load(&self, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
+    fn load(&self, _: f64, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
         Vector::zeros()
     }
 }
@@ -116,8 +128,57 @@ impl<const N: usize> Uncertainty<N> for JointUncertainty<N> {
             self.viscous[i] * qd[i] + self.position_amplitude[i] * (self.position_frequency[i] * q[i]).sin()
         })
     }
-    fn load(&self, _q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+    fn load(&self, _t: f64, _q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
         Vector::from_fn(|i, _| self.load_amplitude[i] * qd[i].sin())
+    }
+}
+
+/// One term `amplitude sin(ω t + phase)` of a time-dependent load (N·m).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sinusoid {
+    /// Amplitude (N·m).
+    pub amplitude: f64,
+    /// Angular frequency ω (rad/s).
+    pub omega: f64,
+    /// Phase (rad), 0 if omitted.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// A load that depends on time only, `W_i(t) = Σ_k a_ik sin(ω_ik t + φ_ik)` per joint (the
+/// disturbance of the two-link benchmark scripts, REFERENCES.md §2.4, is
+/// [`TimeLoad::feng2002`]); no friction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeLoad<const N: usize> {
+    /// The terms of each joint.
+    pub joints: [Vec<Sinusoid>; N],
+}
+
+impl TimeLoad<2> {
+    /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
+    pub fn feng2002() -> Self {
+        let s = |amplitude, omega, phase| Sinusoid { amplitude, omega, phase };
+        Self {
+            joints: [
+                vec![s(2.0, 1.0, 0.0), s(0.5, 200.0, 0.0)],
+                vec![s(1.0, 2.0, core::f64::consts::FRAC_PI_2), s(0.5, 200.0, 0.0)],
+            ],
+        }
+    }
+}
+
+impl<const N: usize> Uncertainty<N> for TimeLoad<N> {
+    fn friction(&self, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
+        Vector::zeros()
+    }
+    fn load(&self, t: f64, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
+        Vector::from_fn(|i, _| {
+            self.joints[i]
+                .iter()
+                .map(|s| s.amplitude * (s.omega * t + s.phase).sin())
+                .sum()
+        })
     }
 }
 
@@ -156,7 +217,7 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
 
 impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for ManipulatorPlant<M, U, N> {
     fn derivative(&self, t: f64, x: &State<N>, tau: &Vector<N>) -> Result<State<N>, PlantError> {
-        let disturbance = self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(&x.q, &x.qd);
+        let disturbance = self.uncertainty.friction(&x.q, &x.qd) + self.uncertainty.load(t, &x.q, &x.qd);
         let applied = self.applied_torque(t, x, tau)?;
         let qdd = self.model.forward_dynamics(&x.q, &x.qd, &(applied - disturbance))?;
         Ok(State { q: x.qd, qd: qdd })
@@ -172,7 +233,14 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for Manipula
         Ok(tau + g)
     }
 
-    fn breakpoints(&self) -> Vec<f64> {
-        self.faults.breakpoints()
+    fn latch(&mut self, t: f64, _x: &State<N>, tau: &Vector<N>) -> Result<(), PlantError> {
+        if self.faults.is_empty() {
+            return Ok(());
+        }
+        Ok(self.faults.latch(t, tau.as_slice())?)
+    }
+
+    fn next_breakpoint(&self, after: f64) -> Option<f64> {
+        self.faults.next_breakpoint(after)
     }
 }

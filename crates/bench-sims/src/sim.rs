@@ -170,8 +170,9 @@ pub struct Outcome {
 /// Runs the closed loop from `x0`.
 ///
 /// At each `t_k = k Ts` the controller (sample `k`) gets the measured state and the reference
-/// and its torque is held (zero-order hold) while the integrator advances the plant to
-/// `t_{k+1}`, ending steps at the plant's breakpoints (fault onsets). Every sample goes to
+/// and its torque is held (zero-order hold; the plant [latches](Plant::latch) it) while the
+/// integrator advances the plant to `t_{k+1}`, ending steps at the plant's breakpoints (fault
+/// onsets and switches). Every sample goes to
 /// every observer. A non-finite state, a state beyond the bounds, a plant failure or a
 /// controller divergence ([`smc_ftc::ControlError::is_divergence`]) stops the run.
 ///
@@ -179,7 +180,7 @@ pub struct Outcome {
 /// Invalid settings, or a controller error that is not a divergence (misuse, a full
 /// history).
 pub fn simulate<P, C, T, I, const N: usize>(
-    plant: &P,
+    plant: &mut P,
     controller: &mut C,
     trajectory: &T,
     integrator: &mut I,
@@ -194,7 +195,6 @@ where
     I: Integrator<N>,
 {
     let n = settings.samples()?;
-    let breakpoints = plant.breakpoints();
     let mut x = x0;
     let mut outcome = Outcome {
         samples: 0,
@@ -233,8 +233,12 @@ where
         if k + 1 == n {
             break;
         }
+        if let Err(e) = plant.latch(t, &x, &tau) {
+            outcome.divergence = Some(Divergence::at(t, &x, format!("plant: {e}")));
+            return Ok(outcome);
+        }
         let t_next = (k + 1) as f64 * settings.ts;
-        match integrator.advance(plant, &breakpoints, (t, t_next), x, &tau, &settings.bounds) {
+        match integrator.advance(&*plant, (t, t_next), x, &tau, &settings.bounds) {
             Ok(next) => x = next,
             Err(d) => {
                 outcome.divergence = Some(d);

@@ -29,8 +29,8 @@ impl Plant<1> for Mass {
     fn applied_torque(&self, t: f64, _x: &State<1>, tau: &Vector<1>) -> Result<Vector<1>, PlantError> {
         Ok(tau + Vector::<1>::repeat(if t >= self.onset { self.bias } else { 0.0 }))
     }
-    fn breakpoints(&self) -> Vec<f64> {
-        vec![self.onset]
+    fn next_breakpoint(&self, after: f64) -> Option<f64> {
+        (self.onset > after).then_some(self.onset)
     }
 }
 
@@ -94,12 +94,12 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
     // q(t) = ½ τ t² + ½ b (t − T_f)² for t ≥ T_f: piecewise quadratic, which RK4 integrates
     // exactly when a step ends at T_f: inside a step, on a step end, on a control sample.
     for onset in [0.123_45, 0.207, 0.31] {
-        let plant = Mass { onset, bias: 2.0 };
+        let mut plant = Mass { onset, bias: 2.0 };
         let mut ctrl = Constant { tau: 1.0, ts: 1e-2 };
         let mut rk4 = IntegratorSpec::Rk4 { substeps: 10 }.build(1e-2).unwrap();
         let mut last = Last::default();
         let out = simulate(
-            &plant,
+            &mut plant,
             &mut ctrl,
             &SetPoint(Vector::<1>::zeros()),
             &mut rk4,
@@ -120,12 +120,12 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
 
 #[test]
 fn divergence_stops_the_run_and_names_time_and_state() {
-    let plant = Mass { onset: 0.0, bias: 0.0 };
+    let mut plant = Mass { onset: 0.0, bias: 0.0 };
     let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
     let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
     let mut metrics = MetricsAccumulator::<1>::new(1e-3);
     let out = simulate(
-        &plant,
+        &mut plant,
         &mut ctrl,
         &SetPoint(Vector::<1>::zeros()),
         &mut rk4,
@@ -155,7 +155,7 @@ fn divergence_stops_the_run_and_names_time_and_state() {
 #[test]
 fn computed_torque_follows_the_critically_damped_error_law() {
     let arm = Puma560AkbExplicit::new();
-    let plant = ManipulatorPlant::new(arm, NoUncertainty, FaultSet::none(3)).unwrap();
+    let mut plant = ManipulatorPlant::new(arm, NoUncertainty, FaultSet::none(3)).unwrap();
     let omega = 10.0;
     let ts = 1e-4;
     let mut ctrl = ComputedTorque::new(&ComputedTorqueConfig::critically_damped(omega), arm, ts).unwrap();
@@ -178,7 +178,7 @@ fn computed_torque_follows_the_critically_damped_error_law() {
     let mut check = Check { omega, e0, worst: 0.0 };
     let mut rk4 = IntegratorSpec::Rk4 { substeps: 4 }.build(ts).unwrap();
     let out = simulate(
-        &plant,
+        &mut plant,
         &mut ctrl,
         &SetPoint(target),
         &mut rk4,
@@ -335,12 +335,12 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
 
 #[test]
 fn invalid_settings_are_rejected() {
-    let plant = Mass { onset: 0.0, bias: 0.0 };
     let r = SetPoint(Vector::<1>::zeros());
     let bad = |s: SimSettings| {
+        let mut plant = Mass { onset: 0.0, bias: 0.0 };
         let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
         simulate(
-            &plant,
+            &mut plant,
             &mut Constant { tau: 0.0, ts: 1e-3 },
             &r,
             &mut rk4,

@@ -1,6 +1,6 @@
 //! What a fault does to one joint's torque: the fault torque `Gτ_i` of eq. (11).
 
-use crate::error::{FaultError, Result, finite};
+use crate::error::{FaultError, Result, finite, positive};
 
 /// A state variable of the arm that an additive fault torque depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,11 +126,26 @@ pub enum FaultEffect {
         /// Torque limit > 0 (N·m).
         limit: f64,
     },
+    /// A slow drift: a bias growing at `rate` from the onset, `g = rate (t − T_f)`.
+    Drift {
+        /// Drift rate (N·m/s).
+        rate: f64,
+    },
+    /// A floating actuator: the joint receives no torque, `g = −τ_i`.
+    Float,
+    /// A rate limit: the delivered torque follows the command by at most `rate · Δt` per
+    /// control sample (held between samples), `g = u_i − τ_i` with `u_i` the delivered
+    /// torque. Needs [`ActuatorFault::latch`](crate::ActuatorFault::latch) at each sample.
+    RateLimit {
+        /// Largest rate of change of the delivered torque (N·m/s, > 0).
+        rate: f64,
+    },
 }
 
 impl FaultEffect {
-    /// The fault torque `g_i` for commanded torque `tau_i` in state `(q, q̇)`.
-    pub(crate) fn torque(&self, q: &[f64], qd: &[f64], tau_i: f64) -> f64 {
+    /// The fault torque `g_i` for commanded torque `tau_i` in state `(q, q̇)`, `elapsed`
+    /// seconds after the onset, with `delivered` the latched torque of a rate limit.
+    pub(crate) fn torque(&self, q: &[f64], qd: &[f64], tau_i: f64, elapsed: f64, delivered: f64) -> f64 {
         match self {
             FaultEffect::Additive { terms } => terms.iter().map(|t| t.value(q, qd)).sum(),
             FaultEffect::LossOfEffectiveness { loss } => -loss * tau_i,
@@ -138,6 +153,9 @@ impl FaultEffect {
             FaultEffect::Bias { bias } => *bias,
             FaultEffect::Stuck { value } => value - tau_i,
             FaultEffect::Saturation { limit } => tau_i.clamp(-limit, *limit) - tau_i,
+            FaultEffect::Drift { rate } => rate * elapsed,
+            FaultEffect::Float => -tau_i,
+            FaultEffect::RateLimit { .. } => delivered - tau_i,
         }
     }
 
@@ -162,17 +180,10 @@ impl FaultEffect {
             FaultEffect::Proportional { gain } => finite("gain", *gain),
             FaultEffect::Bias { bias } => finite("bias", *bias),
             FaultEffect::Stuck { value } => finite("value", *value),
-            FaultEffect::Saturation { limit } => {
-                if limit.is_finite() && *limit > 0.0 {
-                    Ok(())
-                } else {
-                    Err(FaultError::InvalidParameter {
-                        name: "limit",
-                        value: *limit,
-                        reason: "must be finite and > 0",
-                    })
-                }
-            }
+            FaultEffect::Drift { rate } => finite("rate", *rate),
+            FaultEffect::Float => Ok(()),
+            FaultEffect::Saturation { limit } => positive("limit", *limit),
+            FaultEffect::RateLimit { rate } => positive("rate", *rate),
         }
     }
 }

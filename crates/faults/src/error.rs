@@ -48,3 +48,15 @@ pub(crate) fn finite(name: &'static str, value: f64) -> Result<()> {
         })
     }
 }
+
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(FaultError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}

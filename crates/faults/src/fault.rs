@@ -13,15 +13,24 @@ pub trait ActuatorFault {
     /// Degrees of freedom of the arm the fault was built for.
     fn dof(&self) -> usize;
 
-    /// Writes the fault torque at time `t` (s) into `out` (N·m, overwritten).
+    /// Writes the fault torque at time `t` (s) into `out` (N·m, overwritten) for the
+    /// commanded torque `tau` held since the last [`latch`](Self::latch).
     ///
     /// # Errors
     /// [`FaultError::DimensionMismatch`] if a slice does not have [`dof`](Self::dof) entries.
     fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()>;
 
-    /// Times (s) at which the fault torque may jump, in increasing order; an integrator
-    /// should end a step there.
-    fn breakpoints(&self) -> Vec<f64>;
+    /// Tells the faults a new command `tau` (N·m) is held from time `t` (s) on (a control
+    /// sample): stateful faults such as a rate limit update their delivered torque here.
+    /// Call it once per sample, in time order, before integrating the sample's interval.
+    ///
+    /// # Errors
+    /// [`FaultError::DimensionMismatch`] if `tau` does not have [`dof`](Self::dof) entries.
+    fn latch(&mut self, t: f64, tau: &[f64]) -> Result<()>;
+
+    /// The first time after `after` (s) at which the fault torque may jump (an onset, a
+    /// switch of an intermittent fault), or `None`; an integrator ends a step there.
+    fn next_breakpoint(&self, after: f64) -> Option<f64>;
 }
 
 /// One fault on one joint: what it does and when.
@@ -45,6 +54,10 @@ pub struct JointFault {
 pub struct FaultSet {
     dof: usize,
     faults: Vec<JointFault>,
+    /// Per fault, the delivered torque of a rate limit (the command while inactive).
+    delivered: Vec<f64>,
+    /// Time of the last latch, if any.
+    last_latch: Option<f64>,
 }
 
 impl FaultSet {
@@ -60,14 +73,19 @@ impl FaultSet {
             f.profile.validate()?;
             f.effect.validate(dof)?;
         }
-        Ok(Self { dof, faults })
+        Ok(Self {
+            dof,
+            delivered: vec![0.0; faults.len()],
+            faults,
+            last_latch: None,
+        })
     }
 
     /// A fault-free arm.
     pub fn none(dof: usize) -> Self {
         Self {
             dof,
-            faults: Vec::new(),
+            ..Self::default()
         }
     }
 
@@ -98,19 +116,45 @@ impl ActuatorFault for FaultSet {
             }
         }
         out.fill(0.0);
-        for f in &self.faults {
+        for (f, &delivered) in self.faults.iter().zip(&self.delivered) {
             let eta = f.profile.eta(t);
             if eta != 0.0 {
-                out[f.joint] += eta * f.effect.torque(q, qd, tau[f.joint]);
+                let elapsed = t - f.profile.onset();
+                out[f.joint] += eta * f.effect.torque(q, qd, tau[f.joint], elapsed, delivered);
             }
         }
         Ok(())
     }
 
-    fn breakpoints(&self) -> Vec<f64> {
-        let mut b: Vec<f64> = self.faults.iter().map(|f| f.profile.onset()).collect();
-        b.sort_by(f64::total_cmp);
-        b.dedup();
-        b
+    fn latch(&mut self, t: f64, tau: &[f64]) -> Result<()> {
+        if tau.len() != self.dof {
+            return Err(FaultError::DimensionMismatch {
+                what: "tau",
+                dof: self.dof,
+                got: tau.len(),
+            });
+        }
+        let dt = self.last_latch.map_or(0.0, |last| t - last);
+        for (f, u) in self.faults.iter().zip(self.delivered.iter_mut()) {
+            let command = tau[f.joint];
+            *u = match f.effect {
+                // Active: move towards the command by at most rate · Δt; the first sample
+                // (Δt = 0) starts from the command.
+                FaultEffect::RateLimit { rate } if f.profile.eta(t) != 0.0 && self.last_latch.is_some() => {
+                    let step = rate * dt;
+                    *u + (command - *u).clamp(-step, step)
+                }
+                _ => command,
+            };
+        }
+        self.last_latch = Some(t);
+        Ok(())
+    }
+
+    fn next_breakpoint(&self, after: f64) -> Option<f64> {
+        self.faults
+            .iter()
+            .filter_map(|f| f.profile.next_breakpoint(after))
+            .min_by(f64::total_cmp)
     }
 }

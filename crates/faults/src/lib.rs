@@ -3,9 +3,11 @@
 //! A faulty actuator adds a fault torque to what the controller commands (eqs. 8–11 of the
 //! FONFTSM-FTC paper): joint `i` receives `τ_i + η_i(t − T_f) g_i(q, q̇, τ)`, where
 //!
-//! * [`TimeProfile`] is `η` (eq. 10): abrupt (a step) or incipient (`1 − e^{−ς(t − T_f)}`);
+//! * [`TimeProfile`] is `η` (eq. 10): abrupt (a step), incipient (`1 − e^{−ς(t − T_f)}`) or
+//!   intermittent (on/off periods);
 //! * [`FaultEffect`] is `g`: an additive state-dependent torque, a loss of effectiveness, a
-//!   proportional change, a bias, a stuck actuator, or saturation;
+//!   proportional change, a bias, a slow drift, a stuck or floating actuator, saturation, or a
+//!   rate limit (stateful: [`ActuatorFault::latch`] at each control sample);
 //! * [`JointFault`] puts one of each on a joint, and [`FaultSet`] composes several;
 //! * [`ActuatorFault`] is what a plant calls.
 //!

@@ -1,6 +1,6 @@
-//! Time profiles η(t − T_f) of a fault (eq. 10).
+//! Time profiles η(t − T_f) of a fault (eq. 10), and intermittent faults.
 
-use crate::error::{FaultError, Result, finite};
+use crate::error::{FaultError, Result, finite, positive};
 
 /// How a fault develops after its onset time `T_f` (eq. 10):
 ///
@@ -29,14 +29,45 @@ pub enum TimeProfile {
         /// Evolution rate ς > 0 (1/s).
         rate: f64,
     },
+    /// An intermittent fault: from `onset`, present (η = 1) for `on` seconds, then absent
+    /// (η = 0) for `off` seconds, and so on.
+    Intermittent {
+        /// Onset time T_f (s): the first `on` period starts here.
+        onset: f64,
+        /// Length of each period with the fault (s, > 0).
+        on: f64,
+        /// Length of each period without it (s, > 0).
+        off: f64,
+    },
 }
 
 impl TimeProfile {
     /// The onset time T_f (s).
     pub fn onset(&self) -> f64 {
         match *self {
-            TimeProfile::Abrupt { onset } | TimeProfile::Incipient { onset, .. } => onset,
+            TimeProfile::Abrupt { onset }
+            | TimeProfile::Incipient { onset, .. }
+            | TimeProfile::Intermittent { onset, .. } => onset,
         }
+    }
+
+    /// The first time after `after` (s) at which η may jump (the onset; for an intermittent
+    /// fault every switch on and off), or `None` if there is none.
+    pub fn next_breakpoint(&self, after: f64) -> Option<f64> {
+        let onset = self.onset();
+        if after < onset {
+            return Some(onset);
+        }
+        let TimeProfile::Intermittent { on, off, .. } = *self else {
+            return None;
+        };
+        let period = on + off;
+        let n = ((after - onset) / period).floor();
+        // The switches of period n and n + 1; rounding may put one at or before `after`.
+        [n * period + on, (n + 1.0) * period, (n + 1.0) * period + on]
+            .into_iter()
+            .map(|d| onset + d)
+            .find(|&b| b > after)
     }
 
     /// η(t − T_f) ∈ [0, 1] at time `t` (s).
@@ -56,10 +87,19 @@ impl TimeProfile {
                     0.0
                 }
             }
+            TimeProfile::Intermittent { onset, on, off } => {
+                if t < onset {
+                    return 0.0;
+                }
+                let period = on + off;
+                let phase = (t - onset) - ((t - onset) / period).floor() * period;
+                if phase < on { 1.0 } else { 0.0 }
+            }
         }
     }
 
-    /// Checks the onset is finite and ≥ 0 and the rate finite and > 0.
+    /// Checks the onset is finite and ≥ 0, and the rate and the on/off periods finite and
+    /// > 0.
     ///
     /// # Errors
     /// [`FaultError::InvalidParameter`] naming the bad field.
@@ -73,15 +113,13 @@ impl TimeProfile {
                 reason: "must be >= 0",
             });
         }
-        if let TimeProfile::Incipient { rate, .. } = *self {
-            if !(rate.is_finite() && rate > 0.0) {
-                return Err(FaultError::InvalidParameter {
-                    name: "rate",
-                    value: rate,
-                    reason: "must be finite and > 0",
-                });
+        match *self {
+            TimeProfile::Abrupt { .. } => Ok(()),
+            TimeProfile::Incipient { rate, .. } => positive("rate", rate),
+            TimeProfile::Intermittent { on, off, .. } => {
+                positive("on", on)?;
+                positive("off", off)
             }
         }
-        Ok(())
     }
 }

@@ -307,7 +307,7 @@ impl Scenario {
     fn execute<const N: usize>(&self, p: Prepared<N>, recording: Recording<'_>) -> Result<RunOutput> {
         let start = Instant::now();
         let Prepared {
-            plant,
+            mut plant,
             mut controller,
             trajectory,
             mut integrator,
@@ -336,7 +336,7 @@ impl Scenario {
                 observers.push(t);
             }
             simulate(
-                &plant,
+                &mut plant,
                 &mut controller,
                 trajectory.as_ref(),
                 &mut integrator,
