@@ -158,7 +158,11 @@ pub struct TimeLoad<const N: usize> {
 impl TimeLoad<2> {
     /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
     pub fn feng2002() -> Self {
-        let s = |amplitude, omega, phase| Sinusoid { amplitude, omega, phase };
+        let s = |amplitude, omega, phase| Sinusoid {
+            amplitude,
+            omega,
+            phase,
+        };
         Self {
             joints: [
                 vec![s(2.0, 1.0, 0.0), s(0.5, 200.0, 0.0)],

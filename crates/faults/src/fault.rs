@@ -83,10 +83,7 @@ impl FaultSet {
 
     /// A fault-free arm.
     pub fn none(dof: usize) -> Self {
-        Self {
-            dof,
-            ..Self::default()
-        }
+        Self { dof, ..Self::default() }
     }
 
     /// The faults.

@@ -172,7 +172,8 @@ fn rate_limit_by_hand() {
         let t = k as f64 * 0.1;
         set.latch(t, &[7.0, c]).unwrap();
         // Anywhere in the sample's interval the joint gets the latched torque.
-        set.fault_torque(t + 0.05, &[0.0; 2], &[0.0; 2], &[7.0, c], &mut g).unwrap();
+        set.fault_torque(t + 0.05, &[0.0; 2], &[0.0; 2], &[7.0, c], &mut g)
+            .unwrap();
         assert_abs_diff_eq!(c + g[1], u, epsilon = 1e-12);
         assert_eq!(g[0], 0.0, "joint 1 has no fault");
     }
@@ -308,5 +309,11 @@ fn serde_round_trip() {
     };
     let text = serde_json::to_string(&intermittent).unwrap();
     assert_eq!(serde_json::from_str::<JointFault>(&text).unwrap(), intermittent);
-    assert!(serde_json::from_str::<JointFault>(r#"{"joint": 0, "profile": {"kind": "abrupt", "onset": 1, "rate": 2}, "effect": {"kind": "float"}}"#).is_err(), "unknown keys are rejected");
+    assert!(
+        serde_json::from_str::<JointFault>(
+            r#"{"joint": 0, "profile": {"kind": "abrupt", "onset": 1, "rate": 2}, "effect": {"kind": "float"}}"#
+        )
+        .is_err(),
+        "unknown keys are rejected"
+    );
 }

@@ -9,7 +9,10 @@
 //!   readings of the garbled equations as named options, assembled from public building
 //!   blocks ([`fonftsm::FractionalSurface`], [`fonftsm::ReachingLaw`],
 //!   [`fonftsm::AdaptiveLaws`]).
-//! * [`ComputedTorque`]: computed-torque PD, the classic model-based baseline.
+//! * The paper's comparators and classic baselines, each documenting what it is built
+//!   from: [`afontsm::Afontsm`] (AFONTSM, §6.3, reconstructed), [`Nftsm`] with time-delay
+//!   estimation (NFTSMC-FTC, §6.4, assembled) or without it (integer-order NFTSM),
+//!   [`SmcBoundaryLayer`] and [`ComputedTorque`].
 //! * [`reference`](mod@reference): reference trajectories, including the paper's §6.1 trajectory.
 //!
 //! The nominal model is any [`Manipulator`]; fractional operators come from [`fracal`]. Both
@@ -41,19 +44,24 @@
 //! * `serde` (off by default): `Serialize`/`Deserialize` for [`ControllerSpec`] and every
 //!   configuration type (unknown fields are rejected).
 
+pub mod afontsm;
 mod computed_torque;
 mod controller;
 mod error;
 pub mod fonftsm;
 mod gain;
+mod nftsm;
 pub mod reference;
 pub mod sig;
+mod smc;
 mod spec;
 
 pub use computed_torque::{ComputedTorque, ComputedTorqueConfig};
 pub use controller::Controller;
 pub use error::{ControlError, Result};
 pub use gain::Gain;
+pub use nftsm::{Nftsm, NftsmConfig};
+pub use smc::{SmcBoundaryLayer, SmcConfig};
 pub use spec::{AnyController, ControllerSpec};
 
 pub use fracal;

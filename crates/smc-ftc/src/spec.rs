@@ -3,11 +3,14 @@
 
 use robodyn::{Manipulator, Vector};
 
+use crate::afontsm::{Afontsm, AfontsmConfig};
 use crate::computed_torque::{ComputedTorque, ComputedTorqueConfig};
 use crate::controller::Controller;
 use crate::error::Result;
 use crate::fonftsm::{FonftsmConfig, FonftsmFtc};
+use crate::nftsm::{Nftsm, NftsmConfig};
 use crate::reference::ReferenceSample;
+use crate::smc::{SmcBoundaryLayer, SmcConfig};
 
 /// A control law and its whole configuration, as plain data (a scenario's `[controller]`
 /// section, tagged by `law`).
@@ -18,6 +21,15 @@ use crate::reference::ReferenceSample;
 pub enum ControllerSpec {
     /// The paper's FONFTSM-FTC (eqs. 14, 18–23).
     FonftsmFtc(FonftsmConfig),
+    /// AFONTSM, the §6.3 comparator, as REFERENCES.md §2.5 reconstructs it.
+    Afontsm(AfontsmConfig),
+    /// NFTSMC-FTC, the §6.4 comparator: NFTSM with time-delay estimation, assembled from
+    /// REFERENCES.md §1.4.
+    NftsmcFtc(NftsmConfig),
+    /// Integer-order NFTSM without a fault estimate (no fractional term, no adaptation).
+    Nftsm(NftsmConfig),
+    /// Conventional sliding mode control with a boundary layer.
+    SmcBoundaryLayer(SmcConfig),
     /// Computed-torque PD.
     ComputedTorque(ComputedTorqueConfig),
 }
@@ -27,6 +39,10 @@ impl ControllerSpec {
     pub fn law(&self) -> &'static str {
         match self {
             ControllerSpec::FonftsmFtc(_) => "fonftsm_ftc",
+            ControllerSpec::Afontsm(_) => "afontsm",
+            ControllerSpec::NftsmcFtc(_) => "nftsmc_ftc",
+            ControllerSpec::Nftsm(_) => "nftsm",
+            ControllerSpec::SmcBoundaryLayer(_) => "smc_boundary_layer",
             ControllerSpec::ComputedTorque(_) => "computed_torque",
         }
     }
@@ -35,7 +51,8 @@ impl ControllerSpec {
     pub fn backend(&self) -> Option<fracal::Backend> {
         match self {
             ControllerSpec::FonftsmFtc(c) => Some(c.backend),
-            ControllerSpec::ComputedTorque(_) => None,
+            ControllerSpec::Afontsm(c) => Some(c.backend),
+            _ => None,
         }
     }
 
@@ -47,6 +64,10 @@ impl ControllerSpec {
     pub fn build<M: Manipulator<N>, const N: usize>(&self, model: M, ts: f64) -> Result<AnyController<M, N>> {
         Ok(match self {
             ControllerSpec::FonftsmFtc(c) => AnyController::FonftsmFtc(FonftsmFtc::new(c.clone(), model, ts)?),
+            ControllerSpec::Afontsm(c) => AnyController::Afontsm(Afontsm::new(c, model, ts)?),
+            ControllerSpec::NftsmcFtc(c) => AnyController::Nftsm(Nftsm::new(c, model, ts, true)?),
+            ControllerSpec::Nftsm(c) => AnyController::Nftsm(Nftsm::new(c, model, ts, false)?),
+            ControllerSpec::SmcBoundaryLayer(c) => AnyController::Smc(SmcBoundaryLayer::new(c, model, ts)?),
             ControllerSpec::ComputedTorque(c) => AnyController::ComputedTorque(ComputedTorque::new(c, model, ts)?),
         })
     }
@@ -59,6 +80,12 @@ impl ControllerSpec {
 pub enum AnyController<M, const N: usize> {
     /// FONFTSM-FTC.
     FonftsmFtc(FonftsmFtc<M, N>),
+    /// AFONTSM (reconstruction).
+    Afontsm(Afontsm<M, N>),
+    /// NFTSMC-FTC or integer-order NFTSM.
+    Nftsm(Nftsm<M, N>),
+    /// SMC with boundary layer.
+    Smc(SmcBoundaryLayer<M, N>),
     /// Computed-torque PD.
     ComputedTorque(ComputedTorque<M, N>),
 }
@@ -67,6 +94,9 @@ macro_rules! dispatch {
     ($self:ident, $c:ident => $e:expr) => {
         match $self {
             AnyController::FonftsmFtc($c) => $e,
+            AnyController::Afontsm($c) => $e,
+            AnyController::Nftsm($c) => $e,
+            AnyController::Smc($c) => $e,
             AnyController::ComputedTorque($c) => $e,
         }
     };

@@ -68,7 +68,24 @@ fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
         assert_eq!(first, second, "same inputs, same bits");
     }
 
-    // Through the spec and the static-dispatch enum, too.
+    // Every baseline, through the spec and the static-dispatch enum.
+    for spec in [
+        ControllerSpec::Afontsm(smc_ftc::afontsm::AfontsmConfig::paper_section_6_3(0.1)),
+        ControllerSpec::NftsmcFtc(smc_ftc::NftsmConfig::default_gains()),
+        ControllerSpec::Nftsm(smc_ftc::NftsmConfig::default_gains()),
+        ControllerSpec::SmcBoundaryLayer(smc_ftc::SmcConfig {
+            lambda: smc_ftc::Gain::Uniform(20.0),
+            k: smc_ftc::Gain::Uniform(5.0),
+            boundary: 0.05,
+        }),
+    ] {
+        let mut c = spec.build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).unwrap();
+        let (first, allocs) = run(&mut c);
+        assert_eq!(allocs, 0, "{} allocated during control steps", spec.law());
+        c.reset();
+        assert_eq!(run(&mut c).0, first, "{}: same inputs, same bits", spec.law());
+    }
+    // Computed torque through the spec and the static-dispatch enum, too.
     let spec = ControllerSpec::ComputedTorque(ComputedTorqueConfig::critically_damped(20.0));
     let mut ctc = spec.build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).unwrap();
     let (_, allocs) = run(&mut ctc);

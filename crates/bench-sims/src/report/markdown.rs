@@ -520,7 +520,10 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     // to the tolerance): how much a 1e-12-level change of the operators moves the results.
     for (i, a) in rec.runs.iter().enumerate() {
         let base = without_backend(a.scenario());
-        for b in rec.runs[i + 1..].iter().filter(|b| without_backend(b.scenario()) == base) {
+        for b in rec.runs[i + 1..]
+            .iter()
+            .filter(|b| without_backend(b.scenario()) == base)
+        {
             let check = crate::reproduce::HalvingCheck::compare(a.metrics(), b.metrics());
             let (name, worst) = check.worst().unwrap_or(("—", 0.0));
             let _ = writeln!(

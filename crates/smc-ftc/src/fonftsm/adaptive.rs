@@ -4,13 +4,15 @@ use super::config::AdaptiveModification;
 
 /// The estimates `β̂0, β̂1, β̂χ` of the bounds (16)–(17) and their update laws (21)–(23),
 /// integrated by explicit Euler at the control period. A building block: AFONTSM-type laws
-/// use the first two estimates only.
+/// use the uncertainty estimates only ([`AdaptiveLaws::without_fault_bound`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveLaws {
     gamma: [f64; 3],
     modification: AdaptiveModification,
     initial: [f64; 3],
     estimates: [f64; 3],
+    /// Whether the fault bound β̂χ (eq. 23) is estimated; without it β̂χ stays 0.
+    fault_bound: bool,
 }
 
 impl AdaptiveLaws {
@@ -22,7 +24,22 @@ impl AdaptiveLaws {
             modification,
             initial,
             estimates: initial,
+            fault_bound: true,
         }
+    }
+
+    /// The same laws without the fault bound: β̂χ is 0 and stays 0 (the uncertainty
+    /// adaptation (21)–(22) only).
+    pub fn without_fault_bound(mut self) -> Self {
+        self.fault_bound = false;
+        self.initial[2] = 0.0;
+        self.estimates[2] = 0.0;
+        self
+    }
+
+    /// Whether β̂χ is estimated.
+    pub fn has_fault_bound(&self) -> bool {
+        self.fault_bound
     }
 
     /// The current estimates `β̂0, β̂1, β̂χ`.
@@ -43,11 +60,22 @@ impl AdaptiveLaws {
         let law = [
             self.gamma[0] * s_norm_sq,
             self.gamma[1] * s_norm_sq * q_norm,
-            self.gamma[2] * (s_norm_sq * q_norm + s_norm_sq),
+            if self.fault_bound {
+                self.gamma[2] * (s_norm_sq * q_norm + s_norm_sq)
+            } else {
+                0.0
+            },
         ];
         match self.modification {
             AdaptiveModification::None => law,
-            AdaptiveModification::Sigma { sigma } => core::array::from_fn(|i| law[i] - sigma * self.estimates[i]),
+            AdaptiveModification::Frozen => [0.0; 3],
+            AdaptiveModification::Sigma { sigma } => core::array::from_fn(|i| {
+                if i < 2 || self.fault_bound {
+                    law[i] - sigma * self.estimates[i]
+                } else {
+                    0.0
+                }
+            }),
             AdaptiveModification::DeadZone { width } => {
                 if s_norm_sq > width * width {
                     law

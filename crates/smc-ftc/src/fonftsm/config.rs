@@ -65,6 +65,9 @@ pub enum AdaptiveModification {
         /// Dead-zone half width (in the units of S) > 0.
         width: f64,
     },
+    /// No adaptation: the estimates stay at `β̂(0)` (the law without its adaptive part, to
+    /// separate what the adaptation buys).
+    Frozen,
 }
 
 /// FONFTSM-FTC parameters (paper §4; the values of §6.2 in
@@ -145,6 +148,16 @@ impl FonftsmConfig {
         }
     }
 
+    /// The paper's §6.3 gains for the two-link comparison: those of §6.2 with `φ = 1.05`,
+    /// `r = 1.01`.
+    pub fn paper_section_6_3(alpha: f64) -> Self {
+        Self {
+            phi: 1.05,
+            r: 1.01,
+            ..Self::paper_section_6_2(alpha)
+        }
+    }
+
     /// Checks every parameter against the paper's conditions for an `N`-joint arm and
     /// returns the resolved gains.
     ///
@@ -191,7 +204,7 @@ impl FonftsmConfig {
             }
         }
         match self.adaptation {
-            AdaptiveModification::None => {}
+            AdaptiveModification::None | AdaptiveModification::Frozen => {}
             AdaptiveModification::Sigma { sigma } => positive("adaptation.sigma", sigma)?,
             AdaptiveModification::DeadZone { width } => positive("adaptation.width", width)?,
         }

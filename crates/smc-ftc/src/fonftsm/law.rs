@@ -105,6 +105,14 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
         &self.config
     }
 
+    /// The same controller without the fault bound β̂χ and under another name: the
+    /// structure of AFONTSM (see [`crate::afontsm`]).
+    pub(crate) fn without_fault_bound(mut self, name: String) -> Self {
+        self.adaptive = self.adaptive.without_fault_bound();
+        self.name = name;
+        self
+    }
+
     /// The bracket of eq. (19) before multiplication by M: the reaching term plus the rate
     /// terms of the surface.
     fn nominal_bracket(&self, s: &Vector<N>, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
@@ -198,10 +206,15 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
     }
 
     fn adaptive_estimates(&self) -> &[f64] {
-        self.adaptive.estimates()
+        let e = self.adaptive.estimates();
+        if self.adaptive.has_fault_bound() { e } else { &e[..2] }
     }
 
     fn estimate_names(&self) -> &'static [&'static str] {
-        &["beta0", "beta1", "beta_chi"]
+        if self.adaptive.has_fault_bound() {
+            &["beta0", "beta1", "beta_chi"]
+        } else {
+            &["beta0", "beta1"]
+        }
     }
 }
