@@ -47,6 +47,7 @@ pub mod result;
 pub mod scenario;
 pub mod sim;
 pub mod trace;
+pub mod tuning;
 
 pub use error::{PlantError, Result, SimError};
 

@@ -292,6 +292,15 @@ pub fn parse(text: &str, format: Format, file: &str, overrides: &[Override]) -> 
     Ok(scenario)
 }
 
+/// `scenario` with `overrides` applied, checked as a file would be.
+///
+/// # Errors
+/// As [`parse`] (the "file" is `<scenario>`).
+pub fn apply(scenario: &Scenario, overrides: &[Override]) -> Result<Scenario> {
+    let json = serde_json::to_string(scenario).map_err(|e| SimError::Scenario(e.to_string()))?;
+    parse(&json, Format::Json, "<scenario>", overrides)
+}
+
 /// Reads the scenario file at `path` (TOML, or JSON for `.json`), with `overrides`; a
 /// relative `model.urdf` is taken relative to the file's directory.
 ///

@@ -22,7 +22,7 @@ use crate::integrator::IntegratorSpec;
 use crate::sim::Bounds;
 use crate::trace::Signal;
 
-pub use load::{Format, Override, parse, read};
+pub use load::{Format, Override, apply, parse, read};
 pub use run::{Recording, RunOutput};
 
 /// One closed-loop run, as data (SI units: m, kg, s, rad, N·m).
