@@ -12,6 +12,9 @@ pub const SETTLED_FROM: f64 = 2.0;
 /// Window (s) over which the early joint acceleration is measured.
 pub const EARLY_WINDOW: f64 = 5e-3;
 
+/// The band of the settling time (rad): `|e| ≤ 1 mrad`.
+pub const SETTLING_BAND: f64 = 1e-3;
+
 /// Metrics of one run, one entry per joint where a vector (SI units: rad, s, N·m).
 ///
 /// Sums are rectangle rules over the control samples `t_k = k Ts`: `IAE = Σ |e_k| Ts`,
@@ -25,6 +28,16 @@ pub struct Metrics {
     pub rmse_after_2s: Option<Vec<f64>>,
     /// `max |e|` over `t ≥ 2 s` (rad).
     pub max_abs_error_after_2s: Option<Vec<f64>>,
+    /// RMS error from the first fault onset on (rad), for runs with faults that reach it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rmse_after_fault: Option<Vec<f64>>,
+    /// `max |e|` from the first fault onset on (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_abs_error_after_fault: Option<Vec<f64>>,
+    /// Settling time (s): from when on `|e_j| ≤` [`SETTLING_BAND`] to the end of the run;
+    /// `None` for a joint outside the band at its last sample.
+    #[serde(default)]
+    pub settling_time: Vec<Option<f64>>,
     /// Integral of absolute error (rad·s).
     pub iae: Vec<f64>,
     /// Integral of time-weighted absolute error (rad·s²).
@@ -53,6 +66,12 @@ impl Metrics {
         }
         if let Some(x) = &self.max_abs_error_after_2s {
             v.push(("max_abs_error_after_2s", x));
+        }
+        if let Some(x) = &self.rmse_after_fault {
+            v.push(("rmse_after_fault", x));
+        }
+        if let Some(x) = &self.max_abs_error_after_fault {
+            v.push(("max_abs_error_after_fault", x));
         }
         v.extend([
             ("iae", self.iae.as_slice()),
@@ -95,6 +114,13 @@ pub struct MetricsAccumulator<const N: usize> {
     settled_sq: Vector<N>,
     settled_max: Vector<N>,
     settled_count: u64,
+    fault_onset: Option<f64>,
+    fault_sq: Vector<N>,
+    fault_max: Vector<N>,
+    fault_count: u64,
+    /// Per joint, the time of the last sample outside the settling band.
+    last_outside: [Option<f64>; N],
+    last_inside: [bool; N],
     count: u64,
     last_tau: Option<Vector<N>>,
     last_qd: Vector<N>,
@@ -106,10 +132,17 @@ pub struct MetricsAccumulator<const N: usize> {
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
-    /// An empty accumulator for a run with control period `ts` (s).
-    pub fn new(ts: f64) -> Self {
+    /// An empty accumulator for a run with control period `ts` (s) whose first fault (if
+    /// any) starts at `fault_onset` (s).
+    pub fn new(ts: f64, fault_onset: Option<f64>) -> Self {
         Self {
             ts,
+            fault_onset,
+            fault_sq: Vector::zeros(),
+            fault_max: Vector::zeros(),
+            fault_count: 0,
+            last_outside: [None; N],
+            last_inside: [false; N],
             sum_sq: Vector::zeros(),
             iae: Vector::zeros(),
             itae: Vector::zeros(),
@@ -144,10 +177,20 @@ impl<const N: usize> MetricsAccumulator<N> {
             Some((r, m)) => (Some(r), Some(m)),
             None => (None, None),
         };
+        let faulted = self.fault_count > 0;
+        let c = self.fault_count.max(1) as f64;
         let metrics = Metrics {
             rmse: self.sum_sq.iter().map(|v| (v / count).sqrt()).collect(),
             rmse_after_2s,
             max_abs_error_after_2s,
+            rmse_after_fault: faulted.then(|| self.fault_sq.iter().map(|v| (v / c).sqrt()).collect()),
+            max_abs_error_after_fault: faulted.then(|| to_vec(&self.fault_max)),
+            settling_time: (0..N)
+                .map(|j| match (self.count, self.last_inside[j]) {
+                    (0, _) | (_, false) => None,
+                    (_, true) => Some(self.last_outside[j].map_or(0.0, |t| t + self.ts)),
+                })
+                .collect(),
             iae: to_vec(&self.iae),
             itae: to_vec(&self.itae),
             peak_torque: to_vec(&self.peak_torque),
@@ -173,6 +216,8 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
         let e = s.error();
         let settled = s.t >= SETTLED_FROM - 1e-9 * ts;
         self.settled_count += u64::from(settled);
+        let faulted = self.fault_onset.is_some_and(|t0| s.t >= t0 - 1e-9 * ts);
+        self.fault_count += u64::from(faulted);
         for j in 0..N {
             let a = e[j].abs();
             self.sum_sq[j] += a * a;
@@ -185,6 +230,14 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
             if settled {
                 self.settled_sq[j] += a * a;
                 self.settled_max[j] = self.settled_max[j].max(a);
+            }
+            if faulted {
+                self.fault_sq[j] += a * a;
+                self.fault_max[j] = self.fault_max[j].max(a);
+            }
+            self.last_inside[j] = a <= SETTLING_BAND;
+            if !self.last_inside[j] {
+                self.last_outside[j] = Some(s.t);
             }
         }
         if self.count == 0 {

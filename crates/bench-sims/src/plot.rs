@@ -23,6 +23,8 @@ pub struct Series {
     /// Whether the series sets the y-range. A series that does not is cut where it first
     /// leaves the range (its legend should say so).
     pub fit: bool,
+    /// A fixed colour (e.g. one per controller across a report); by position if `None`.
+    pub color: Option<RGBColor>,
 }
 
 impl Series {
@@ -35,7 +37,14 @@ impl Series {
             dashed: false,
             markers: false,
             fit: true,
+            color: None,
         }
+    }
+
+    /// The same series in a fixed colour.
+    pub fn colored(mut self, color: RGBColor) -> Self {
+        self.color = Some(color);
+        self
     }
 }
 
@@ -63,14 +72,36 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-const COLORS: [RGBColor; 6] = [
+/// The palette of series without a fixed colour, in order.
+pub const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
     RGBColor(0, 0, 0),
 ];
+
+/// Width of the legend column to the right of each panel (px).
+const LEGEND_WIDTH: u32 = 300;
+
+/// The decades `10^k` inside `[lo, hi]` (at least the two around the range), for log-axis
+/// ticks: one readable tick at every decade.
+pub fn decades(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
+        return Vec::new();
+    }
+    let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let inside: Vec<f64> = (a..=b).map(|k| 10f64.powi(k)).filter(|&d| d >= lo && d <= hi).collect();
+    if inside.len() >= 2 {
+        inside
+    } else {
+        // A range within one decade: its ends, so the axis still has two labels.
+        vec![lo, hi]
+    }
+}
 
 /// Keeps at most about `2 × buckets` points, the minimum and maximum of each bucket in
 /// time order, so that peaks and chattering survive.
@@ -141,7 +172,7 @@ impl Figure {
     pub fn write_svg(&self, path: &Path) -> Result<()> {
         let err = plot_err(path);
         let height = 70 + 260 * self.panels.len() as u32;
-        let root = SVGBackend::new(path, (960, height)).into_drawing_area();
+        let root = SVGBackend::new(path, (960 + LEGEND_WIDTH, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         let (top, body) = root.split_vertically(40);
         top.titled(&self.title, ("sans-serif", 18))
@@ -157,9 +188,11 @@ impl Figure {
         } else {
             (x0.max(self.min_x()), x1.min(self.max_x()))
         };
-        for (i, (panel, area)) in self.panels.iter().zip(rows.iter()).enumerate() {
+        for (i, (panel, row)) in self.panels.iter().zip(rows.iter()).enumerate() {
             let last = i + 1 == self.panels.len();
-            draw_panel(panel, area, (x0, x1), self.log_x, last.then_some(self.x_label.as_str())).map_err(&err)?;
+            let (plot, legend_area) = row.split_horizontally(960);
+            draw_panel(panel, &plot, (x0, x1), self.log_x, last.then_some(self.x_label.as_str())).map_err(&err)?;
+            draw_legend(panel, &legend_area).map_err(&err)?;
         }
         root.present().map_err(|e| err(e.to_string()))
     }
@@ -212,7 +245,7 @@ fn draw_panel(
             }
             mesh.draw().map_err(|e| e.to_string())?;
             for (k, s) in panel.series.iter().enumerate() {
-                let color = COLORS[k % COLORS.len()];
+                let color = series_color(s, k);
                 let mut pts = decimate(&s.x, &s.y, 2000);
                 if !s.fit {
                     if let Some(cut) = pts.iter().position(|p| p.1 < y0 || p.1 > y1) {
@@ -224,19 +257,14 @@ fn draw_panel(
                     filled: false,
                     stroke_width: 2,
                 };
-                let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
                 if s.dashed {
                     chart
                         .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))
-                        .map_err(|e| e.to_string())?
-                        .label(s.label.as_str())
-                        .legend(legend);
+                        .map_err(|e| e.to_string())?;
                 } else {
                     chart
                         .draw_series(LineSeries::new(pts.clone(), style))
-                        .map_err(|e| e.to_string())?
-                        .label(s.label.as_str())
-                        .legend(legend);
+                        .map_err(|e| e.to_string())?;
                 }
                 if s.markers {
                     chart
@@ -244,20 +272,66 @@ fn draw_panel(
                         .map_err(|e| e.to_string())?;
                 }
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.3))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| e.to_string())?;
         }};
     }
+    let (xd, yd) = (decades(x0, x1), decades(y0, y1));
     match (log_x, panel.log_y) {
         (false, false) => draw!(x0..x1, y0..y1),
-        (true, false) => draw!((x0..x1).log_scale(), y0..y1),
-        (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
-        (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
+        (true, false) => draw!((x0..x1).log_scale().with_key_points(xd), y0..y1),
+        (false, true) => draw!(x0..x1, (y0..y1).log_scale().with_key_points(yd)),
+        (true, true) => draw!(
+            (x0..x1).log_scale().with_key_points(xd),
+            (y0..y1).log_scale().with_key_points(yd)
+        ),
+    }
+    Ok(())
+}
+
+fn series_color(s: &Series, k: usize) -> RGBColor {
+    s.color.unwrap_or(COLORS[k % COLORS.len()])
+}
+
+/// The legend of a panel, in its own area beside the plot (so it never covers data): a
+/// line in each series' style and its label.
+fn draw_legend(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> core::result::Result<(), String> {
+    let font = ("sans-serif", 13).into_font();
+    let mut y = 24;
+    for (k, s) in panel.series.iter().enumerate() {
+        let color = series_color(s, k);
+        let style = ShapeStyle {
+            color: color.to_rgba(),
+            filled: false,
+            stroke_width: 2,
+        };
+        let line: Vec<(i32, i32)> = if s.dashed {
+            vec![(6, y), (14, y)]
+        } else {
+            vec![(4, y), (28, y)]
+        };
+        area.draw(&PathElement::new(line, style)).map_err(|e| e.to_string())?;
+        if s.dashed {
+            area.draw(&PathElement::new(vec![(20, y), (28, y)], style))
+                .map_err(|e| e.to_string())?;
+        }
+        // Long labels wrap at about 36 characters.
+        let mut lines = Vec::new();
+        let mut current = String::new();
+        for word in s.label.split(' ') {
+            if !current.is_empty() && current.chars().count() + word.chars().count() > 36 {
+                lines.push(std::mem::take(&mut current));
+            }
+            if !current.is_empty() {
+                current.push(' ');
+            }
+            current.push_str(word);
+        }
+        lines.push(current);
+        for (i, text) in lines.iter().enumerate() {
+            let pos = (34, y - 7 + 15 * i as i32);
+            area.draw(&Text::new(text.clone(), pos, font.clone().color(&BLACK)))
+                .map_err(|e| e.to_string())?;
+        }
+        y += 15 * lines.len() as i32 + 8;
     }
     Ok(())
 }

@@ -123,7 +123,7 @@ fn divergence_stops_the_run_and_names_time_and_state() {
     let mut plant = Mass { onset: 0.0, bias: 0.0 };
     let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
     let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
-    let mut metrics = MetricsAccumulator::<1>::new(1e-3);
+    let mut metrics = MetricsAccumulator::<1>::new(1e-3, None);
     let out = simulate(
         &mut plant,
         &mut ctrl,
@@ -213,9 +213,38 @@ fn known_samples(observer: &mut dyn Observer<1>) {
     }
 }
 
+/// Settling: an error that leaves the 1 mrad band for the last time at t = 3 s settles at
+/// the next sample.
+#[test]
+fn settling_time_by_hand() {
+    let mut acc = MetricsAccumulator::<1>::new(1.0, None);
+    for (k, e) in [0.5, 1e-4, 2e-3, 5e-4, 2e-4, 1e-4].iter().enumerate() {
+        let state = State {
+            q: Vector::<1>::repeat(*e),
+            qd: Vector::zeros(),
+        };
+        acc.sample(&Sample {
+            k: k as u64,
+            t: k as f64,
+            state: &state,
+            q_ref: &Vector::zeros(),
+            tau: &Vector::zeros(),
+            surface: None,
+            estimates: &[],
+        });
+    }
+    let (m, _) = acc.finish(&Outcome {
+        samples: 6,
+        t_end: 5.0,
+        divergence: None,
+    });
+    assert_eq!(m.settling_time, vec![Some(3.0)]);
+    assert!(m.rmse_after_fault.is_none(), "no fault, no window");
+}
+
 #[test]
 fn metrics_of_a_known_trace() {
-    let mut acc = MetricsAccumulator::<1>::new(1.0);
+    let mut acc = MetricsAccumulator::<1>::new(1.0, Some(2.0));
     known_samples(&mut acc);
     let (m, d) = acc.finish(&Outcome {
         samples: 4,
@@ -242,6 +271,11 @@ fn metrics_of_a_known_trace() {
         epsilon = 1e-15
     );
     assert_relative_eq!(m.max_abs_error_after_2s.as_ref().unwrap()[0], 0.2, epsilon = 1e-15);
+    // A fault from t = 2 s: the same window.
+    assert_eq!(m.rmse_after_fault, m.rmse_after_2s);
+    assert_eq!(m.max_abs_error_after_fault, m.max_abs_error_after_2s);
+    // Never inside the 1 mrad band at the end: not settled.
+    assert_eq!(m.settling_time, vec![None]);
     assert_eq!(m.final_estimates, vec![3.0]);
     assert_eq!(m.t_end, 3.0);
     assert!(!m.diverged && m.diverged_at.is_none());

@@ -153,6 +153,18 @@ fn uncertainty_of(s: &Scenario) -> Option<String> {
             "F_i = b_i q̇_i + a_i sin(ω_i q_i), W_i = w_i sin(q̇_i) with b = {viscous:?}, a = {position_amplitude:?}, \
              ω = {position_frequency:?}, w = {load_amplitude:?}"
         ),
+        UncertaintySpec::TimeSinusoids { joints } => {
+            let terms: Vec<String> = joints
+                .iter()
+                .map(|t| {
+                    t.iter()
+                        .map(|s| format!("{} sin({} t + {:.3})", s.amplitude, s.omega, s.phase))
+                        .collect::<Vec<_>>()
+                        .join(" + ")
+                })
+                .collect();
+            format!("W(t) = [{}]", terms.join("; "))
+        }
     })
 }
 

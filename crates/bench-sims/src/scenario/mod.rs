@@ -108,9 +108,24 @@ pub enum UncertaintySpec {
         /// Amplitudes of the load disturbance (N·m).
         load_amplitude: Vec<f64>,
     },
+    /// A load that depends on time only, `W_i(t) = Σ_k a_ik sin(ω_ik t + φ_ik)` (no
+    /// friction): one list of `{ amplitude, omega, phase }` per joint. The two-link
+    /// benchmark's disturbance is [`UncertaintySpec::feng2002`].
+    TimeSinusoids {
+        /// The terms of each joint.
+        joints: Vec<Vec<crate::plant::Sinusoid>>,
+    },
 }
 
 impl UncertaintySpec {
+    /// The disturbance of the two-link benchmark scripts (REFERENCES.md §2.4),
+    /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
+    pub fn feng2002() -> Self {
+        UncertaintySpec::TimeSinusoids {
+            joints: crate::plant::TimeLoad::feng2002().joints.to_vec(),
+        }
+    }
+
     /// The paper's §6.1 coefficients.
     pub fn paper_section_6_1() -> Self {
         UncertaintySpec::Section61 {

@@ -14,7 +14,7 @@ use super::{Scenario, TrajectorySpec, UncertaintySpec};
 use crate::error::{Result, SimError};
 use crate::integrator::Rk4;
 use crate::metrics::MetricsAccumulator;
-use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, Uncertainty};
+use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, TimeLoad, Uncertainty};
 use crate::result::{Provenance, RunId, RunResult};
 use crate::sim::{Observer, SimSettings, simulate};
 use crate::trace::{CsvTrace, Envelope};
@@ -248,6 +248,28 @@ impl Scenario {
                 position_frequency: vector("uncertainty.position_frequency", position_frequency)?,
                 load_amplitude: vector("uncertainty.load_amplitude", load_amplitude)?,
             }),
+            UncertaintySpec::TimeSinusoids { joints } => {
+                if joints.len() != N {
+                    return Err(scenario_issue(
+                        "uncertainty.joints",
+                        format!("has {} entries, the model has {N} joints", joints.len()),
+                    ));
+                }
+                for (i, terms) in joints.iter().enumerate() {
+                    if terms
+                        .iter()
+                        .any(|t| !(t.amplitude.is_finite() && t.omega.is_finite() && t.phase.is_finite()))
+                    {
+                        return Err(scenario_issue(
+                            &format!("uncertainty.joints[{i}]"),
+                            "amplitude, omega and phase must be finite".into(),
+                        ));
+                    }
+                }
+                Box::new(TimeLoad::<N> {
+                    joints: core::array::from_fn(|i| joints[i].clone()),
+                })
+            }
         })
     }
 
@@ -316,7 +338,8 @@ impl Scenario {
             samples,
             warnings,
         } = p;
-        let mut metrics = MetricsAccumulator::<N>::new(settings.ts);
+        let first_fault = self.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
+        let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
         let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
         let mut trace = recording.trace.map(|w| {
             CsvTrace::new(
