@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError, io_error};
 use crate::scenario::{self, Override, Scenario};
+use crate::tuning::TuningSpec;
 
 /// What role an experiment plays in the report (the sections that read it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -27,6 +28,22 @@ pub enum ExperimentKind {
     Backends,
     /// The same run on several plant models.
     Models,
+    /// Controllers compared in the same settings (tuning table, comparison table, claims).
+    Comparison,
+    /// A tuned controller at growing control periods: the largest that stays bounded.
+    DigitalRedesign,
+}
+
+/// Where a run's gains come from (a typed tag for the report).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GainsOrigin {
+    /// The paper's published gains.
+    Paper,
+    /// Gains of this project's choosing: the compared method's are not published.
+    Unpublished,
+    /// Found by the tuning of the manifest (set by the runner).
+    Tuned,
 }
 
 /// What a figure shows per joint.
@@ -61,7 +78,8 @@ pub struct FigureSpec {
     pub runs: Vec<String>,
 }
 
-/// One run of an experiment in the manifest: a scenario file and overrides.
+/// One run of an experiment in the manifest: a scenario file and overrides, with the typed
+/// tags the report reads (never the label).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
@@ -72,6 +90,32 @@ pub struct RunSpec {
     /// Changes to the scenario: key path → value.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub set: BTreeMap<String, serde_json::Value>,
+    /// The controller's display name (one colour per name across the report).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<String>,
+    /// The setting, for grouping (e.g. "paper initial state", "e(0) = 0").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub setting: Option<String>,
+    /// Where the gains as given come from (for runs that are not tuned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<GainsOrigin>,
+    /// Tune the controller by the manifest's tuning of this name before the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<String>,
+    /// Take the tuned gains of another run, then apply `set`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tuned_from: Option<RunRef>,
+}
+
+/// A run of the manifest: its label, in this experiment or another.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRef {
+    /// The experiment's id (default: the same experiment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub experiment: Option<String>,
+    /// The run's label.
+    pub run: String,
 }
 
 /// One experiment in the manifest.
@@ -102,13 +146,44 @@ pub struct ExperimentSpec {
     pub runs: Vec<RunSpec>,
 }
 
-/// The manifest: every experiment, in report order.
+/// The manifest: the tunings and every experiment, in report order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// Named tunings (the search, limits and parameters shared by a comparison).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub tuning: BTreeMap<String, TuningSpec>,
     /// The experiments.
     #[serde(rename = "experiment")]
     pub experiments: Vec<ExperimentSpec>,
+}
+
+/// How a planned run gets its gains.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Tuning {
+    /// As the scenario says.
+    AsGiven,
+    /// Tuned by this spec first.
+    Tune(TuningSpec),
+    /// The tuned gains of another run: `(experiment id, label)`.
+    From(String, String),
+}
+
+/// One run of an experiment, read and ready (its tuning, if any, still to do).
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    /// The run's key within its experiment.
+    pub label: String,
+    /// The scenario (with the run's `set` overrides and the global ones).
+    pub scenario: Scenario,
+    /// The controller's display name.
+    pub controller: Option<String>,
+    /// The setting.
+    pub setting: Option<String>,
+    /// Where its gains come from.
+    pub gains: Option<GainsOrigin>,
+    /// How it gets its gains.
+    pub tuning: Tuning,
 }
 
 /// An experiment with its scenarios read.
@@ -116,8 +191,8 @@ pub struct Manifest {
 pub struct Experiment {
     /// The manifest entry.
     pub spec: ExperimentSpec,
-    /// `(label, scenario)` per run, in manifest order.
-    pub runs: Vec<(String, Scenario)>,
+    /// The runs, in manifest order.
+    pub runs: Vec<PlannedRun>,
 }
 
 impl Experiment {
@@ -166,11 +241,11 @@ pub fn load(path: &Path, global: &[Override]) -> Result<Vec<Experiment>> {
         message: e.into_inner().message().to_owned(),
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut out = Vec::with_capacity(manifest.experiments.len());
+    let mut out: Vec<Experiment> = Vec::with_capacity(manifest.experiments.len());
     for spec in manifest.experiments {
-        let mut runs = Vec::with_capacity(spec.runs.len());
+        let mut runs: Vec<PlannedRun> = Vec::with_capacity(spec.runs.len());
         for run in &spec.runs {
-            if runs.iter().any(|(l, _): &(String, Scenario)| *l == run.label) {
+            if runs.iter().any(|r| r.label == run.label) {
                 return Err(SimError::Scenario(format!(
                     "{file}: experiment `{}` has two runs labelled `{}`",
                     spec.id, run.label
@@ -192,12 +267,44 @@ pub fn load(path: &Path, global: &[Override]) -> Result<Vec<Experiment>> {
                     })
                     .cloned(),
             );
-            let scenario = scenario::read(&dir.join(&run.scenario), &overrides)
-                .map_err(|e| SimError::Scenario(format!("experiment `{}`, run `{}`: {e}", spec.id, run.label)))?;
-            runs.push((run.label.clone(), scenario));
+            let scenario = scenario::read(&dir.join(&run.scenario), &overrides).map_err(|e| SimError::InScenario {
+                path: format!("{file}: experiment `{}`, run `{}`", spec.id, run.label),
+                source: Box::new(e),
+            })?;
+            let tuning = match (&run.tune, &run.tuned_from) {
+                (None, None) => Tuning::AsGiven,
+                (Some(name), None) => Tuning::Tune(manifest.tuning.get(name).cloned().ok_or_else(|| {
+                    SimError::Scenario(format!(
+                        "{file}: run `{}` of `{}` names the tuning `{name}`, which the manifest does not have",
+                        run.label, spec.id
+                    ))
+                })?),
+                (None, Some(from)) => Tuning::From(
+                    from.experiment.clone().unwrap_or_else(|| spec.id.clone()),
+                    from.run.clone(),
+                ),
+                (Some(_), Some(_)) => {
+                    return Err(SimError::Scenario(format!(
+                        "{file}: run `{}` of `{}` has both `tune` and `tuned_from`",
+                        run.label, spec.id
+                    )));
+                }
+            };
+            runs.push(PlannedRun {
+                label: run.label.clone(),
+                scenario,
+                controller: run.controller.clone(),
+                setting: run.setting.clone(),
+                gains: if matches!(tuning, Tuning::AsGiven) {
+                    run.gains
+                } else {
+                    Some(GainsOrigin::Tuned)
+                },
+                tuning,
+            });
         }
         for f in &spec.figures {
-            if let Some(missing) = f.runs.iter().find(|l| !runs.iter().any(|(r, _)| r == *l)) {
+            if let Some(missing) = f.runs.iter().find(|l| !runs.iter().any(|r| r.label == **l)) {
                 return Err(SimError::Scenario(format!(
                     "{file}: figure `{}` of experiment `{}` names run `{missing}`, which it does not have",
                     f.name, spec.id
@@ -205,6 +312,24 @@ pub fn load(path: &Path, global: &[Override]) -> Result<Vec<Experiment>> {
             }
         }
         out.push(Experiment { spec, runs });
+    }
+    // Every `tuned_from` names a tuned run.
+    for e in &out {
+        for r in &e.runs {
+            if let Tuning::From(exp, label) = &r.tuning {
+                let source = out
+                    .iter()
+                    .find(|x| x.id() == exp)
+                    .and_then(|x| x.runs.iter().find(|s| s.label == *label));
+                if !matches!(source.map(|s| &s.tuning), Some(Tuning::Tune(_))) {
+                    return Err(SimError::Scenario(format!(
+                        "{file}: run `{}` of `{}` takes its gains from `{exp}/{label}`, which is not a tuned run",
+                        r.label,
+                        e.id()
+                    )));
+                }
+            }
+        }
     }
     Ok(out)
 }

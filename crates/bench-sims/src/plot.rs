@@ -87,20 +87,20 @@ pub const COLORS: [RGBColor; 8] = [
 /// Width of the legend column to the right of each panel (px).
 const LEGEND_WIDTH: u32 = 300;
 
-/// The decades `10^k` inside `[lo, hi]` (at least the two around the range), for log-axis
-/// ticks: one readable tick at every decade.
+/// The decades `10^k` inside `[lo, hi]`, for log-axis ticks: one readable tick at every
+/// decade (and the range's ends when fewer than two decades fall inside).
 pub fn decades(lo: f64, hi: f64) -> Vec<f64> {
     if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
         return Vec::new();
     }
     let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-    let inside: Vec<f64> = (a..=b).map(|k| 10f64.powi(k)).filter(|&d| d >= lo && d <= hi).collect();
-    if inside.len() >= 2 {
-        inside
-    } else {
-        // A range within one decade: its ends, so the axis still has two labels.
-        vec![lo, hi]
+    let mut ticks: Vec<f64> = (a..=b).map(|k| 10f64.powi(k)).filter(|&d| d >= lo && d <= hi).collect();
+    if ticks.len() < 2 {
+        // Less than two decades inside: the ends too, so the axis has at least two labels.
+        ticks.insert(0, lo);
+        ticks.push(hi);
     }
+    ticks
 }
 
 /// Keeps at most about `2 × buckets` points, the minimum and maximum of each bucket in
@@ -191,7 +191,14 @@ impl Figure {
         for (i, (panel, row)) in self.panels.iter().zip(rows.iter()).enumerate() {
             let last = i + 1 == self.panels.len();
             let (plot, legend_area) = row.split_horizontally(960);
-            draw_panel(panel, &plot, (x0, x1), self.log_x, last.then_some(self.x_label.as_str())).map_err(&err)?;
+            draw_panel(
+                panel,
+                &plot,
+                (x0, x1),
+                self.log_x,
+                last.then_some(self.x_label.as_str()),
+            )
+            .map_err(&err)?;
             draw_legend(panel, &legend_area).map_err(&err)?;
         }
         root.present().map_err(|e| err(e.to_string()))
@@ -347,5 +354,18 @@ fn format_tick(v: f64, span: f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         format!("{v:.1e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decades;
+
+    #[test]
+    fn a_tick_at_every_decade() {
+        assert_eq!(decades(3e-5, 2e-2), vec![1e-4, 1e-3, 1e-2]);
+        assert_eq!(decades(1.1e6, 3.4e7), vec![1.1e6, 1e7, 3.4e7]);
+        assert_eq!(decades(2.0, 3.0), vec![2.0, 3.0]);
+        assert!(decades(-1.0, 3.0).is_empty());
     }
 }

@@ -4,12 +4,13 @@
 
 use std::time::Instant;
 
-use crate::error::Result;
-use crate::experiment::Experiment;
+use crate::error::{Result, SimError};
+use crate::experiment::{Experiment, GainsOrigin, Tuning};
 use crate::metrics::Metrics;
 use crate::result::{RunResult, RunTag};
-use crate::scenario::{Recording, Scenario};
+use crate::scenario::{Recording, Scenario, apply};
 use crate::trace::Envelope;
+use crate::tuning::{TuningOutcome, TuningSpec, tune};
 
 /// Limit on the relative change of every metric under step halving.
 pub const HALVING_TOLERANCE: f64 = 0.01;
@@ -130,6 +131,16 @@ impl HalvingCheck {
 pub struct RunRecord {
     /// Label within the experiment.
     pub label: String,
+    /// The controller's display name, if the experiment gives one.
+    pub controller: Option<String>,
+    /// The setting, if the experiment gives one.
+    pub setting: Option<String>,
+    /// Where its gains came from, if the experiment says.
+    pub gains: Option<GainsOrigin>,
+    /// The tuning that set its gains (for tuned runs and those that took their gains).
+    pub tuning: Option<TuningOutcome>,
+    /// For a run that took another's tuned gains: that run, `(experiment, label)`.
+    pub gains_from: Option<(String, String)>,
     /// The run's result (its scenario included).
     pub result: RunResult,
     /// The run's signals, bounded, for figures.
@@ -181,6 +192,8 @@ pub struct Progress<'a> {
 struct Job<'a> {
     experiment: &'a str,
     label: &'a str,
+    controller: Option<&'a str>,
+    setting: Option<&'a str>,
     scenario: Scenario,
     envelope: bool,
 }
@@ -216,28 +229,122 @@ fn run_jobs(
             result.tag = Some(RunTag {
                 experiment: job.experiment.to_owned(),
                 label: job.label.to_owned(),
+                controller: job.controller.map(str::to_owned),
+                setting: job.setting.map(str::to_owned),
             });
             (result, o.envelope)
         })
     })
 }
 
-/// Runs every run of `experiments` on `threads` threads, then the step-halving check of
-/// every run that did not diverge in experiments that ask for it.
+/// The tuning of every run that asks for one, in parallel, and the gains of the runs that
+/// take another's: per experiment and run, the outcome.
+fn tune_all(
+    experiments: &[Experiment],
+    threads: usize,
+    progress: &(dyn Fn(&Progress<'_>) + Sync),
+) -> Result<Vec<Vec<Option<TuningOutcome>>>> {
+    struct TuneJob<'a> {
+        experiment: &'a str,
+        label: &'a str,
+        scenario: &'a Scenario,
+        spec: &'a TuningSpec,
+    }
+    let jobs: Vec<TuneJob<'_>> = experiments
+        .iter()
+        .flat_map(|e| {
+            e.runs.iter().filter_map(move |r| match &r.tuning {
+                Tuning::Tune(spec) => Some(TuneJob {
+                    experiment: e.id(),
+                    label: &r.label,
+                    scenario: &r.scenario,
+                    spec,
+                }),
+                _ => None,
+            })
+        })
+        .collect();
+    let order: Vec<usize> = (0..jobs.len()).collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let outcomes = crate::parallel::map_ordered(&jobs, &order, threads, |_, job| {
+        let start = Instant::now();
+        let outcome = tune(job.scenario, job.spec).map_err(|e| SimError::InScenario {
+            path: format!("tuning of {}/{}", job.experiment, job.label),
+            source: Box::new(e),
+        });
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(&Progress {
+            done: n,
+            total: jobs.len(),
+            phase: "tuning",
+            experiment: job.experiment,
+            label: job.label,
+            diverged_at: None,
+            seconds: start.elapsed().as_secs_f64(),
+        });
+        outcome
+    });
+    let mut found: Vec<(String, String, TuningOutcome)> = Vec::with_capacity(jobs.len());
+    for (job, outcome) in jobs.iter().zip(outcomes) {
+        found.push((job.experiment.to_owned(), job.label.to_owned(), outcome?));
+    }
+    let lookup = |exp: &str, label: &str| {
+        found
+            .iter()
+            .find(|(e, l, _)| e == exp && l == label)
+            .map(|(_, _, o)| o.clone())
+    };
+    Ok(experiments
+        .iter()
+        .map(|e| {
+            e.runs
+                .iter()
+                .map(|r| match &r.tuning {
+                    Tuning::AsGiven => None,
+                    Tuning::Tune(_) => lookup(e.id(), &r.label),
+                    Tuning::From(exp, label) => lookup(exp, label),
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// Runs every run of `experiments` on `threads` threads — after tuning the runs that ask for
+/// it — then the step-halving check of every run that did not diverge in experiments that
+/// ask for it.
 ///
 /// # Errors
-/// The first run that failed to run (an invalid scenario); divergences are results.
+/// The first run that failed to run (an invalid scenario) or to tune; divergences are
+/// results.
 pub fn run_all(
     experiments: Vec<Experiment>,
     threads: usize,
     progress: &(dyn Fn(&Progress<'_>) + Sync),
 ) -> Result<Vec<ExperimentRecord>> {
+    let tunings = tune_all(&experiments, threads, progress)?;
+    let mut scenarios: Vec<Vec<Scenario>> = Vec::with_capacity(experiments.len());
+    for (e, outcomes) in experiments.iter().zip(&tunings) {
+        let mut row = Vec::with_capacity(e.runs.len());
+        for (r, outcome) in e.runs.iter().zip(outcomes) {
+            row.push(match outcome {
+                None => r.scenario.clone(),
+                Some(o) => apply(&r.scenario, &o.as_overrides()).map_err(|err| SimError::InScenario {
+                    path: format!("tuned gains of {}/{}", e.id(), r.label),
+                    source: Box::new(err),
+                })?,
+            });
+        }
+        scenarios.push(row);
+    }
     let jobs: Vec<Job<'_>> = experiments
         .iter()
-        .flat_map(|e| {
-            e.runs.iter().map(move |(label, s)| Job {
+        .zip(&scenarios)
+        .flat_map(|(e, row)| {
+            e.runs.iter().zip(row).map(move |(r, s)| Job {
                 experiment: e.id(),
-                label,
+                label: &r.label,
+                controller: r.controller.as_deref(),
+                setting: r.setting.as_deref(),
                 scenario: s.clone(),
                 envelope: true,
             })
@@ -258,10 +365,9 @@ pub fn run_all(
     let refined_jobs: Vec<Job<'_>> = refine
         .iter()
         .map(|&i| Job {
-            experiment: jobs[i].experiment,
-            label: jobs[i].label,
             scenario: jobs[i].scenario.refined(2.0),
             envelope: false,
+            ..jobs[i]
         })
         .collect();
     let refined = run_jobs(&refined_jobs, "step-halving", threads, progress);
@@ -286,10 +392,9 @@ pub fn run_all(
         .iter()
         .flat_map(|&i| {
             [4.0, 8.0].map(|f| Job {
-                experiment: jobs[i].experiment,
-                label: jobs[i].label,
                 scenario: jobs[i].scenario.refined(f),
                 envelope: false,
+                ..jobs[i]
             })
         })
         .collect();
@@ -307,14 +412,23 @@ pub fn run_all(
 
     let mut flat = firsts.into_iter().zip(checks);
     let mut records = Vec::with_capacity(experiments.len());
-    for experiment in experiments {
+    for (experiment, outcomes) in experiments.into_iter().zip(tunings) {
         let runs = experiment
             .runs
             .iter()
-            .filter_map(|(label, _)| {
+            .zip(outcomes)
+            .filter_map(|(r, tuning)| {
                 let ((result, envelope), halving) = flat.next()?;
                 Some(RunRecord {
-                    label: label.clone(),
+                    label: r.label.clone(),
+                    controller: r.controller.clone(),
+                    setting: r.setting.clone(),
+                    gains: r.gains,
+                    tuning,
+                    gains_from: match &r.tuning {
+                        Tuning::From(e, l) => Some((e.clone(), l.clone())),
+                        _ => None,
+                    },
                     result,
                     envelope,
                     halving,

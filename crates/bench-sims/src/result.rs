@@ -83,6 +83,12 @@ pub struct RunTag {
     pub experiment: String,
     /// The run's key within the experiment.
     pub label: String,
+    /// The controller's display name, if the experiment gives one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<String>,
+    /// The setting, if the experiment gives one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub setting: Option<String>,
 }
 
 /// One run's result: its scenario (every setting it ran with), its id, metrics, divergence,

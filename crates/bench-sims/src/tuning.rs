@@ -108,7 +108,10 @@ pub struct TuningOutcome {
 impl TuningOutcome {
     /// The overrides in the form the scenario reader takes.
     pub fn as_overrides(&self) -> Vec<Override> {
-        self.overrides.iter().map(|(p, v)| Override::set(p.clone(), *v)).collect()
+        self.overrides
+            .iter()
+            .map(|(p, v)| Override::set(p.clone(), *v))
+            .collect()
     }
 }
 
@@ -175,7 +178,9 @@ pub fn tune(base: &Scenario, spec: &TuningSpec) -> Result<TuningOutcome> {
         }
     }
     if spec.search.particles < 2 || spec.search.iterations < 1 {
-        return Err(SimError::Scenario("tuning: at least 2 particles and 1 iteration".into()));
+        return Err(SimError::Scenario(
+            "tuning: at least 2 particles and 1 iteration".into(),
+        ));
     }
     let problem = Problem {
         base,

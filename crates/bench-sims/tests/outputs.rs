@@ -1,13 +1,20 @@
 //! `results.jsonl`, `metrics.json`, `report.md` and figures have the promised shape.
 
-use bench_sims::experiment::{Experiment, ExperimentKind, ExperimentSpec, FigureSpec, Quantity};
+use std::collections::BTreeMap;
+
+use bench_sims::experiment::{
+    Experiment, ExperimentKind, ExperimentSpec, FigureSpec, GainsOrigin, PlannedRun, Quantity, Tuning,
+};
 use bench_sims::report::{check_output_dir, write_all};
 use bench_sims::reproduce::run_all;
 use bench_sims::result::RunResult;
 use bench_sims::scenario::{LossReading, Scenario, paper_faults, paper_q0};
+use bench_sims::scenario::{TrajectorySpec, UncertaintySpec};
+use bench_sims::tuning::{Limits, Parameter, Search, TuningSpec};
 use serde_json::Value;
+use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
-fn spec(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> ExperimentSpec {
+fn spec_of(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> ExperimentSpec {
     ExperimentSpec {
         id: id.into(),
         kind,
@@ -17,6 +24,70 @@ fn spec(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> ExperimentS
         fixed: Vec::new(),
         figures,
         runs: Vec::new(),
+    }
+}
+
+fn planned(label: &str, scenario: Scenario) -> PlannedRun {
+    PlannedRun {
+        label: label.into(),
+        scenario,
+        controller: None,
+        setting: None,
+        gains: None,
+        tuning: Tuning::AsGiven,
+    }
+}
+
+/// A small comparison: computed torque on the two-link arm as given and tuned (a tiny
+/// search), and a run that takes the tuned gains.
+fn comparison() -> Experiment {
+    let mut s = Scenario::paper(0.1, vec![0.0, 1.5], 1.0);
+    s.model.name = Some("twolink-feng2002".into());
+    s.trajectory = TrajectorySpec::Feng2002;
+    s.uncertainty = UncertaintySpec::None;
+    s.controller = ControllerSpec::ComputedTorque(ComputedTorqueConfig::critically_damped(3.0));
+    let mut parameters = BTreeMap::new();
+    parameters.insert(
+        "computed_torque".to_owned(),
+        vec![Parameter {
+            paths: vec!["controller.kp".into()],
+            min: 1.0,
+            max: 1e4,
+        }],
+    );
+    let spec = TuningSpec {
+        search: Search {
+            particles: 3,
+            iterations: 1,
+            seed: 1,
+        },
+        limits: Limits {
+            peak_torque: vec![1e3; 2],
+            control_tv_rate: vec![1e4; 2],
+        },
+        parameters,
+    };
+    let tag = |label: &str, tuning| PlannedRun {
+        controller: Some("CTC".into()),
+        setting: Some("test".into()),
+        gains: Some(if matches!(tuning, Tuning::AsGiven) {
+            GainsOrigin::Unpublished
+        } else {
+            GainsOrigin::Tuned
+        }),
+        tuning,
+        ..planned(label, s.clone())
+    };
+    Experiment {
+        spec: ExperimentSpec {
+            step_halving: false,
+            ..spec_of("cmp", ExperimentKind::Comparison, Vec::new())
+        },
+        runs: vec![
+            tag("CTC,as-given", Tuning::AsGiven),
+            tag("CTC,tuned", Tuning::Tune(spec)),
+            tag("CTC,taken", Tuning::From("cmp".into(), "CTC,tuned".into())),
+        ],
     }
 }
 
@@ -32,15 +103,15 @@ fn small_experiments() -> Vec<Experiment> {
     };
     vec![
         Experiment {
-            spec: spec(
+            spec: spec_of(
                 "alpha_sweep",
                 ExperimentKind::AlphaSweep,
                 vec![figure("fig1_alpha_sweep", Quantity::Error, &[])],
             ),
-            runs: vec![("alpha=0.1".into(), Scenario::paper(0.1, paper_q0(), 0.05))],
+            runs: vec![planned("alpha=0.1", Scenario::paper(0.1, paper_q0(), 0.05))],
         },
         Experiment {
-            spec: spec(
+            spec: spec_of(
                 "zero_initial_error",
                 ExperimentKind::ZeroInitialError,
                 vec![
@@ -49,10 +120,11 @@ fn small_experiments() -> Vec<Experiment> {
                 ],
             ),
             runs: vec![
-                ("alpha=0.1".into(), Scenario::paper(0.1, vec![0.0; 3], 2.5)),
-                ("alpha=0.1+faults".into(), faulty),
+                planned("alpha=0.1", Scenario::paper(0.1, vec![0.0; 3], 2.5)),
+                planned("alpha=0.1+faults", faulty),
             ],
         },
+        comparison(),
     ]
 }
 
@@ -62,9 +134,20 @@ fn reproduce_outputs_have_the_documented_shape() {
     check_output_dir(&out).unwrap();
     let records = run_all(small_experiments(), 2, &|_| {}).unwrap();
     let summary = write_all(&records, &out).unwrap();
-    assert_eq!(summary.runs, 3);
+    assert_eq!(summary.runs, 6);
     assert_eq!(summary.diverged, 1);
     assert_eq!(summary.halving.0, 2, "the two runs that did not diverge were halved");
+    // The tuned run and the one that took its gains ran with the tuned kp.
+    let cmp = &records[2].runs;
+    let tuned = cmp[1].tuning.as_ref().expect("tuned");
+    assert_eq!(tuned.evaluations, 6);
+    assert_eq!(cmp[2].tuning.as_ref(), Some(tuned));
+    let kp = |r: &bench_sims::reproduce::RunRecord| match &r.scenario().controller {
+        ControllerSpec::ComputedTorque(c) => c.kp.clone(),
+        _ => unreachable!(),
+    };
+    assert_eq!(kp(&cmp[1]), kp(&cmp[2]));
+    assert_ne!(kp(&cmp[0]), kp(&cmp[1]));
 
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     let run = &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1"];
@@ -115,7 +198,13 @@ fn reproduce_outputs_have_the_documented_shape() {
 
     // One result per line, readable back, tagged with experiment and label.
     let results = RunResult::read_json_lines(&out.join("results.jsonl")).unwrap();
-    assert_eq!(results.len(), 3);
+    assert_eq!(results.len(), 6);
+    assert!(
+        results
+            .iter()
+            .any(|r| r.tag.as_ref().is_some_and(|t| t.controller.as_deref() == Some("CTC"))),
+        "the typed tags reach the results"
+    );
     let tagged = results
         .iter()
         .find(|r| r.tag.as_ref().is_some_and(|t| t.label == "alpha=0.1+faults"))
@@ -131,6 +220,12 @@ fn reproduce_outputs_have_the_documented_shape() {
     );
     assert!(report.contains("## Step-halving check"));
     assert!(report.contains("## Is α = 0.1 the best order?"));
+    assert!(report.contains("## The paper's claims"));
+    assert!(report.contains("## Comparison `cmp`") && report.contains("cost with the gains as given"));
+    assert!(
+        report.contains("those of `cmp/CTC,tuned`"),
+        "the taken gains say whose they are"
+    );
     assert!(report.contains("figures/fig1_alpha_sweep.svg"));
     for fig in ["fig1_alpha_sweep", "fig7_zero_initial_error", "fig9_zero_initial_error"] {
         let svg = std::fs::read_to_string(out.join("figures").join(format!("{fig}.svg"))).unwrap();

@@ -85,7 +85,7 @@ fn shipped_files_are_the_paper_settings() {
             .find(|e| e.id() == id)
             .unwrap_or_else(|| panic!("{id}"));
         for label in runs.as_object().unwrap().keys() {
-            assert!(e.runs.iter().any(|(l, _)| l == label), "{id}/{label}");
+            assert!(e.runs.iter().any(|r| &r.label == label), "{id}/{label}");
         }
     }
 }

@@ -89,7 +89,12 @@ fn tuning_respects_its_budget_and_is_deterministic() {
     let base = two_link_ctc(2.0);
     let a = tune(&base, &spec(7)).unwrap();
     assert_eq!(a.evaluations, spec(7).search.budget(), "particles × (iterations + 1)");
-    assert!(a.cost < a.initial_cost, "the search improves on ω = 2: {} vs {}", a.cost, a.initial_cost);
+    assert!(
+        a.cost < a.initial_cost,
+        "the search improves on ω = 2: {} vs {}",
+        a.cost,
+        a.initial_cost
+    );
     assert_eq!(a.overrides.len(), 2);
     let b = tune(&base, &spec(7)).unwrap();
     assert_eq!(a, b, "same seed, same result");

@@ -3,8 +3,9 @@
 use std::path::Path;
 
 use crate::error::{Result, io_error};
+use crate::experiment::GainsOrigin;
 use crate::experiment::{FigureSpec, Quantity};
-use crate::plot::{Figure, Panel, Series};
+use crate::plot::{COLORS, Figure, Panel, Series};
 use crate::reproduce::{ExperimentRecord, RunRecord};
 use crate::trace::Signal;
 
@@ -15,6 +16,25 @@ pub struct FigureFile {
     pub file: String,
     /// Caption for the report.
     pub caption: String,
+}
+
+/// One colour per controller name across the whole report (the laws of the comparisons
+/// first; any other name gets a colour of the palette by its letters).
+fn controller_color(name: &str) -> plotters::style::RGBColor {
+    let known = [
+        ("FONFTSM-FTC", 0),
+        ("NFTSMC-FTC", 1),
+        ("SMC-BL", 2),
+        ("AFONTSM", 3),
+        ("NFTSM", 4),
+        ("FONFTSM, frozen adaptation", 5),
+        ("CTC", 7),
+    ];
+    let i = known.iter().find(|(n, _)| *n == name).map_or_else(
+        || name.bytes().map(usize::from).sum::<usize>() % COLORS.len(),
+        |(_, i)| *i,
+    );
+    COLORS[i]
 }
 
 fn legend(run: &RunRecord) -> String {
@@ -41,6 +61,11 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
                     // Diverged runs are cut where they leave the scale of the stable ones.
                     let diverged = r.metrics().diverged;
                     let mut s = Series::line(legend(r), data.t.clone(), data.y.clone());
+                    if let Some(c) = &r.controller {
+                        // One colour per controller; its gains as given dashed, tuned solid.
+                        s = s.colored(controller_color(c));
+                        s.dashed = r.gains != Some(GainsOrigin::Tuned);
+                    }
                     s.fit = !(diverged && any_stable);
                     if !s.fit {
                         s.label.push_str(", cut where it leaves the scale");
@@ -54,7 +79,8 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
                     .filter_map(|r| r.envelope.as_ref()?.series(Signal::QRef, j))
                     .max_by_key(|s| s.t.len());
                 if let Some(r) = longest {
-                    let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone());
+                    let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone())
+                        .colored(plotters::style::RGBColor(120, 120, 120));
                     reference.dashed = true;
                     series.push(reference);
                 }

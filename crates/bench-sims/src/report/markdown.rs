@@ -12,11 +12,11 @@ use crate::reproduce::{ExperimentRecord, HALVING_TOLERANCE, RunRecord};
 use crate::scenario::{Scenario, TrajectorySpec, UncertaintySpec};
 
 /// A table cell: pipes escaped.
-fn cell(s: &str) -> String {
+pub(super) fn cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-fn e3(x: f64) -> String {
+pub(super) fn e3(x: f64) -> String {
     format!("{x:.3e}")
 }
 
@@ -38,7 +38,7 @@ fn short(x: f64) -> String {
     }
 }
 
-fn mean(v: &[f64]) -> f64 {
+pub(super) fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
@@ -406,8 +406,10 @@ fn alpha(r: &RunRecord) -> Option<f64> {
     }
 }
 
-/// Compares the α runs of the non-diverging setting metric by metric.
-fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
+/// Compares the α runs of the non-diverging setting metric by metric; returns, for the
+/// claims table, per setting whether the paper's claim holds and the evidence.
+fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String, Option<bool>, String)> {
+    let mut verdicts = Vec::new();
     out.push_str("## Is α = 0.1 the best order?\n\n");
     let of_kind = |k| records.iter().find(|e| e.experiment.spec.kind == k);
     if let Some(p) = of_kind(ExperimentKind::AlphaSweep) {
@@ -419,6 +421,12 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
                 None => format!("{} does not diverge", r.label),
             })
             .collect();
+        let all_diverge = p.runs.iter().all(|r| r.metrics().diverged);
+        verdicts.push((
+            format!("paper setting (`{}`)", p.experiment.id()),
+            all_diverge.then_some(false),
+            times.join("; "),
+        ));
         let _ = writeln!(
             out,
             "In the paper's setting (experiment `{}`): {}.\n",
@@ -427,7 +435,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
         );
     }
     let Some(zero) = of_kind(ExperimentKind::ZeroInitialError) else {
-        return;
+        return verdicts;
     };
     let sweep: Vec<&RunRecord> = zero
         .runs
@@ -444,7 +452,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
         );
     }
     if stable.is_empty() {
-        return;
+        return verdicts;
     }
     out.push_str("\nAmong the runs started on the reference that do not diverge, the mean over the joints of each metric:\n\n| metric |");
     for r in &stable {
@@ -475,13 +483,14 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
         .map(|(r, w)| format!("{} lowest in {w}", r.label))
         .collect();
     let is_tenth = |r: &RunRecord| alpha(r).is_some_and(|a| (a - 0.1).abs() < 1e-12);
+    let winner = stable.iter().zip(&wins).max_by_key(|(_, w)| **w);
+    let holds = winner.is_some_and(|(r, _)| is_tenth(r) && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1);
     let _ = writeln!(
         out,
         "\nCount of metrics: {}. The paper's claim that α = 0.1 is best {}.\n",
         verdict.join(", "),
-        match stable.iter().zip(&wins).max_by_key(|(_, w)| **w) {
-            Some((r, _)) if is_tenth(r) && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1 =>
-                "holds here in the count of metrics, in this non-paper setting only".to_owned(),
+        match winner {
+            Some(_) if holds => "holds here in the count of metrics, in this non-paper setting only".to_owned(),
             Some((r, _)) => format!(
                 "does not hold as a clear win here: {} wins the most metrics (or ties)",
                 r.label
@@ -489,6 +498,25 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) {
             None => "cannot be judged".to_owned(),
         }
     );
+    let diverged: Vec<String> = sweep
+        .iter()
+        .filter(|r| r.metrics().diverged)
+        .map(|r| format!("{} diverges", r.label))
+        .collect();
+    verdicts.push((
+        format!("started on the reference (`{}`)", zero.experiment.id()),
+        Some(holds),
+        format!(
+            "lowest of the mean-over-joints metrics: {}{}",
+            verdict.join(", "),
+            if diverged.is_empty() {
+                String::new()
+            } else {
+                format!("; {}", diverged.join(", "))
+            }
+        ),
+    ));
+    verdicts
 }
 
 fn max_wins(w: &[usize]) -> usize {
@@ -616,7 +644,10 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
     backends_section(&mut out, records);
     readings(&mut out);
     divergence_table(&mut out, records);
-    alpha_finding(&mut out, records);
+    let alpha = alpha_finding(&mut out, records);
+    super::comparison::claims(&mut out, records, alpha);
+    super::comparison::comparisons(&mut out, records);
+    super::comparison::redesign(&mut out, records);
     sampling_finding(&mut out, records);
     out.push_str("## Experiments\n\n");
     for rec in records {

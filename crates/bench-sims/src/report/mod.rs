@@ -4,6 +4,7 @@
 //!
 //! [`RunResult`]: crate::result::RunResult
 
+mod comparison;
 mod figures;
 mod json;
 mod markdown;
