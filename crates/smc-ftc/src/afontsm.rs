@@ -1,5 +1,5 @@
-//! AFONTSM (Nojavanzadeh & Badamchizadeh 2016, the paper's [15]) as reconstructed in
-//! REFERENCES.md §2.5 — **a reconstruction, not [15]'s text**, which could not be read:
+//! AFONTSM (Nojavanzadeh & Badamchizadeh 2016, the paper's \[15\]) as reconstructed in
+//! REFERENCES.md §2.5 — **a reconstruction, not \[15\]'s text**, which could not be read:
 //! the seed paper's fractional surface (14), the standard finite-time reaching law
 //! `K (S + sig(S)^μ)`, and the uncertainty adaptation (21)–(22) only (no fault bound).
 
@@ -97,7 +97,7 @@ impl AfontsmConfig {
 ///       − D^-α{ M (β̂0 + β̂1 ‖q‖) S },      β̂0' = Γ0 ‖S‖²,  β̂1' = Γ1 ‖S‖² ‖q‖
 /// ```
 ///
-/// (reconstructed, not [15]'s equations).
+/// (reconstructed, not \[15\]'s equations).
 pub struct Afontsm<M, const N: usize>(FonftsmFtc<M, N>);
 
 impl<M: Manipulator<N>, const N: usize> Afontsm<M, N> {

@@ -1,7 +1,7 @@
 //! Integer-order non-singular fast terminal sliding mode control, with and without
 //! time-delay-estimation fault tolerance: the NFTSMC-FTC baseline of the paper's §6.4 (Van,
-//! Ge & Ren 2017, the paper's [19]) **assembled from the standard blocks of REFERENCES.md §1.4,
-//! not from [19]'s text**, which could not be read.
+//! Ge & Ren 2017, the paper's \[19\]) **assembled from the standard blocks of REFERENCES.md §1.4,
+//! not from \[19\]'s text**, which could not be read.
 
 use robodyn::{Manipulator, Vector, solve_spd};
 
@@ -31,7 +31,7 @@ pub struct NftsmConfig {
 }
 
 impl NftsmConfig {
-    /// Gains of the usual order for the PUMA 560 at 1 kHz (no published values: [19]'s gains
+    /// Gains of the usual order for the PUMA 560 at 1 kHz (no published values: \[19\]'s gains
     /// were not found): `K1 = 1`, `K2 = 0.05`, `γ1 = 2`, `γ2 = 5/3` (the exponents of the
     /// public NFTSM code of REFERENCES.md §1.4), `k_a = 20`, `k_b = 50`.
     pub fn default_gains() -> Self {
