@@ -76,10 +76,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
     }
 
     fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
-        self.index.check(k)?;
-        let t = k as f64 * self.ts;
-        finite_entries("q", q, t)?;
-        finite_entries("qd", qd, t)?;
+        let t = self.index.begin(k, self.ts, (q, qd), r)?;
         let e = q - r.q;
         let ed = qd - r.qd;
         let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);

@@ -2,7 +2,7 @@
 
 use robodyn::Vector;
 
-use crate::error::Result;
+use crate::error::{Result, finite_entries};
 use crate::reference::ReferenceSample;
 
 /// A sampled joint-torque controller for an `N`-joint arm.
@@ -68,6 +68,25 @@ impl SampleIndex {
                 expected: self.0,
             })
         }
+    }
+
+    /// The common start of a control step: `k` is the next sample, and the measured state
+    /// and the reference are finite. Returns the sample's time `k Ts` (nothing is advanced).
+    pub(crate) fn begin<const N: usize>(
+        &self,
+        k: u64,
+        ts: f64,
+        (q, qd): (&Vector<N>, &Vector<N>),
+        r: &ReferenceSample<N>,
+    ) -> Result<f64> {
+        self.check(k)?;
+        let t = k as f64 * ts;
+        finite_entries("q", q, t)?;
+        finite_entries("qd", qd, t)?;
+        finite_entries("reference q_d", &r.q, t)?;
+        finite_entries("reference qd_d", &r.qd, t)?;
+        finite_entries("reference qdd_d", &r.qdd, t)?;
+        Ok(t)
     }
 
     /// Commits a successful step.

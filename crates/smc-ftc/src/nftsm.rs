@@ -181,13 +181,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for Nftsm<M, N> {
     }
 
     fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
-        self.index.check(k)?;
-        let t = k as f64 * self.ts;
-        finite_entries("q", q, t)?;
-        finite_entries("qd", qd, t)?;
-        finite_entries("reference q_d", &r.q, t)?;
-        finite_entries("reference qd_d", &r.qd, t)?;
-        finite_entries("reference qdd_d", &r.qdd, t)?;
+        let t = self.index.begin(k, self.ts, (q, qd), r)?;
         let g = &self.gains;
         let (g1, g2) = (self.gamma1, self.gamma2);
         let e = q - r.q;

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use super::markdown::{cell, e3, mean};
+use super::markdown::{cell, e3, mean, of_kind};
 use crate::experiment::{ExperimentKind, GainsOrigin};
 use crate::reproduce::{ExperimentRecord, RunRecord};
 
@@ -136,10 +136,7 @@ fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
 
 /// Per comparison experiment: the laws and their sources, the tuning table and the metrics.
 pub(crate) fn comparisons(out: &mut String, records: &[ExperimentRecord]) {
-    for rec in records
-        .iter()
-        .filter(|e| e.experiment.spec.kind == ExperimentKind::Comparison)
-    {
+    for rec in of_kind(records, ExperimentKind::Comparison) {
         let _ = writeln!(
             out,
             "## Comparison `{}`: {}\n\nReproduces: {}.\n",
@@ -171,10 +168,7 @@ fn tuned_pairs<'a>(
     other: &str,
 ) -> Vec<(&'a ExperimentRecord, &'a RunRecord, &'a RunRecord)> {
     let mut pairs = Vec::new();
-    for rec in records
-        .iter()
-        .filter(|e| e.experiment.spec.kind == ExperimentKind::Comparison)
-    {
+    for rec in of_kind(records, ExperimentKind::Comparison) {
         for a in rec
             .runs
             .iter()
@@ -306,10 +300,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
 
 /// The largest control period at which each redesign experiment's runs stay bounded.
 pub(crate) fn redesign(out: &mut String, records: &[ExperimentRecord]) {
-    for rec in records
-        .iter()
-        .filter(|e| e.experiment.spec.kind == ExperimentKind::DigitalRedesign)
-    {
+    for rec in of_kind(records, ExperimentKind::DigitalRedesign) {
         let _ = writeln!(
             out,
             "## Digital redesign (experiment `{}`)\n\n{}.\n\n| run | setting | Ts (ms) | diverged at (s) | max\\|e\\| after fault (rad) | peak \\|τ\\| (N·m) |\n|---|---|---|---|---|---|",

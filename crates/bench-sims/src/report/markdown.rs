@@ -11,6 +11,11 @@ use crate::metrics::Metrics;
 use crate::reproduce::{ExperimentRecord, HALVING_TOLERANCE, RunRecord};
 use crate::scenario::{Scenario, TrajectorySpec, UncertaintySpec};
 
+/// The experiments of one kind, in report order.
+pub(super) fn of_kind(records: &[ExperimentRecord], kind: ExperimentKind) -> impl Iterator<Item = &ExperimentRecord> {
+    records.iter().filter(move |e| e.experiment.spec.kind == kind)
+}
+
 /// A table cell: pipes escaped.
 pub(super) fn cell(s: &str) -> String {
     s.replace('|', "\\|")
@@ -411,8 +416,7 @@ fn alpha(r: &RunRecord) -> Option<f64> {
 fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String, Option<bool>, String)> {
     let mut verdicts = Vec::new();
     out.push_str("## Is α = 0.1 the best order?\n\n");
-    let of_kind = |k| records.iter().find(|e| e.experiment.spec.kind == k);
-    if let Some(p) = of_kind(ExperimentKind::AlphaSweep) {
+    if let Some(p) = of_kind(records, ExperimentKind::AlphaSweep).next() {
         let times: Vec<String> = p
             .runs
             .iter()
@@ -434,7 +438,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
             times.join("; ")
         );
     }
-    let Some(zero) = of_kind(ExperimentKind::ZeroInitialError) else {
+    let Some(zero) = of_kind(records, ExperimentKind::ZeroInitialError).next() else {
         return verdicts;
     };
     let sweep: Vec<&RunRecord> = zero
@@ -528,10 +532,7 @@ fn metric_mean(m: &Metrics, name: &str) -> f64 {
 }
 
 fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
-    let Some(rec) = records
-        .iter()
-        .find(|e| e.experiment.spec.kind == ExperimentKind::SamplingStudy)
-    else {
+    let Some(rec) = of_kind(records, ExperimentKind::SamplingStudy).next() else {
         return;
     };
     let _ = writeln!(
@@ -594,10 +595,7 @@ fn without_backend(s: &Scenario) -> Scenario {
 /// Full history against SOE history: the largest relative difference of any metric, for
 /// every pair of runs whose scenarios differ only in the backend.
 fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
-    let Some(rec) = records
-        .iter()
-        .find(|e| e.experiment.spec.kind == ExperimentKind::Backends)
-    else {
+    let Some(rec) = of_kind(records, ExperimentKind::Backends).next() else {
         return;
     };
     let _ = writeln!(
