@@ -4,7 +4,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use fracal::{Backend, Method, Operation, Operator, OperatorSpec, StreamingOperator};
+use fracal::{Backend, Method, Operation, Operator, OperatorSpec, SoeQuadrature, StreamingOperator};
 use robodyn::chain::SerialChain;
 use robodyn::{Manipulator, Vector};
 use serde::Serialize;
@@ -55,26 +55,34 @@ pub const SOE_HORIZON: u64 = 10_000_000;
 #[derive(Debug, Clone, Copy)]
 enum History {
     Full,
-    Soe(u64),
+    Soe(u64, SoeQuadrature),
 }
 
 fn stream_row(op_name: &str, operation: Operation, history_kind: History, history: usize) -> Result<Row, String> {
     let (backend, backend_name) = match history_kind {
         History::Full => (Backend::full(history + 4096), "full".to_owned()),
-        History::Soe(horizon) if horizon == Backend::SOE_HORIZON => (Backend::SOE_DEFAULT, "soe".to_owned()),
-        History::Soe(horizon) => (
+        History::Soe(horizon, _) if horizon == Backend::SOE_HORIZON => (Backend::SOE_DEFAULT, "soe".to_owned()),
+        History::Soe(horizon, quadrature) => (
             Backend::Soe {
                 tolerance: 1e-12,
                 window: 64,
                 horizon,
             },
-            format!("soe-h{horizon:.0e}"),
+            match quadrature {
+                SoeQuadrature::Uniform => format!("soe-h{horizon:.0e}-uniform"),
+                _ => format!("soe-h{horizon:.0e}"),
+            },
         ),
+    };
+    let quadrature = match history_kind {
+        History::Soe(_, q) => q,
+        History::Full => SoeQuadrature::default(),
     };
     let full = matches!(history_kind, History::Full);
     let spec = OperatorSpec::new(operation, 1e-3, 1)
         .with_method(Method::GrunwaldLetnikov)
-        .with_backend(backend);
+        .with_backend(backend)
+        .with_soe_quadrature(quadrature);
     let Operator::Stream(mut s) = spec.build().map_err(|e| e.to_string())? else {
         return Err("not a stream".into());
     };
@@ -109,8 +117,8 @@ fn stream_row(op_name: &str, operation: Operation, history_kind: History, histor
 }
 
 /// The fracal benchmarks: ns per step per channel, full against SOE (ε = 1e-12, fitted for
-/// the default horizon of 2³⁰ lags, and for 10⁷ lags), for the GL integral and derivative at
-/// each history length.
+/// the default horizon of 2³⁰ lags, and for 10⁷ lags with the uniform and the graded mode
+/// placement), for the GL integral and derivative at each history length.
 ///
 /// # Errors
 /// A failure to build an operator (a bug).
@@ -125,10 +133,17 @@ pub fn fracal_rows() -> Result<Vec<Row>, String> {
             rows.push(stream_row(
                 op_name,
                 operation,
-                History::Soe(Backend::SOE_HORIZON),
+                History::Soe(Backend::SOE_HORIZON, SoeQuadrature::Graded),
                 history,
             )?);
-            rows.push(stream_row(op_name, operation, History::Soe(SOE_HORIZON), history)?);
+            for quadrature in [SoeQuadrature::Uniform, SoeQuadrature::Graded] {
+                rows.push(stream_row(
+                    op_name,
+                    operation,
+                    History::Soe(SOE_HORIZON, quadrature),
+                    history,
+                )?);
+            }
         }
     }
     Ok(rows)

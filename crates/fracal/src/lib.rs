@@ -56,7 +56,7 @@ pub use error::{FracalError, Result};
 pub use fde::{CaputoFde, Corrector};
 pub use operator::{Operation, StreamingOperator};
 pub use oustaloup::Oustaloup;
-pub use spec::{Backend, Method, Operator, OperatorSpec};
+pub use spec::{Backend, Method, Operator, OperatorSpec, SoeQuadrature};
 pub use special::{gamma, ln_gamma, mittag_leffler, mittag_leffler_real};
 pub use stream::FractionalStream;
 pub use weights::{gl_weight, gl_weights};

@@ -1,19 +1,33 @@
-//! Sum-of-exponentials (SOE) approximation of a weight sequence for old lags.
+//! Sum-of-exponentials (SOE) approximation of a completely monotone kernel for old lags.
 //!
-//! Every weight sequence this crate compresses has an integral representation
-//! `ω_m = ∫ a(s) e^{−e^s m} ds` over the real line (Beylkin–Monzón style): for the product
-//! rules it comes from `u^p = (1/Γ(−p)) ∫ e^{−p s − e^s u} ds`, for Grünwald–Letnikov from the
-//! Beta-integral form of `Γ(k − ν)/Γ(k + 1)`. The trapezoidal rule in `s` converges
-//! geometrically for such integrands, so
+//! Every kernel this crate compresses (the weight sequences of the discrete operators, and
+//! the continuous kernel `t^{β−1}/Γ(β)` of [`crate::diffusive`]) has an integral
+//! representation `k(m) = ∫ a(s) e^{−e^s m} ds` over the real line (Beylkin–Monzón style):
+//! for the product rules it comes from `u^p = (1/Γ(−p)) ∫ e^{−p s − e^s u} ds`, for
+//! Grünwald–Letnikov from the Beta-integral form of `Γ(k − ν)/Γ(k + 1)`. The trapezoidal
+//! rule converges geometrically for such integrands; this module applies it in a graded
+//! variable `u`, `s = φ(u)`:
 //!
 //! ```text
-//! ω_m ≈ c_0 + Σ_i c_i e^{−λ_i m},   λ_i = e^{s_i},  s_i = s' + i Δs,   m ≥ n0
+//! k(m) ≈ c_0 + Σ_i c_i e^{−λ_i m},  λ_i = e^{φ(u_i)},  c_i = Δu φ'(u_i) a(φ(u_i)),  m ≥ n0
+//! φ(u) = u − A e^{(u_c − u)/L},     u_c = ln(c / N)
 //! ```
 //!
-//! The nodes below `s'` (where `λ N ≲ ε^{1/(1−p)}`) are lumped into one constant mode `c_0`
-//! (their `e^{−λ m}` is 1 to within ε over the horizon `N`); the nodes above
-//! `s_hi = ln((ln(1/ε) + 10)/n0)` are dropped (they have decayed before lag `n0`). `Δs` is
-//! reduced until the approximation meets the tolerance at every tested lag.
+//! `φ` is the identity above `u_c` (rates `λ ≳ c/N` that decay within the horizon `N` need
+//! the fine uniform spacing) and stretches double-exponentially below it, where `λ m ≪ 1`
+//! for every lag up to `N`: there the integrand is smooth enough in a wide strip for a few
+//! nodes, which is where a uniform grid spends a third to a half of its nodes. `φ` is entire,
+//! so the convergence stays geometric in `Δu`. The nodes whose rate is below
+//! `δ/N`, `δ = (0.1 ε)^{1/(1−p)}` (their `e^{−λ m}` is 1 to within ε over the horizon) are
+//! lumped into one constant mode `c_0`; those above `s_hi = ln((ln(1/ε) + 10)/n0)` are
+//! dropped (they have decayed before lag `n0`). `Δu` is reduced until the approximation
+//! meets the tolerance at every tested lag.
+//!
+//! The grading (`c = 0.01`, `A = L = 1`) cuts the modes for ε = 1e-12 over 10⁷ lags from
+//! 96–117 (uniform grid) to 70–80. A least-squares refit of the weights on the graded
+//! nodes (dense column-pivoted QR) was measured and does not lower the worst relative error:
+//! the minimiser of the 2-norm is not the minimax one, and its weights alternate in sign
+//! (cancellation up to 10⁶ in the recursion), so the graded quadrature is used as is.
 
 use crate::error::{FracalError, Result};
 
@@ -44,49 +58,73 @@ impl Modes {
 }
 
 /// What to fit: the density `a(s)`, its decay exponent `p` (`a(s) ~ e^{−p s}` as
-/// `s → −∞`, `p < 0`) and the exact weights for verification.
+/// `s → −∞`, `p < 0`) and the exact kernel for verification.
 pub(crate) struct Target<'a> {
     pub density: &'a dyn Fn(f64) -> f64,
     pub exponent: f64,
-    pub exact: &'a dyn Fn(usize) -> f64,
+    pub exact: &'a dyn Fn(f64) -> f64,
+    /// Whether the kernel is continuous in the lag (then half-integer lags are tested too).
+    pub continuous: bool,
+    /// Graded (`true`) or uniform node placement.
+    pub graded: bool,
 }
 
-fn test_lags(n0: usize, horizon: u64) -> Vec<usize> {
-    // The horizon is at most 2^53 (checked by the caller), so it fits usize and f64 exactly.
-    let horizon = usize::try_from(horizon).unwrap_or(usize::MAX);
-    let mut lags: Vec<usize> = (n0..(n0 + 64).min(horizon.saturating_add(1))).collect();
-    if horizon > n0 {
-        let (a, b) = ((n0 as f64).ln(), (horizon as f64).ln());
-        for i in 0..=240 {
-            lags.push(((a + (b - a) * f64::from(i) / 240.0).exp().round() as usize).clamp(n0, horizon));
+/// The grading of [`build`]: `u_c = ln(GRADE_C / N)`, amplitude and length of `φ`.
+const GRADE_C: f64 = 0.01;
+const GRADE_A: f64 = 1.0;
+const GRADE_L: f64 = 1.0;
+
+fn test_lags(n0: usize, horizon: u64, continuous: bool) -> Vec<f64> {
+    // The horizon is at most 2^53 (checked by the caller), so it is exact in f64.
+    let horizon = horizon as f64;
+    let first = n0 as f64;
+    let step = if continuous { 0.5 } else { 1.0 };
+    let mut lags: Vec<f64> = (0..128)
+        .map(|i| first + step * f64::from(i))
+        .filter(|&m| m <= horizon)
+        .collect();
+    if horizon > first {
+        let (a, b) = (first.ln(), horizon.ln());
+        for i in 0..=300 {
+            let m = (a + (b - a) * f64::from(i) / 300.0).exp();
+            lags.push(if continuous { m } else { m.round() }.clamp(first, horizon));
         }
     }
-    lags.sort_unstable();
+    lags.sort_by(f64::total_cmp);
     lags.dedup();
     lags
 }
 
-fn build(target: &Target<'_>, n0: usize, horizon: u64, tol: f64, ds: f64) -> Modes {
+fn build(target: &Target<'_>, n0: usize, horizon: u64, tol: f64, du: f64) -> Modes {
     let p = target.exponent;
+    let horizon = horizon.max(1) as f64;
     let delta = (0.1 * tol).powf(1.0 / (1.0 - p));
-    let s_lump = (delta / horizon.max(1) as f64).ln();
+    let s_lump = (delta / horizon).ln();
     let s_hi = (((1.0 / tol).ln() + 10.0) / n0 as f64).ln();
-    // Lumped nodes s' − j Δs, j = 1, 2, …: geometric decay like e^{−p s}.
+    let uc = (GRADE_C / horizon).ln();
+    let amp = if target.graded { GRADE_A } else { 0.0 };
+    let phi = |u: f64| u - amp * ((uc - u) / GRADE_L).exp();
+    let dphi = |u: f64| 1.0 + amp / GRADE_L * ((uc - u) / GRADE_L).exp();
     let mut constant = 0.0;
-    for j in 1..100_000 {
-        let a = ds * (target.density)(s_lump - f64::from(j) * ds);
-        constant += a;
-        if a.abs() <= 1e-20 * constant.abs() {
-            break;
-        }
-    }
     let mut lambda = Vec::new();
     let mut coef = Vec::new();
-    let mut s = s_lump;
-    while s <= s_hi {
-        lambda.push(s.exp());
-        coef.push(ds * (target.density)(s));
-        s += ds;
+    // Nodes from the top down: kept above s_lump, lumped below until negligible.
+    for j in 0..100_000 {
+        let u = s_hi - f64::from(j) * du;
+        let s = phi(u);
+        if s < -700.0 {
+            break;
+        }
+        let a = du * dphi(u) * (target.density)(s);
+        if s >= s_lump {
+            lambda.push(s.exp());
+            coef.push(a);
+        } else {
+            constant += a;
+            if a.abs() <= 1e-20 * constant.abs() {
+                break;
+            }
+        }
     }
     Modes {
         constant,
@@ -96,32 +134,64 @@ fn build(target: &Target<'_>, n0: usize, horizon: u64, tol: f64, ds: f64) -> Mod
     }
 }
 
-/// Fits the weights of lags `n0 ..= horizon` to relative tolerance `tol`.
+/// Fits the kernel on lags `n0 ..= horizon` to relative tolerance `tol`.
 ///
 /// # Errors
 /// [`FracalError::SoeTolerance`] if even a fine node spacing does not reach `tol` (for
 /// instance a tolerance near machine precision).
 pub(crate) fn fit(target: &Target<'_>, n0: usize, horizon: u64, tol: f64) -> Result<Modes> {
-    let lags = test_lags(n0, horizon);
+    let lags = test_lags(n0, horizon, target.continuous);
     let exact: Vec<f64> = lags.iter().map(|&m| (target.exact)(m)).collect();
     let mut best = f64::INFINITY;
-    let mut ds = 0.6;
-    while ds > 0.04 {
-        let mut modes = build(target, n0, horizon, tol, ds);
+    let mut du = 0.6;
+    while du > 0.04 {
+        let mut modes = build(target, n0, horizon, tol, du);
         let worst = lags
             .iter()
             .zip(&exact)
-            .map(|(&m, &w)| ((modes.eval(m as f64) - w) / w).abs())
-            .fold(0.0, f64::max);
+            .map(|(&m, &w)| ((modes.eval(m) - w) / w).abs())
+            .fold(0.0, |acc: f64, e| if e.is_nan() { f64::INFINITY } else { acc.max(e) });
         best = best.min(worst);
         if worst <= tol {
             modes.achieved = worst;
             return Ok(modes);
         }
-        ds *= 0.85;
+        du *= 0.94;
     }
     Err(FracalError::SoeTolerance {
         tolerance: tol,
         achieved: best,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::weights::{gl_soe_density, gl_weight_unchecked};
+
+    /// The fitted modes against the exact Grünwald–Letnikov weights on 3000 log-spaced lags
+    /// up to the horizon (ten times denser than the lags the fit was checked on).
+    #[test]
+    fn graded_fit_meets_the_tolerance_between_its_test_lags() {
+        let (n0, horizon, tol) = (64usize, 10_000_000u64, 1e-12);
+        for nu in [-0.9, -0.5, -0.1, 0.1, 0.5, 0.9] {
+            let density = move |s: f64| gl_soe_density(nu, s);
+            let exact = move |m: f64| gl_weight_unchecked(nu, m as usize);
+            let target = Target {
+                density: &density,
+                exponent: -(1.0 + nu),
+                exact: &exact,
+                continuous: false,
+                graded: true,
+            };
+            let modes = fit(&target, n0, horizon, tol).unwrap();
+            let (a, b) = ((n0 as f64).ln(), (horizon as f64).ln());
+            let worst = (0..=3000)
+                .map(|i| (a + (b - a) * f64::from(i) / 3000.0).exp().round())
+                .map(|m| ((modes.eval(m) - exact(m)) / exact(m)).abs())
+                .fold(0.0, f64::max);
+            assert!(modes.lambda.len() <= 80, "nu {nu}: {} modes", modes.lambda.len());
+            assert!(worst <= 1.5 * tol, "nu {nu}: {worst:e}");
+        }
+    }
 }

@@ -144,6 +144,22 @@ impl Default for Backend {
     }
 }
 
+/// How the SOE backend places its exponential modes (see the `soe` module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum SoeQuadrature {
+    /// Trapezoidal rule in a graded variable: uniform in `ln λ` for the rates that decay
+    /// within the horizon, stretched double-exponentially below (70–80 modes at 1e-12 over
+    /// 10⁷ lags).
+    #[default]
+    Graded,
+    /// Trapezoidal rule uniform in `ln λ` over the whole range (96–117 modes at 1e-12 over
+    /// 10⁷ lags): the reference the graded rule is measured against.
+    Uniform,
+}
+
 /// Everything needed to build a streaming operator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatorSpec {
@@ -157,6 +173,8 @@ pub struct OperatorSpec {
     pub method: Method,
     /// History backend.
     pub backend: Backend,
+    /// Mode placement of the SOE backend (ignored by the others).
+    pub quadrature: SoeQuadrature,
 }
 
 impl OperatorSpec {
@@ -169,6 +187,7 @@ impl OperatorSpec {
             channels,
             method: Method::default(),
             backend: Backend::default(),
+            quadrature: SoeQuadrature::default(),
         }
     }
 
@@ -180,6 +199,11 @@ impl OperatorSpec {
     /// The same spec with another backend.
     pub fn with_backend(self, backend: Backend) -> Self {
         Self { backend, ..self }
+    }
+
+    /// The same spec with another SOE mode placement.
+    pub fn with_soe_quadrature(self, quadrature: SoeQuadrature) -> Self {
+        Self { quadrature, ..self }
     }
 
     /// Builds the operator.

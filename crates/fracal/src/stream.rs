@@ -27,6 +27,10 @@ enum Post {
     },
 }
 
+/// Mode states below this magnitude are set to 0 (their contribution is below 1e-280 of a
+/// unit signal's), which keeps the recursion out of subnormal numbers.
+const FLUSH: f64 = 1e-280;
+
 /// The compressed history of the SOE backend.
 #[derive(Debug, Clone, PartialEq)]
 struct ModeState {
@@ -36,9 +40,12 @@ struct ModeState {
     coef: Vec<f64>,
     /// Constant mode coefficient `c_0`.
     constant: f64,
-    /// Mode states, channel-major (`channels × modes`), double-buffered: a push writes the
-    /// new states into the inactive buffer and flips, so that [`FractionalStream::undo`]
-    /// is a flip back.
+    /// Mode states, channel-major, each channel's `k` values followed by their `k`
+    /// compensations (the rounding error of the value, carried as in Neumaier's summation:
+    /// a slow mode loses `d·y ≪ ulp(y)` each step, and plain rounding biases its decay by up
+    /// to 1e-7 relative, 1e-11 in the weights over 10⁷ steps). Double-buffered: a push writes
+    /// the new states into the inactive buffer and flips, so that
+    /// [`FractionalStream::undo`] is a flip back.
     state: [Vec<f64>; 2],
     /// Which buffer of `state` is current.
     active: usize,
@@ -173,7 +180,12 @@ impl FractionalStream {
                 window,
                 horizon,
             } => Some(Self::fit_modes(
-                rule, alpha, tolerance, window, horizon, channels, &weight,
+                rule,
+                alpha,
+                (tolerance, window, horizon),
+                channels,
+                spec.quadrature == crate::spec::SoeQuadrature::Graded,
+                &weight,
             )?),
             _ => None,
         };
@@ -208,10 +220,9 @@ impl FractionalStream {
     fn fit_modes(
         rule: Rule,
         alpha: f64,
-        tolerance: f64,
-        window: usize,
-        horizon: u64,
+        (tolerance, window, horizon): (f64, usize, u64),
         channels: usize,
+        graded: bool,
         weight: &dyn Fn(usize) -> f64,
     ) -> Result<ModeState> {
         if !(1e-14..=1e-2).contains(&tolerance) {
@@ -246,7 +257,9 @@ impl FractionalStream {
                         &Target {
                             density: &density,
                             exponent: -(1.0 + nu),
-                            exact: weight,
+                            exact: &|m| weight(m as usize),
+                            continuous: false,
+                            graded,
                         },
                         window,
                         horizon,
@@ -265,7 +278,9 @@ impl FractionalStream {
                     &Target {
                         density: &density,
                         exponent: p.kernel_exponent(),
-                        exact: weight,
+                        exact: &|m| weight(m as usize),
+                        continuous: false,
+                        graded,
                     },
                     window,
                     horizon,
@@ -292,7 +307,10 @@ impl FractionalStream {
             }
         };
         Ok(ModeState {
-            state: [vec![0.0; decay.len() * channels], vec![0.0; decay.len() * channels]],
+            state: [
+                vec![0.0; 2 * decay.len() * channels],
+                vec![0.0; 2 * decay.len() * channels],
+            ],
             active: 0,
             sum: vec![0.0; channels],
             decay,
@@ -337,7 +355,7 @@ impl FractionalStream {
     /// Memory held per channel, in bytes (window, history modes, first samples).
     pub fn bytes_per_channel(&self) -> usize {
         let ring = if self.mirrored { 2 * self.window } else { self.window };
-        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 2 * m.decay.len() + 1))
+        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 4 * m.decay.len() + 1))
     }
 
     fn pos(&self, n: usize) -> usize {
@@ -399,9 +417,25 @@ impl FractionalStream {
                 } else {
                     (&b[0], &mut a[0])
                 };
-                let range = c * k..(c + 1) * k;
-                for ((y_next, &y), d) in next[range.clone()].iter_mut().zip(&cur[range]).zip(&modes.decay) {
-                    *y_next = y + (old - d * y);
+                let (values, comps) = cur[2 * c * k..2 * (c + 1) * k].split_at(k);
+                let (next_values, next_comps) = next[2 * c * k..2 * (c + 1) * k].split_at_mut(k);
+                for ((((y_next, c_next), &y), &comp), d) in next_values
+                    .iter_mut()
+                    .zip(next_comps.iter_mut())
+                    .zip(values)
+                    .zip(comps)
+                    .zip(&modes.decay)
+                {
+                    // (y + comp)(1 − d) + old = y + delta, summed exactly (TwoSum).
+                    let delta = (old - d * y) + comp * (1.0 - d);
+                    let sum = y + delta;
+                    let back = sum - y;
+                    let err = (y - (sum - back)) + (delta - back);
+                    // A state that has decayed below FLUSH is 0: subnormal arithmetic costs
+                    // ~8× per step once a signal has stopped (an impulse response, a held 0).
+                    let live = sum.abs() >= FLUSH;
+                    *y_next = if live { sum } else { 0.0 };
+                    *c_next = if live && err.abs() >= FLUSH { err } else { 0.0 };
                 }
                 self.undo.sum[c] = modes.sum[c];
                 modes.sum[c] += old;
@@ -468,7 +502,8 @@ impl FractionalStream {
         let mut acc = dot(&self.weights[..count], &ring[pos..pos + count]);
         if let Some(m) = &self.modes {
             let k = m.decay.len();
-            acc += dot(&m.coef, &m.current()[c * k..(c + 1) * k]) + m.constant * m.sum[c];
+            let (values, comps) = m.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
+            acc += (dot(&m.coef, values) + dot(&m.coef, comps)) + m.constant * m.sum[c];
         }
         for (j, cj) in corr.iter().enumerate().take(n.min(2) + 1) {
             acc += cj * self.first[j * self.channels + c];
@@ -532,8 +567,9 @@ impl FractionalStream {
                     } else {
                         0.0
                     };
-                    let state = &m.current()[c * k..(c + 1) * k];
-                    for ((y, d), coef) in state.iter().zip(&m.decay).zip(&m.coef) {
+                    let (values, comps) = m.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
+                    for (((y, comp), d), coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
+                        let y = y + comp;
                         acc += coef * (y + entering - d * y);
                     }
                     acc += m.constant * (m.sum[c] + entering);

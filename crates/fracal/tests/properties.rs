@@ -357,17 +357,20 @@ fn errors_are_typed() {
 }
 
 /// A step with the SOE backend costs the same whatever the history length: the number of
-/// modes is fixed at construction and small (about 100–150 at 1e-12 over 1e7 samples, a few
-/// more over the default horizon of 2^30).
+/// modes is fixed at construction and small. At 1e-12 over 10⁷ samples the graded
+/// quadrature needs at most 80 modes for every order and rule (the uniform grid it replaced
+/// needed 96–117); over the default horizon of 2³⁰ a few more.
 #[test]
 fn soe_mode_count_is_small_and_fixed() {
-    for (op, method) in [
-        (Operation::Integral(0.3), Method::GrunwaldLetnikov),
-        (Operation::Derivative(0.6), Method::GrunwaldLetnikov),
-        (Operation::Integral(0.5), Method::Quadratic),
-        (Operation::CaputoDerivative(0.4), Method::Trapezoid),
-    ] {
-        for horizon in [10_000_001, Backend::SOE_HORIZON] {
+    let mut ops = Vec::new();
+    for alpha in [0.1, 0.3, 0.5, 0.7, 0.9] {
+        ops.push((Operation::Integral(alpha), Method::GrunwaldLetnikov));
+        ops.push((Operation::Derivative(alpha), Method::GrunwaldLetnikov));
+        ops.push((Operation::Integral(alpha), Method::Quadratic));
+        ops.push((Operation::CaputoDerivative(alpha), Method::Trapezoid));
+    }
+    for (op, method) in ops {
+        for (horizon, most) in [(10_000_000, 80), (Backend::SOE_HORIZON, 100)] {
             let backend = Backend::Soe {
                 tolerance: 1e-12,
                 window: 64,
@@ -382,12 +385,50 @@ fn soe_mode_count_is_small_and_fixed() {
                 panic!("a stream")
             };
             assert!(
-                s.modes() > 10 && s.modes() < 250,
+                s.modes() > 10 && s.modes() <= most,
                 "{op:?} {method:?} horizon {horizon}: {} modes",
                 s.modes()
             );
             assert!(s.bytes_per_channel() < 8192);
         }
+    }
+}
+
+/// The SOE history against the exact weights: the impulse response of a Grünwald–Letnikov
+/// stream is `h^−ν ω_n`, so feeding `1, 0, 0, …` for 10⁷ steps reads the weights the modes
+/// actually apply (recursion and rounding included) at every lag up to the horizon.
+#[test]
+fn soe_impulse_response_is_the_exact_weights_to_1e7_lags() {
+    let horizon = 10_000_000usize;
+    for (op, nu) in [
+        (Operation::Derivative(0.1), 0.1),
+        (Operation::Derivative(0.6), 0.6),
+        (Operation::Integral(0.5), -0.5),
+        (Operation::Integral(0.9), -0.9),
+    ] {
+        let h = 1.0; // scale 1: the output is the weight itself
+        let mut s = OperatorSpec::new(op, h, 1)
+            .with_backend(Backend::Soe {
+                tolerance: 1e-12,
+                window: 64,
+                horizon: horizon as u64,
+            })
+            .build()
+            .unwrap();
+        let mut y = [0.0];
+        let mut worst = 0.0f64;
+        let mut next_check = 64usize;
+        for n in 0..=horizon {
+            s.step(&[if n == 0 { 1.0 } else { 0.0 }], &mut y).unwrap();
+            if n == next_check || n == horizon {
+                let exact = fracal::gl_weight(nu, n).unwrap();
+                worst = worst.max(((y[0] - exact) / exact).abs());
+                next_check = (next_check as f64 * 1.07).ceil() as usize;
+            }
+        }
+        // The fit's tolerance plus the rounding of 10⁷ recursion steps (compensated: without
+        // it the integral of order 0.9 drifts to 2.9e-11 by lag 10⁷).
+        assert!(worst < 1.5e-12, "{op:?}: worst relative weight error {worst:e}");
     }
 }
 
