@@ -9,6 +9,9 @@
 //!   derivative), a [`Method`] (Grünwald–Letnikov; product rectangle, trapezoid/L1 and
 //!   quadratic rules) and a history [`Backend`] (full, short memory, sum of exponentials,
 //!   Oustaloup's filter). Every operator implements [`StreamingOperator`].
+//! * [`ContinuousOperator`]: the same operators as linear ODEs (exponential modes of a
+//!   diffusive representation, or Oustaloup's filter) for controllers evaluated inside an
+//!   ODE right-hand side.
 //! * [`CaputoFde`]: Adams–Bashforth–Moulton for `ᶜD^α y = f(t, y)` on the same backends.
 //! * Special functions: [`gamma`], [`ln_gamma`], [`mittag_leffler`].
 //! * [`gl_weights`]: the Grünwald–Letnikov weights `(−1)^k binom(ν, k)`.
@@ -42,6 +45,7 @@
 //! * `serde` (off by default): `Serialize`/`Deserialize` for [`Operation`], [`Method`] and
 //!   [`Backend`].
 
+mod continuous;
 mod error;
 mod fde;
 mod operator;
@@ -52,6 +56,7 @@ mod special;
 mod stream;
 mod weights;
 
+pub use continuous::{ContinuousOperator, Representation};
 pub use error::{FracalError, Result};
 pub use fde::{CaputoFde, Corrector};
 pub use operator::{Operation, StreamingOperator};
