@@ -1,10 +1,12 @@
 //! The integrator seam: how the plant is advanced over one control period with the torque
-//! held (zero-order hold). Fixed-step RK4 is the first implementation.
+//! held (zero-order hold): fixed-step RK4, or one of the error-controlled integrators of
+//! [`crate::ode`] (which also run the continuous loop, [`crate::continuous`]).
 
 use robodyn::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
+use crate::ode::{Adaptive, Method, OdeFailure, OdeSystem, Tolerances};
 use crate::plant::{Plant, State};
 use crate::sim::{Bounds, Divergence};
 
@@ -28,7 +30,8 @@ pub trait Integrator<const N: usize> {
 }
 
 /// How the plant is integrated between control samples (a scenario's
-/// `simulation.integrator`).
+/// `simulation.integrator`), or, in the continuous loop, how plant and controller are
+/// integrated together.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
@@ -39,6 +42,12 @@ pub enum IntegratorSpec {
         /// Steps per control period (1 … 100 000).
         substeps: u32,
     },
+    /// Dormand–Prince 5(4) with error control (explicit; steps must stay below `≈ 3/ω_max`
+    /// of the fastest fractional mode in the continuous loop).
+    Dopri5(Tolerances),
+    /// ROS34PW2, a linearly implicit Rosenbrock-W method of order 3(2) that treats the
+    /// fractional modes' decay implicitly: the continuous loop's integrator.
+    RosenbrockW(Tolerances),
 }
 
 impl Default for IntegratorSpec {
@@ -49,11 +58,69 @@ impl Default for IntegratorSpec {
 }
 
 impl IntegratorSpec {
-    /// The integrator for control period `ts` (s).
+    /// ROS34PW2 at `rtol = 1e-8`, `atol = 1e-10`, `h_max = 1 ms`: the continuous loop's
+    /// default.
+    pub const CONTINUOUS_DEFAULT: IntegratorSpec = IntegratorSpec::RosenbrockW(Tolerances {
+        rtol: 1e-8,
+        atol: 1e-10,
+        h_max: 1e-3,
+        h_min: 1e-14,
+    });
+
+    /// The adaptive method and its tolerances, `None` for RK4.
+    pub fn adaptive(&self) -> Option<(Method, Tolerances)> {
+        match *self {
+            IntegratorSpec::Rk4 { .. } => None,
+            IntegratorSpec::Dopri5(t) => Some((Method::Dopri5, t)),
+            IntegratorSpec::RosenbrockW(t) => Some((Method::RosenbrockW, t)),
+        }
+    }
+
+    /// The same spec with its tolerances scaled by `factor` (RK4 unchanged).
+    pub fn with_tolerances_scaled(self, factor: f64) -> Self {
+        match self {
+            IntegratorSpec::Dopri5(t) => IntegratorSpec::Dopri5(t.scaled(factor)),
+            IntegratorSpec::RosenbrockW(t) => IntegratorSpec::RosenbrockW(t.scaled(factor)),
+            other => other,
+        }
+    }
+
+    /// The fixed step of RK4 at control period `ts` (s), `None` for the adaptive ones.
+    pub fn fixed_step(&self, ts: f64) -> Option<f64> {
+        match *self {
+            IntegratorSpec::Rk4 { substeps } => Some(ts / f64::from(substeps.max(1))),
+            _ => None,
+        }
+    }
+
+    /// An adaptive integrator for a system of `dim` states.
     ///
     /// # Errors
-    /// [`SimError::InvalidSetting`] for a substep count outside 1 … 100 000.
-    pub fn build(&self, ts: f64) -> Result<Rk4> {
+    /// [`SimError::InvalidSetting`] for RK4 (not adaptive) or a tolerance out of range.
+    pub fn build_adaptive(&self, dim: usize) -> Result<Adaptive> {
+        let (method, tol) = self.adaptive().ok_or_else(|| {
+            SimError::Scenario(
+                "`kind = \"rk4\"` is a fixed-step plant integrator: the continuous loop needs an error-controlled one (`dopri5` or `rosenbrock_w`)".into(),
+            )
+        })?;
+        Adaptive::new(method, tol, dim).map_err(|(name, value)| SimError::InvalidSetting {
+            name: match name {
+                "rtol" => "simulation.integrator.rtol",
+                "atol" => "simulation.integrator.atol",
+                "h_max" => "simulation.integrator.h_max",
+                _ => "simulation.integrator.h_min",
+            },
+            value,
+            reason: "rtol in [1e-14, 0.1], atol > 0, 0 < h_min ≤ h_max",
+        })
+    }
+
+    /// The plant integrator for control period `ts` (s).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSetting`] for a substep count outside 1 … 100 000 or a tolerance
+    /// out of range.
+    pub fn build(&self, ts: f64) -> Result<PlantIntegrator> {
         match *self {
             IntegratorSpec::Rk4 { substeps } => {
                 if !(1..=100_000).contains(&substeps) {
@@ -63,10 +130,111 @@ impl IntegratorSpec {
                         reason: "must be in 1 ..= 100000",
                     });
                 }
-                Ok(Rk4 {
+                Ok(PlantIntegrator::Rk4(Rk4 {
                     substeps: substeps as usize,
                     h: ts / f64::from(substeps),
-                })
+                }))
+            }
+            _ => Ok(PlantIntegrator::Adaptive(AdaptivePlant {
+                solver: self.build_adaptive(0)?,
+                x: Vec::new(),
+            })),
+        }
+    }
+}
+
+/// The plant integrator of the sampled loop: RK4 or an adaptive one (its buffers sized on
+/// the first interval, for the plant's `2N` states). Built once per run, so the variants'
+/// sizes do not matter.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
+pub enum PlantIntegrator {
+    /// Fixed-step RK4.
+    Rk4(Rk4),
+    /// Dormand–Prince or ROS34PW2 with error control.
+    Adaptive(AdaptivePlant),
+}
+
+/// An adaptive integrator over the plant's `[q, q̇]` and its state buffer.
+#[derive(Debug, Clone)]
+pub struct AdaptivePlant {
+    solver: Adaptive,
+    x: Vec<f64>,
+}
+
+impl PlantIntegrator {
+    /// The fixed step (s), `None` for an adaptive integrator.
+    pub fn step(&self) -> Option<f64> {
+        match self {
+            PlantIntegrator::Rk4(r) => Some(r.step()),
+            PlantIntegrator::Adaptive(_) => None,
+        }
+    }
+}
+
+/// The plant with a held torque, as an ODE on `[q, q̇]`.
+struct HeldTorque<'a, P: ?Sized, const N: usize> {
+    plant: &'a P,
+    tau: &'a Vector<N>,
+}
+
+impl<P: Plant<N> + ?Sized, const N: usize> OdeSystem for HeldTorque<'_, P, N> {
+    fn dim(&self) -> usize {
+        2 * N
+    }
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> core::result::Result<(), String> {
+        let s = State {
+            q: Vector::<N>::from_column_slice(&x[..N]),
+            qd: Vector::<N>::from_column_slice(&x[N..]),
+        };
+        let d = self
+            .plant
+            .derivative(t, &s, self.tau)
+            .map_err(|e| format!("plant: {e}"))?;
+        dx[..N].copy_from_slice(d.q.as_slice());
+        dx[N..].copy_from_slice(d.qd.as_slice());
+        Ok(())
+    }
+    fn next_breakpoint(&self, after: f64) -> Option<f64> {
+        self.plant.next_breakpoint(after)
+    }
+}
+
+impl<const N: usize> Integrator<N> for PlantIntegrator {
+    fn advance<P: Plant<N> + ?Sized>(
+        &mut self,
+        plant: &P,
+        interval: (f64, f64),
+        x0: State<N>,
+        tau: &Vector<N>,
+        bounds: &Bounds,
+    ) -> core::result::Result<State<N>, Divergence> {
+        match self {
+            PlantIntegrator::Rk4(r) => r.advance(plant, interval, x0, tau, bounds),
+            PlantIntegrator::Adaptive(AdaptivePlant { solver, x }) => {
+                if x.len() != 2 * N {
+                    x.resize(2 * N, 0.0);
+                    solver.resize(2 * N);
+                }
+                // The held torque changed: the cached derivative is stale.
+                solver.restart_keeping_step();
+                x[..N].copy_from_slice(x0.q.as_slice());
+                x[N..].copy_from_slice(x0.qd.as_slice());
+                let to_state = |y: &[f64]| State {
+                    q: Vector::<N>::from_column_slice(&y[..N]),
+                    qd: Vector::<N>::from_column_slice(&y[N..]),
+                };
+                let system = HeldTorque { plant, tau };
+                let mut check = |t: f64, y: &[f64]| bounds.check(t, &to_state(y)).map_err(|d| d.reason);
+                match solver.integrate(&system, interval, x, &mut check) {
+                    Ok(()) => Ok(to_state(x)),
+                    Err(OdeFailure::Rejected { t, reason }) => Err(Divergence::at(t, &to_state(x), reason)),
+                    Err(other) => Err(Divergence::at(
+                        other.time(),
+                        &to_state(x),
+                        format!("integrator: {other}"),
+                    )),
+                }
             }
         }
     }

@@ -33,10 +33,12 @@
 //! ```
 
 pub mod bench;
+pub mod continuous;
 mod error;
 pub mod experiment;
 pub mod integrator;
 pub mod metrics;
+pub mod ode;
 mod parallel;
 pub mod plant;
 pub mod plot;

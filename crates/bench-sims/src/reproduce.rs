@@ -22,8 +22,9 @@ pub struct HalvingCheck {
     pub changes: Vec<(&'static str, f64)>,
     /// Divergence time of the refined run, if it diverged.
     pub refined_diverged_at: Option<f64>,
-    /// For a run that fails the check: its metrics at `Ts`, `Ts/2`, `Ts/4`, `Ts/8` (control
-    /// period, metrics), to show how the metrics converge.
+    /// The refined setting and the metrics there, to show how the metrics converge: `Ts`,
+    /// `Ts/2` (and `Ts/4`, `Ts/8` for a run that fails the check) in the sampled loop;
+    /// `rtol`, `rtol/10` (`rtol/100`, `rtol/1000`) in the continuous loop.
     pub refinements: Vec<(f64, Metrics)>,
 }
 
@@ -34,9 +35,11 @@ pub struct Convergence {
     pub metric: &'static str,
     /// Joint (0-based).
     pub joint: usize,
-    /// The metric at `Ts`, `Ts/2`, `Ts/4`, `Ts/8`.
+    /// The metric at each refinement (see [`HalvingCheck::refinements`]).
     pub values: Vec<f64>,
-    /// Observed order `log2(|m_1 − m_2| / |m_2 − m_4|)` from the last three values.
+    /// Observed order per refinement, `log2(|m_1 − m_2| / |m_2 − m_4|)` from the last three
+    /// values (per halving of Ts; per tenfold tightening of the tolerances in the continuous
+    /// loop).
     pub order: f64,
     /// Richardson estimate of the `Ts → 0` limit from the last two values and `order`.
     pub limit: f64,
@@ -375,8 +378,11 @@ pub fn run_all(
     for (&i, r) in refine.iter().zip(refined) {
         let (half, _) = r?;
         let mut check = HalvingCheck::compare(&firsts[i].0.metrics, &half.metrics);
-        let ts = jobs[i].scenario.simulation.ts;
-        check.refinements = vec![(ts, firsts[i].0.metrics.clone()), (ts / 2.0, half.metrics)];
+        let setting = |s: &Scenario| s.refinement_setting();
+        check.refinements = vec![
+            (setting(&jobs[i].scenario), firsts[i].0.metrics.clone()),
+            (setting(&jobs[i].scenario.refined(2.0)), half.metrics),
+        ];
         checks[i] = Some(check);
     }
 
@@ -404,7 +410,8 @@ pub fn run_all(
             if let Some(r) = finer.next() {
                 let (result, _) = r?;
                 if let Some(c) = checks[i].as_mut() {
-                    c.refinements.push((jobs[i].scenario.simulation.ts / f, result.metrics));
+                    c.refinements
+                        .push((jobs[i].scenario.refined(f).refinement_setting(), result.metrics));
                 }
             }
         }

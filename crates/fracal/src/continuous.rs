@@ -352,7 +352,13 @@ fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64
     let modes_mass: f64 = rates
         .iter()
         .zip(&weights)
-        .map(|(&r, &c)| if r == 0.0 { c * tau } else { c * (-(-r * tau).exp_m1()) / r })
+        .map(|(&r, &c)| {
+            if r == 0.0 {
+                c * tau
+            } else {
+                c * (-(-r * tau).exp_m1()) / r
+            }
+        })
         .sum();
     Ok(Form::Diffusive {
         derivative,

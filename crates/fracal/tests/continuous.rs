@@ -64,7 +64,10 @@ fn integral_step_and_ramp_meet_the_stated_bound() {
             // u = 1: exact t^β/Γ(1+β); L = 0, so the error is the fit's.
             let exact = t.powf(beta) / gamma(1.0 + beta);
             let got = op.output(&step_states(&r, t), 1.0, 0.0);
-            assert!((got - exact).abs() <= 2.0 * TOL * exact, "β {beta} t {t}: {got} vs {exact}");
+            assert!(
+                (got - exact).abs() <= 2.0 * TOL * exact,
+                "β {beta} t {t}: {got} vs {exact}"
+            );
             // u = t: exact t^{1+β}/Γ(2+β); bound ε I^β|u| + 2 L τ^{1+β}/Γ(1+β), L = 1.
             let exact = t.powf(1.0 + beta) / gamma(2.0 + beta);
             let got = op.output(&ramp_states(&r, t), t, 1.0);
@@ -88,11 +91,17 @@ fn rl_derivative_of_constant_and_ramp() {
             assert!(y0.iter().all(|&y| (y - 1.0).abs() < 1e-15), "RL: y(0) = u(0)");
             let exact = t.powf(-alpha) / gamma(1.0 - alpha);
             let got = op.output(&decayed, 1.0, 0.0);
-            assert!((got - exact).abs() <= 2.0 * TOL * exact, "α {alpha} t {t}: {got} vs {exact}");
+            assert!(
+                (got - exact).abs() <= 2.0 * TOL * exact,
+                "α {alpha} t {t}: {got} vs {exact}"
+            );
             // D^α t = t^{1−α}/Γ(2−α) = I^{1−α} 1, with the near part from u̇ = 1.
             let exact = t.powf(1.0 - alpha) / gamma(2.0 - alpha);
             let got = op.output(&step_states(&r, t), t, 1.0);
-            assert!((got - exact).abs() <= 2.0 * TOL * exact, "α {alpha} t {t}: {got} vs {exact}");
+            assert!(
+                (got - exact).abs() <= 2.0 * TOL * exact,
+                "α {alpha} t {t}: {got} vs {exact}"
+            );
         }
     }
 }
@@ -194,7 +203,12 @@ fn oustaloup_cascade_realises_its_transfer_function() {
 
 #[test]
 fn invalid_parameters_are_typed_errors() {
-    let bad = |op, r| matches!(ContinuousOperator::new(op, r), Err(FracalError::InvalidParameter { .. }) | Err(FracalError::InvalidSize { .. }));
+    let bad = |op, r| {
+        matches!(
+            ContinuousOperator::new(op, r),
+            Err(FracalError::InvalidParameter { .. }) | Err(FracalError::InvalidSize { .. })
+        )
+    };
     let d = |tolerance, resolution, horizon| Representation::Diffusive {
         tolerance,
         resolution,
@@ -214,7 +228,11 @@ fn invalid_parameters_are_typed_errors() {
 /// The default representation (1e-9, 1 µs, 10⁶ s) stays small: twelve decades of time.
 #[test]
 fn default_representation_size() {
-    for op in [Operation::Integral(0.1), Operation::Integral(0.9), Operation::Derivative(0.5)] {
+    for op in [
+        Operation::Integral(0.1),
+        Operation::Integral(0.9),
+        Operation::Derivative(0.5),
+    ] {
         let c = ContinuousOperator::new(op, Representation::DIFFUSIVE_DEFAULT).unwrap();
         assert!((20..=110).contains(&c.states()), "{op:?}: {} states", c.states());
     }

@@ -7,7 +7,9 @@ use robodyn::{Manipulator, Vector};
 
 use crate::controller::Controller;
 use crate::error::Result;
-use crate::fonftsm::{AdaptiveModification, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative};
+use crate::fonftsm::{
+    AdaptiveModification, ContinuousFonftsm, FonftsmConfig, FonftsmFtc, ReachingLaw, SurfaceDerivative,
+};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
 
@@ -44,6 +46,9 @@ pub struct AfontsmConfig {
     /// History of the fractional operators (default SOE).
     #[cfg_attr(feature = "serde", serde(default))]
     pub backend: fracal::Backend,
+    /// Continuous-time representation of the operators (default diffusive modes).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub continuous: fracal::Representation,
 }
 
 impl AfontsmConfig {
@@ -64,6 +69,7 @@ impl AfontsmConfig {
             surface: SurfaceDerivative::default(),
             method: fracal::Method::GrunwaldLetnikov,
             backend: fracal::Backend::default(),
+            continuous: fracal::Representation::default(),
         }
     }
 
@@ -85,7 +91,20 @@ impl AfontsmConfig {
             adaptation: AdaptiveModification::None,
             method: self.method,
             backend: self.backend,
+            continuous: self.continuous,
         }
+    }
+
+    /// The continuous-time law (see [`ContinuousFonftsm`]).
+    ///
+    /// # Errors
+    /// As [`ContinuousFonftsm::new`].
+    pub fn continuous<M: Manipulator<N>, const N: usize>(&self, model: M) -> Result<ContinuousFonftsm<M, N>> {
+        let name = format!(
+            "AFONTSM continuous (reconstruction of [15]: surface {:?}, standard reaching law, {:?})",
+            self.surface, self.continuous
+        );
+        Ok(ContinuousFonftsm::new(self.as_fonftsm(), model)?.without_fault_bound(name))
     }
 }
 

@@ -2,7 +2,7 @@
 
 use robodyn::{Manipulator, Vector};
 
-use crate::controller::{Controller, SampleIndex};
+use crate::controller::{ContinuousController, ContinuousOutput, Controller, SampleIndex, state_length};
 use crate::error::{Result, finite_entries, positive, positive_entries};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
@@ -29,6 +29,65 @@ impl ComputedTorqueConfig {
     }
 }
 
+/// The computed-torque law without a sample clock: its continuous form (no states).
+#[derive(Debug, Clone)]
+pub struct ComputedTorqueLaw<M, const N: usize> {
+    model: M,
+    kp: Vector<N>,
+    kd: Vector<N>,
+}
+
+impl<M: Manipulator<N>, const N: usize> ComputedTorqueLaw<M, N> {
+    /// The law with `config`'s gains.
+    ///
+    /// # Errors
+    /// A gain that is not finite and positive, or a per-joint gain of the wrong length.
+    pub fn new(config: &ComputedTorqueConfig, model: M) -> Result<Self> {
+        let kp = config.kp.resolve("kp")?;
+        let kd = config.kd.resolve("kd")?;
+        positive_entries("kp", &kp)?;
+        positive_entries("kd", &kd)?;
+        Ok(Self { model, kp, kd })
+    }
+
+    fn torque(&self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
+        let e = q - r.q;
+        let ed = qd - r.qd;
+        let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
+        let tau = self.model.mass_matrix(q) * v + self.model.nonlinear_effects(q, qd);
+        finite_entries("tau", &tau, t)?;
+        Ok(tau)
+    }
+}
+
+impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ComputedTorqueLaw<M, N> {
+    fn name(&self) -> &str {
+        "computed-torque PD (continuous)"
+    }
+    fn state_len(&self) -> usize {
+        0
+    }
+    fn initial_state(&self, _: &Vector<N>, _: &Vector<N>, _: &ReferenceSample<N>, x: &mut [f64]) -> Result<()> {
+        state_length(0, x.len())
+    }
+    fn evaluate(
+        &self,
+        t: f64,
+        (q, qd): (&Vector<N>, &Vector<N>),
+        r: &ReferenceSample<N>,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<ContinuousOutput<N>> {
+        state_length(0, x.len())?;
+        state_length(0, dx.len())?;
+        Ok(ContinuousOutput {
+            tau: self.torque(t, q, qd, r)?,
+            surface: None,
+        })
+    }
+    fn decay_rates(&self, _: &mut [f64]) {}
+}
+
 /// Computed-torque (inverse-dynamics) PD control:
 ///
 /// ```text
@@ -37,9 +96,7 @@ impl ComputedTorqueConfig {
 ///
 /// With an exact model and no disturbance the error obeys `ë + Kd ė + Kp e = 0`.
 pub struct ComputedTorque<M, const N: usize> {
-    model: M,
-    kp: Vector<N>,
-    kd: Vector<N>,
+    law: ComputedTorqueLaw<M, N>,
     ts: f64,
     index: SampleIndex,
 }
@@ -51,15 +108,10 @@ impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
     /// A gain or `ts` that is not finite and positive, or a per-joint gain of the wrong
     /// length.
     pub fn new(config: &ComputedTorqueConfig, model: M, ts: f64) -> Result<Self> {
-        let kp = config.kp.resolve("kp")?;
-        let kd = config.kd.resolve("kd")?;
-        positive_entries("kp", &kp)?;
-        positive_entries("kd", &kd)?;
+        let law = ComputedTorqueLaw::new(config, model)?;
         positive("ts", ts)?;
         Ok(Self {
-            model,
-            kp,
-            kd,
+            law,
             ts,
             index: SampleIndex::default(),
         })
@@ -77,11 +129,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
 
     fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
         let t = self.index.begin(k, self.ts, (q, qd), r)?;
-        let e = q - r.q;
-        let ed = qd - r.qd;
-        let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
-        let tau = self.model.mass_matrix(q) * v + self.model.nonlinear_effects(q, qd);
-        finite_entries("tau", &tau, t)?;
+        let tau = self.law.torque(t, q, qd, r)?;
         self.index.advance();
         Ok(tau)
     }

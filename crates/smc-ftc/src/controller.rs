@@ -53,6 +53,86 @@ pub trait Controller<const N: usize> {
     }
 }
 
+/// What a continuous controller outputs at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuousOutput<const N: usize> {
+    /// Joint torques `τ(t)` (N·m).
+    pub tau: Vector<N>,
+    /// The sliding variable `S(t)`, for laws that have one.
+    pub surface: Option<Vector<N>>,
+}
+
+/// A joint-torque controller evaluated continuously, inside the right-hand side of the
+/// closed loop's ODE (no sampling): an output equation `τ = h(t, q, q̇, r, x)` and a state
+/// equation `ẋ = f(t, q, q̇, r, x)` for its own states `x` (fractional modes, adaptive
+/// estimates).
+///
+/// The caller (an ODE integrator) owns the state: a slice of
+/// [`state_len`](ContinuousController::state_len) entries, initialised by
+/// [`initial_state`](ContinuousController::initial_state). Evaluating never allocates and
+/// is a pure function of its arguments.
+pub trait ContinuousController<const N: usize> {
+    /// A short name of the control law and its variant, for reports.
+    fn name(&self) -> &str;
+
+    /// Number of controller states.
+    fn state_len(&self) -> usize;
+
+    /// Writes the controller's state at `t = 0` for the first measurement `q0`, `q̇0` and
+    /// the reference there (the RL surface starts from `e(0)`).
+    ///
+    /// # Errors
+    /// [`ControlError::StateLength`](crate::ControlError::StateLength); a non-finite input.
+    fn initial_state(
+        &self,
+        q0: &Vector<N>,
+        qd0: &Vector<N>,
+        reference: &ReferenceSample<N>,
+        x: &mut [f64],
+    ) -> Result<()>;
+
+    /// The torque at time `t` (s) for the measured `state = (q, q̇)` (rad, rad/s), the reference and
+    /// the controller state `x`, and writes `ẋ` into `dx`.
+    ///
+    /// # Errors
+    /// [`ControlError::StateLength`](crate::ControlError::StateLength);
+    /// [`ControlError::NonFinite`](crate::ControlError::NonFinite) for a non-finite input,
+    /// intermediate value or output.
+    fn evaluate(
+        &self,
+        t: f64,
+        state: (&Vector<N>, &Vector<N>),
+        reference: &ReferenceSample<N>,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<ContinuousOutput<N>>;
+
+    /// Writes the decay rate `ω_i ≥ 0` (1/s) of each state, `∂ẋ_i/∂x_i ≈ −ω_i`: the stiff
+    /// diagonal (the fast fractional modes) that a linearly implicit integrator treats
+    /// implicitly; 0 for the other states.
+    fn decay_rates(&self, out: &mut [f64]);
+
+    /// The adaptive estimates held in the state `x` (empty for non-adaptive laws), named by
+    /// [`estimate_names`](ContinuousController::estimate_names).
+    fn estimates<'x>(&self, x: &'x [f64]) -> &'x [f64] {
+        &x[..0]
+    }
+
+    /// Names of the adaptive estimates.
+    fn estimate_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+}
+
+/// Checks a continuous controller's state slice length.
+pub(crate) fn state_length(expected: usize, got: usize) -> Result<()> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(crate::ControlError::StateLength { expected, got })
+    }
+}
+
 /// The sample counter of a controller: which sample index comes next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub(crate) struct SampleIndex(u64);

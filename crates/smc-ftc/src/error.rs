@@ -48,6 +48,22 @@ pub enum ControlError {
         /// Time `k Ts` of the sample (s).
         t: f64,
     },
+    /// The law has no continuous-time form (it is inherently sampled).
+    #[error("{law} has no continuous-time form: {reason}")]
+    NotContinuous {
+        /// The law's identifier.
+        law: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// A continuous controller's state slice has the wrong length.
+    #[error("controller state has {got} entries, expected {expected}")]
+    StateLength {
+        /// [`ContinuousController::state_len`](crate::ContinuousController::state_len).
+        expected: usize,
+        /// Length passed.
+        got: usize,
+    },
     /// A fractional operator failed (a full history at its capacity, or a bad spec).
     #[error("fractional operator: {0}")]
     Fractional(#[from] fracal::FracalError),

@@ -13,6 +13,11 @@
 //!   from: [`afontsm::Afontsm`] (AFONTSM, §6.3, reconstructed), [`Nftsm`] with time-delay
 //!   estimation (NFTSMC-FTC, §6.4, assembled) or without it (integer-order NFTSM),
 //!   [`SmcBoundaryLayer`] and [`ComputedTorque`].
+//! * [`ContinuousController`]: the same laws evaluated continuously, inside a closed loop's
+//!   ODE (output and state equations; the fractional operators and estimates are states),
+//!   built by [`ControllerSpec::build_continuous`]: [`fonftsm::ContinuousFonftsm`] (also
+//!   AFONTSM's structure), [`SmcLaw`], [`ComputedTorqueLaw`]. NFTSMC-FTC's time-delay
+//!   estimation is sampled by nature and has no continuous form.
 //! * [`reference`](mod@reference): reference trajectories, including the paper's §6.1 trajectory.
 //!
 //! The nominal model is any [`Manipulator`]; fractional operators come from [`fracal`]. Both
@@ -56,13 +61,13 @@ pub mod sig;
 mod smc;
 mod spec;
 
-pub use computed_torque::{ComputedTorque, ComputedTorqueConfig};
-pub use controller::Controller;
+pub use computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueLaw};
+pub use controller::{ContinuousController, ContinuousOutput, Controller};
 pub use error::{ControlError, Result};
 pub use gain::Gain;
 pub use nftsm::{Nftsm, NftsmConfig};
-pub use smc::{SmcBoundaryLayer, SmcConfig};
-pub use spec::{AnyController, ControllerSpec};
+pub use smc::{SmcBoundaryLayer, SmcConfig, SmcLaw};
+pub use spec::{AnyContinuousController, AnyController, ControllerSpec};
 
 pub use fracal;
 pub use fracal::{Backend as FractionalBackend, Method as FractionalMethod};

@@ -2,7 +2,7 @@
 
 use robodyn::{Manipulator, Vector};
 
-use crate::controller::{Controller, SampleIndex};
+use crate::controller::{ContinuousController, ContinuousOutput, Controller, SampleIndex, state_length};
 use crate::error::{Result, finite_entries, positive, positive_entries};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
@@ -20,6 +20,75 @@ pub struct SmcConfig {
     pub boundary: f64,
 }
 
+/// The boundary-layer law itself, without a sample clock: evaluated at any instant. It is
+/// the continuous form of [`SmcBoundaryLayer`] (no states).
+#[derive(Debug, Clone)]
+pub struct SmcLaw<M, const N: usize> {
+    model: M,
+    lambda: Vector<N>,
+    k: Vector<N>,
+    boundary: f64,
+}
+
+impl<M: Manipulator<N>, const N: usize> SmcLaw<M, N> {
+    /// The law with `config`'s gains.
+    ///
+    /// # Errors
+    /// A gain or the boundary that is not finite and positive; a per-joint gain of the wrong
+    /// length.
+    pub fn new(config: &SmcConfig, model: M) -> Result<Self> {
+        let lambda = config.lambda.resolve("lambda")?;
+        let k = config.k.resolve("k")?;
+        positive_entries("lambda", &lambda)?;
+        positive_entries("k", &k)?;
+        positive("boundary", config.boundary)?;
+        Ok(Self {
+            model,
+            lambda,
+            k,
+            boundary: config.boundary,
+        })
+    }
+
+    /// `(τ, s)` at time `t` (checked finite).
+    fn torque(&self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<(Vector<N>, Vector<N>)> {
+        let e = q - r.q;
+        let ed = qd - r.qd;
+        let s = ed + self.lambda.component_mul(&e);
+        let sat = (s / self.boundary).map(|x| x.clamp(-1.0, 1.0));
+        let v = r.qdd - self.lambda.component_mul(&ed) - self.k.component_mul(&sat);
+        let tau = self.model.nonlinear_effects(q, qd) + self.model.mass_matrix(q) * v;
+        finite_entries("tau", &tau, t)?;
+        Ok((tau, s))
+    }
+}
+
+impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for SmcLaw<M, N> {
+    fn name(&self) -> &str {
+        "SMC with boundary layer (continuous)"
+    }
+    fn state_len(&self) -> usize {
+        0
+    }
+    fn initial_state(&self, _: &Vector<N>, _: &Vector<N>, _: &ReferenceSample<N>, x: &mut [f64]) -> Result<()> {
+        state_length(0, x.len())
+    }
+    fn evaluate(
+        &self,
+        t: f64,
+        (q, qd): (&Vector<N>, &Vector<N>),
+        r: &ReferenceSample<N>,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<ContinuousOutput<N>> {
+        state_length(0, x.len())?;
+        state_length(0, dx.len())?;
+        let (tau, s) = self.torque(t, q, qd, r)?;
+        Ok(ContinuousOutput { tau, surface: Some(s) })
+    }
+    fn decay_rates(&self, _: &mut [f64]) {}
+}
+
 /// Sliding mode control with a linear surface and a boundary layer (Slotine & Li):
 ///
 /// ```text
@@ -29,10 +98,7 @@ pub struct SmcConfig {
 /// With an exact model and no disturbance `ṡ = −K sat(s/φ)`: `s` reaches the layer in finite
 /// time and decays exponentially inside it.
 pub struct SmcBoundaryLayer<M, const N: usize> {
-    model: M,
-    lambda: Vector<N>,
-    k: Vector<N>,
-    boundary: f64,
+    law: SmcLaw<M, N>,
     ts: f64,
     index: SampleIndex,
     surface: Vector<N>,
@@ -45,17 +111,10 @@ impl<M: Manipulator<N>, const N: usize> SmcBoundaryLayer<M, N> {
     /// A gain, the boundary or `ts` that is not finite and positive; a per-joint gain of the
     /// wrong length.
     pub fn new(config: &SmcConfig, model: M, ts: f64) -> Result<Self> {
-        let lambda = config.lambda.resolve("lambda")?;
-        let k = config.k.resolve("k")?;
-        positive_entries("lambda", &lambda)?;
-        positive_entries("k", &k)?;
-        positive("boundary", config.boundary)?;
+        let law = SmcLaw::new(config, model)?;
         positive("ts", ts)?;
         Ok(Self {
-            model,
-            lambda,
-            k,
-            boundary: config.boundary,
+            law,
             ts,
             index: SampleIndex::default(),
             surface: Vector::zeros(),
@@ -74,13 +133,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for SmcBoundaryLayer<M, N>
 
     fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
         let t = self.index.begin(k, self.ts, (q, qd), r)?;
-        let e = q - r.q;
-        let ed = qd - r.qd;
-        let s = ed + self.lambda.component_mul(&e);
-        let sat = (s / self.boundary).map(|x| x.clamp(-1.0, 1.0));
-        let v = r.qdd - self.lambda.component_mul(&ed) - self.k.component_mul(&sat);
-        let tau = self.model.nonlinear_effects(q, qd) + self.model.mass_matrix(q) * v;
-        finite_entries("tau", &tau, t)?;
+        let (tau, s) = self.law.torque(t, q, qd, r)?;
         self.surface = s;
         self.index.advance();
         Ok(tau)

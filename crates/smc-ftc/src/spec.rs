@@ -4,13 +4,13 @@
 use robodyn::{Manipulator, Vector};
 
 use crate::afontsm::{Afontsm, AfontsmConfig};
-use crate::computed_torque::{ComputedTorque, ComputedTorqueConfig};
-use crate::controller::Controller;
+use crate::computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueLaw};
+use crate::controller::{ContinuousController, ContinuousOutput, Controller};
 use crate::error::Result;
-use crate::fonftsm::{FonftsmConfig, FonftsmFtc};
+use crate::fonftsm::{ContinuousFonftsm, FonftsmConfig, FonftsmFtc};
 use crate::nftsm::{Nftsm, NftsmConfig};
 use crate::reference::ReferenceSample;
-use crate::smc::{SmcBoundaryLayer, SmcConfig};
+use crate::smc::{SmcBoundaryLayer, SmcConfig, SmcLaw};
 
 /// A control law and its whole configuration, as plain data (a scenario's `[controller]`
 /// section, tagged by `law`).
@@ -71,9 +71,90 @@ impl ControllerSpec {
             ControllerSpec::ComputedTorque(c) => AnyController::ComputedTorque(ComputedTorque::new(c, model, ts)?),
         })
     }
+
+    /// Builds the law's continuous-time form for an `N`-joint arm with nominal `model` (no
+    /// control period: it is evaluated at every instant the integrator asks for).
+    ///
+    /// # Errors
+    /// [`ControlError::NotContinuous`](crate::ControlError::NotContinuous) for the laws with
+    /// time-delay estimation; the law's validation errors.
+    pub fn build_continuous<M: Manipulator<N>, const N: usize>(
+        &self,
+        model: M,
+    ) -> Result<AnyContinuousController<M, N>> {
+        Ok(match self {
+            ControllerSpec::FonftsmFtc(c) => {
+                AnyContinuousController::Fonftsm(ContinuousFonftsm::new(c.clone(), model)?)
+            }
+            ControllerSpec::Afontsm(c) => AnyContinuousController::Fonftsm(c.continuous(model)?),
+            ControllerSpec::NftsmcFtc(_) | ControllerSpec::Nftsm(_) => {
+                return Err(crate::ControlError::NotContinuous {
+                    law: self.law(),
+                    reason: "its time-delay estimate uses the previous sample's acceleration and torque",
+                });
+            }
+            ControllerSpec::SmcBoundaryLayer(c) => AnyContinuousController::Smc(SmcLaw::new(c, model)?),
+            ControllerSpec::ComputedTorque(c) => {
+                AnyContinuousController::ComputedTorque(ComputedTorqueLaw::new(c, model)?)
+            }
+        })
+    }
 }
 
-/// A built controller of any law (static dispatch: no boxing in the control loop; built once,
+/// A built continuous-time controller of any law that has one (static dispatch).
+#[non_exhaustive]
+#[allow(clippy::large_enum_variant)]
+pub enum AnyContinuousController<M, const N: usize> {
+    /// FONFTSM-FTC or AFONTSM (the same blocks without the fault bound).
+    Fonftsm(ContinuousFonftsm<M, N>),
+    /// SMC with boundary layer.
+    Smc(SmcLaw<M, N>),
+    /// Computed-torque PD.
+    ComputedTorque(ComputedTorqueLaw<M, N>),
+}
+
+macro_rules! dispatch_continuous {
+    ($self:ident, $c:ident => $e:expr) => {
+        match $self {
+            AnyContinuousController::Fonftsm($c) => $e,
+            AnyContinuousController::Smc($c) => $e,
+            AnyContinuousController::ComputedTorque($c) => $e,
+        }
+    };
+}
+
+impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for AnyContinuousController<M, N> {
+    fn name(&self) -> &str {
+        dispatch_continuous!(self, c => c.name())
+    }
+    fn state_len(&self) -> usize {
+        dispatch_continuous!(self, c => c.state_len())
+    }
+    fn initial_state(&self, q0: &Vector<N>, qd0: &Vector<N>, r: &ReferenceSample<N>, x: &mut [f64]) -> Result<()> {
+        dispatch_continuous!(self, c => c.initial_state(q0, qd0, r, x))
+    }
+    fn evaluate(
+        &self,
+        t: f64,
+        state: (&Vector<N>, &Vector<N>),
+        r: &ReferenceSample<N>,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<ContinuousOutput<N>> {
+        dispatch_continuous!(self, c => c.evaluate(t, state, r, x, dx))
+    }
+    fn decay_rates(&self, out: &mut [f64]) {
+        dispatch_continuous!(self, c => c.decay_rates(out))
+    }
+    fn estimates<'x>(&self, x: &'x [f64]) -> &'x [f64] {
+        dispatch_continuous!(self, c => c.estimates(x))
+    }
+    fn estimate_names(&self) -> &'static [&'static str] {
+        dispatch_continuous!(self, c => c.estimate_names())
+    }
+}
+
+/// A built sampled controller of any law (static dispatch: no boxing in the control loop; built once,
 /// so the size of the largest variant does not matter).
 #[non_exhaustive]
 #[allow(clippy::large_enum_variant)]

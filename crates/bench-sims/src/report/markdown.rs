@@ -124,9 +124,28 @@ fn model_of(s: &Scenario) -> Option<String> {
 }
 
 fn loop_of(s: &Scenario) -> Option<String> {
-    let crate::integrator::IntegratorSpec::Rk4 { substeps } = s.simulation.integrator;
+    use crate::integrator::IntegratorSpec;
+    let integrator = match s.simulation.integrator {
+        IntegratorSpec::Rk4 { substeps } => format!("RK4 with h = Ts/{substeps}"),
+        IntegratorSpec::Dopri5(t) => format!(
+            "Dormand–Prince 5(4), rtol {:e}, atol {:e}, h ≤ {} s",
+            t.rtol,
+            t.atol,
+            short(t.h_max)
+        ),
+        IntegratorSpec::RosenbrockW(t) => format!(
+            "ROS34PW2, rtol {:e}, atol {:e}, h ≤ {} s",
+            t.rtol,
+            t.atol,
+            short(t.h_max)
+        ),
+    };
+    let kind = match s.simulation.control_loop {
+        crate::scenario::ControlLoop::Sampled => "sampled controller with zero-order hold",
+        crate::scenario::ControlLoop::Continuous => "continuous controller (no sampling)",
+    };
     Some(format!(
-        "RK4 with h = Ts/{substeps}, divergence bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
+        "{kind}, {integrator}, divergence bounds |q_i| ≤ {} rad, |q̇_i| ≤ {} rad/s",
         short(s.simulation.bounds.q),
         short(s.simulation.bounds.qd)
     ))
@@ -543,7 +562,7 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     for r in &rec.runs {
         let m = r.metrics();
         let sim = &r.scenario().simulation;
-        let h = sim.integrator.build(sim.ts).map_or(f64::NAN, |i| i.step());
+        let h = sim.integrator.fixed_step(sim.ts).unwrap_or(f64::NAN);
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} | {} | {} | {} |",

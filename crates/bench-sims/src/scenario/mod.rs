@@ -178,12 +178,28 @@ pub struct InitialState {
     pub qd: Option<Vec<f64>>,
 }
 
+/// How the controller meets the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlLoop {
+    /// A sampled controller at `Ts` with zero-order hold (a digital implementation).
+    #[default]
+    Sampled,
+    /// The controller evaluated continuously inside the ODE right-hand side, its fractional
+    /// operators and estimates as states (what a variable-step Simulink model computes);
+    /// `Ts` is then the output period of metrics and traces. Needs an adaptive integrator.
+    Continuous,
+}
+
 /// The `[simulation]` section: the executor's settings. The control period is given here
 /// once; everything that needs it (controller, integrator, metrics) is built from it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Control period `Ts` (s).
+    /// Sampled (default) or continuous closed loop.
+    #[serde(default, rename = "loop")]
+    pub control_loop: ControlLoop,
+    /// Control period `Ts` (s); in the continuous loop, the output period.
     pub ts: f64,
     /// Length of the run (s).
     pub horizon: f64,
@@ -297,6 +313,7 @@ impl Scenario {
                 q: q0,
             },
             simulation: SimulationSpec {
+                control_loop: ControlLoop::Sampled,
                 ts: 1e-3,
                 horizon,
                 integrator: IntegratorSpec::default(),
@@ -306,12 +323,31 @@ impl Scenario {
         }
     }
 
-    /// The same scenario with the control period divided by `factor` (the integrator keeps
-    /// its steps per period, so its step is divided too): the step-halving check.
+    /// The same scenario refined `factor` times for the convergence check: in the sampled
+    /// loop the control period divided by `factor` (RK4 keeps its steps per period, so its
+    /// step is divided too); in the continuous loop, which has no control period, the
+    /// integrator's tolerances divided by `10^{log2 factor}` (tenfold per halving).
     pub fn refined(&self, factor: f64) -> Self {
         let mut s = self.clone();
-        s.simulation.ts /= factor;
+        match s.simulation.control_loop {
+            ControlLoop::Sampled => s.simulation.ts /= factor,
+            ControlLoop::Continuous => {
+                s.simulation.integrator = s
+                    .simulation
+                    .integrator
+                    .with_tolerances_scaled(10f64.powf(-factor.log2()));
+            }
+        }
         s
+    }
+
+    /// The setting [`refined`](Self::refined) changes: `Ts` (s) in the sampled loop, the
+    /// integrator's `rtol` in the continuous one.
+    pub fn refinement_setting(&self) -> f64 {
+        match self.simulation.control_loop {
+            ControlLoop::Sampled => self.simulation.ts,
+            ControlLoop::Continuous => self.simulation.integrator.adaptive().map_or(f64::NAN, |(_, t)| t.rtol),
+        }
     }
 
     /// The number of control samples of the run.

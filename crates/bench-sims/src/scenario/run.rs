@@ -8,12 +8,14 @@ use faults::FaultSet;
 use robodyn::catalog::{self, AnyModel};
 use robodyn::{Manipulator, Vector};
 use smc_ftc::reference::{Feng2002Trajectory, PaperTrajectory3, ReferenceSample, SetPoint, Sinusoid, Trajectory};
-use smc_ftc::{AnyController, Controller};
+use smc_ftc::{AnyContinuousController, AnyController, ContinuousController, Controller};
 
-use super::{Scenario, TrajectorySpec, UncertaintySpec};
+use super::{ControlLoop, Scenario, TrajectorySpec, UncertaintySpec};
+use crate::continuous::simulate_continuous;
 use crate::error::{Result, SimError};
-use crate::integrator::Rk4;
+use crate::integrator::PlantIntegrator;
 use crate::metrics::MetricsAccumulator;
+use crate::ode::Adaptive;
 use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, TimeLoad, Uncertainty};
 use crate::result::{Provenance, RunId, RunResult};
 use crate::sim::{Observer, SimSettings, simulate};
@@ -50,12 +52,26 @@ fn scenario_issue(path: &str, message: String) -> Issue {
 
 type Model<const N: usize> = Box<dyn Manipulator<N> + Send + Sync>;
 
+/// The controller and integrator of one kind of loop (built once per run).
+#[allow(clippy::large_enum_variant)]
+enum LoopParts<const N: usize> {
+    /// A sampled controller, the plant integrated between samples.
+    Sampled {
+        controller: AnyController<Model<N>, N>,
+        integrator: PlantIntegrator,
+    },
+    /// A continuous controller integrated with the plant.
+    Continuous {
+        controller: AnyContinuousController<Model<N>, N>,
+        solver: Adaptive,
+    },
+}
+
 /// Everything a run needs, built from the spec.
 struct Prepared<const N: usize> {
     plant: ManipulatorPlant<Model<N>, Box<dyn Uncertainty<N>>, N>,
-    controller: AnyController<Model<N>, N>,
+    parts: LoopParts<N>,
     trajectory: Box<dyn Trajectory<N>>,
-    integrator: Rk4,
     x0: State<N>,
     settings: SimSettings,
     samples: u64,
@@ -276,11 +292,6 @@ impl Scenario {
     fn prepare<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Prepared<N>, Issue> {
         let settings = self.sim_settings();
         let samples = settings.samples().map_err(|e| issue("simulation", e))?;
-        let integrator = self
-            .simulation
-            .integrator
-            .build(settings.ts)
-            .map_err(|e| issue("simulation.integrator", e))?;
         let q0 = vector::<N>("initial_state.q", &self.initial_state.q)?;
         let qd0 = match &self.initial_state.qd {
             Some(qd) => vector::<N>("initial_state.qd", qd)?,
@@ -290,14 +301,6 @@ impl Scenario {
             FaultSet::new(N, vec![f.clone()]).map_err(|e| issue(&format!("faults[{i}]"), e))?;
         }
         let faults = FaultSet::new(N, self.faults.clone()).map_err(|e| issue("faults", e))?;
-        if let Some(capacity) = self.controller.backend().and_then(|b| b.capacity()) {
-            if (capacity as u64) < samples {
-                return Err(scenario_issue(
-                    "controller.backend.capacity",
-                    format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
-                ));
-            }
-        }
         let mut warnings: Vec<String> = plant
             .physical_issues()
             .iter()
@@ -308,17 +311,47 @@ impl Scenario {
                 .iter_mut()
                 .for_each(|w| w.push_str(&format!(" ({})", path.display())));
         }
-        let controller = self
-            .controller
-            .build::<_, N>(nominal, settings.ts)
-            .map_err(|e| controller_issue(&e, e.clone()))?;
+        let parts = match self.simulation.control_loop {
+            ControlLoop::Sampled => {
+                if let Some(capacity) = self.controller.backend().and_then(|b| b.capacity()) {
+                    if (capacity as u64) < samples {
+                        return Err(scenario_issue(
+                            "controller.backend.capacity",
+                            format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
+                        ));
+                    }
+                }
+                LoopParts::Sampled {
+                    integrator: self
+                        .simulation
+                        .integrator
+                        .build(settings.ts)
+                        .map_err(|e| issue("simulation.integrator", e))?,
+                    controller: self
+                        .controller
+                        .build::<_, N>(nominal, settings.ts)
+                        .map_err(|e| controller_issue(&e, e.clone()))?,
+                }
+            }
+            ControlLoop::Continuous => {
+                let controller = self
+                    .controller
+                    .build_continuous::<_, N>(nominal)
+                    .map_err(|e| controller_issue(&e, e.clone()))?;
+                let solver = self
+                    .simulation
+                    .integrator
+                    .build_adaptive(2 * N + controller.state_len())
+                    .map_err(|e| issue("simulation.integrator", e))?;
+                LoopParts::Continuous { controller, solver }
+            }
+        };
         let plant =
             ManipulatorPlant::new(plant, self.uncertainty_for::<N>()?, faults).map_err(|e| issue("faults", e))?;
         Ok(Prepared {
             plant,
-            controller,
+            parts,
             trajectory: self.trajectory_for::<N>()?,
-            integrator,
             x0: State { q: q0, qd: qd0 },
             settings,
             samples,
@@ -330,14 +363,25 @@ impl Scenario {
         let start = Instant::now();
         let Prepared {
             mut plant,
-            mut controller,
+            parts,
             trajectory,
-            mut integrator,
             x0,
             settings,
             samples,
             warnings,
         } = p;
+        let (name, estimate_names, has_surface) = match &parts {
+            LoopParts::Sampled { controller, .. } => (
+                controller.name().to_owned(),
+                controller.estimate_names(),
+                controller.surface().is_some(),
+            ),
+            LoopParts::Continuous { controller, .. } => (
+                controller.name().to_owned(),
+                controller.estimate_names(),
+                !matches!(controller, AnyContinuousController::ComputedTorque(_)),
+            ),
+        };
         let first_fault = self.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
         let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
         let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
@@ -346,8 +390,8 @@ impl Scenario {
                 w,
                 &self.output.signals,
                 self.output.trace_stride,
-                controller.estimate_names(),
-                controller.surface().is_some(),
+                estimate_names,
+                has_surface,
             )
         });
         let outcome = {
@@ -358,15 +402,29 @@ impl Scenario {
             if let Some(t) = trace.as_mut() {
                 observers.push(t);
             }
-            simulate(
-                &mut plant,
-                &mut controller,
-                trajectory.as_ref(),
-                &mut integrator,
-                x0,
-                settings,
-                &mut observers,
-            )?
+            match parts {
+                LoopParts::Sampled {
+                    mut controller,
+                    mut integrator,
+                } => simulate(
+                    &mut plant,
+                    &mut controller,
+                    trajectory.as_ref(),
+                    &mut integrator,
+                    x0,
+                    settings,
+                    &mut observers,
+                )?,
+                LoopParts::Continuous { controller, mut solver } => simulate_continuous(
+                    &mut plant,
+                    &controller,
+                    trajectory.as_ref(),
+                    &mut solver,
+                    x0,
+                    settings,
+                    &mut observers,
+                )?,
+            }
         };
         if let Some(t) = trace {
             t.finish().map_err(|source| SimError::Io {
@@ -383,8 +441,8 @@ impl Scenario {
                 id: self.run_id(),
                 tag: None,
                 scenario: self.clone(),
-                controller: controller.name().to_owned(),
-                estimate_names: controller.estimate_names().iter().map(|s| (*s).to_owned()).collect(),
+                controller: name,
+                estimate_names: estimate_names.iter().map(|s| (*s).to_owned()).collect(),
                 metrics,
                 divergence: outcome.divergence,
                 diagnostics,

@@ -49,14 +49,29 @@ impl AdaptiveLaws {
 
     /// The gain of the fault-compensation term (20), `(β̂0 + β̂1 ‖q‖) + β̂χ (1 + ‖q‖)`.
     pub fn compensation_gain(&self, q_norm: f64) -> f64 {
-        let [b0, b1, bx] = self.estimates;
+        Self::compensation_gain_of(&self.estimates, q_norm)
+    }
+
+    /// [`compensation_gain`](Self::compensation_gain) for given estimates.
+    pub fn compensation_gain_of(estimates: &[f64; 3], q_norm: f64) -> f64 {
+        let [b0, b1, bx] = *estimates;
         (b0 + b1 * q_norm) + bx * (1.0 + q_norm)
+    }
+
+    /// The initial estimates.
+    pub fn initial(&self) -> &[f64; 3] {
+        &self.initial
     }
 
     /// The rates of eqs. (21)–(23) for `‖S‖²` and `‖q‖`:
     /// `β̂0' = Γ0 ‖S‖²`, `β̂1' = Γ1 ‖S‖² ‖q‖`, `β̂χ' = Γχ (‖S‖² ‖q‖ + ‖S‖²)`,
     /// with the configured modification.
     pub fn rates(&self, s_norm_sq: f64, q_norm: f64) -> [f64; 3] {
+        self.rates_at(&self.estimates, s_norm_sq, q_norm)
+    }
+
+    /// [`rates`](Self::rates) at given estimates (the σ-modification's leakage acts on them).
+    pub fn rates_at(&self, estimates: &[f64; 3], s_norm_sq: f64, q_norm: f64) -> [f64; 3] {
         let law = [
             self.gamma[0] * s_norm_sq,
             self.gamma[1] * s_norm_sq * q_norm,
@@ -71,7 +86,7 @@ impl AdaptiveLaws {
             AdaptiveModification::Frozen => [0.0; 3],
             AdaptiveModification::Sigma { sigma } => core::array::from_fn(|i| {
                 if i < 2 || self.fault_bound {
-                    law[i] - sigma * self.estimates[i]
+                    law[i] - sigma * estimates[i]
                 } else {
                     0.0
                 }

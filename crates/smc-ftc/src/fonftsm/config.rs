@@ -115,6 +115,11 @@ pub struct FonftsmConfig {
     /// the exact direct sum).
     #[cfg_attr(feature = "serde", serde(default))]
     pub backend: fracal::Backend,
+    /// The operators' continuous-time representation, used when the law is evaluated
+    /// continuously ([`ContinuousFonftsm`](super::ContinuousFonftsm)); the sampled law uses
+    /// `method` and `backend` instead (default: diffusive modes, 1e-9, 1 µs, 10⁶ s).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub continuous: fracal::Representation,
 }
 
 /// The gains of [`FonftsmConfig`] resolved for an `N`-joint arm.
@@ -145,6 +150,7 @@ impl FonftsmConfig {
             adaptation: AdaptiveModification::default(),
             method: fracal::Method::GrunwaldLetnikov,
             backend: fracal::Backend::default(),
+            continuous: fracal::Representation::default(),
         }
     }
 

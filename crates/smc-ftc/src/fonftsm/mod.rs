@@ -3,14 +3,19 @@
 //!
 //! The pieces are public building blocks: [`FractionalSurface`] (eqs. 14–15),
 //! [`ReachingLaw::term`] (the reaching term of eq. 19) and [`AdaptiveLaws`] (eqs. 21–23);
-//! [`FonftsmFtc`] assembles them with the nominal model into the control law (18)–(20).
+//! [`FonftsmFtc`] assembles them with the nominal model into the control law (18)–(20);
+//! [`ContinuousFonftsm`] assembles the same blocks (with [`rate_terms`] and
+//! [`terminal_terms`]) into the law evaluated continuously, its fractional operators and
+//! estimates as ODE states.
 
 mod adaptive;
 mod config;
+mod continuous;
 mod law;
 mod surface;
 
 pub use adaptive::AdaptiveLaws;
 pub use config::{AdaptiveModification, FonftsmConfig, ReachingLaw, SurfaceDerivative};
+pub use continuous::ContinuousFonftsm;
 pub use law::FonftsmFtc;
-pub use surface::FractionalSurface;
+pub use surface::{FractionalSurface, rate_terms, terminal_terms};

@@ -7,6 +7,27 @@ use super::config::SurfaceDerivative;
 use crate::error::Result;
 use crate::sig::{abs_pow, sig_vec};
 
+/// The rate terms of `Ṡ` (eq. 15), `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`: shared by the
+/// sampled and the continuous surface.
+pub fn rate_terms<const N: usize>(
+    (k1, k2): (&Vector<N>, &Vector<N>),
+    (phi, r): (f64, f64),
+    e: &Vector<N>,
+    ed: &Vector<N>,
+) -> Vector<N> {
+    let rate = (k1 * phi).component_mul(&abs_pow(e, phi - 1.0)) + (k2 * r).component_mul(&abs_pow(e, r - 1.0));
+    rate.component_mul(ed)
+}
+
+/// The algebraic part of the surface (14), `k1 sig(e)^φ + k2 sig(e)^r`.
+pub fn terminal_terms<const N: usize>(
+    (k1, k2): (&Vector<N>, &Vector<N>),
+    (phi, r): (f64, f64),
+    e: &Vector<N>,
+) -> Vector<N> {
+    k1.component_mul(&sig_vec(e, phi)) + k2.component_mul(&sig_vec(e, r))
+}
+
 /// `S = D^α e + k1 sig(e)^φ + k2 sig(e)^r` (eq. 14), with `D^α` a streaming fractional
 /// derivative at the control period, and the rate terms `k1 φ |e|^{φ−1} ∘ ė + k2 r
 /// |e|^{r−1} ∘ ė` of its derivative (eq. 15, with the proof's `e` for the printed `q̇`). A
@@ -70,7 +91,7 @@ impl<const N: usize> FractionalSurface<N> {
         let mut d_alpha_e = Vector::<N>::zeros();
         self.derivative.step(input.as_slice(), d_alpha_e.as_mut_slice())?;
         self.e0 = e0;
-        Ok(d_alpha_e + self.k1.component_mul(&sig_vec(e, self.phi)) + self.k2.component_mul(&sig_vec(e, self.r)))
+        Ok(d_alpha_e + terminal_terms((&self.k1, &self.k2), (self.phi, self.r), e))
     }
 
     /// Reverts the last [`step`](Self::step) exactly.
@@ -88,9 +109,7 @@ impl<const N: usize> FractionalSurface<N> {
 
     /// The rate terms of `Ṡ` (eq. 15): `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`.
     pub fn rate_terms(&self, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
-        let rate = (self.k1 * self.phi).component_mul(&abs_pow(e, self.phi - 1.0))
-            + (self.k2 * self.r).component_mul(&abs_pow(e, self.r - 1.0));
-        rate.component_mul(ed)
+        rate_terms((&self.k1, &self.k2), (self.phi, self.r), e, ed)
     }
 
     /// Forgets the history (the next sample is `t = 0` again).
