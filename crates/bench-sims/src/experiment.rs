@@ -32,6 +32,34 @@ pub enum ExperimentKind {
     Comparison,
     /// A tuned controller at growing control periods: the largest that stays bounded.
     DigitalRedesign,
+    /// A grid of runs over the experiment's axes (order, control period, readings, gains):
+    /// bounded or not, divergence time, error reached; heat maps.
+    StabilityMap,
+    /// The sampled loop linearised along its trajectory (`linearize_at`): spectral radius of
+    /// the one-sample map.
+    Linearization,
+    /// The same runs in the sampled and the continuous loop.
+    ContinuousRerun,
+}
+
+/// One value of an axis: a label and the overrides it stands for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisValue {
+    /// The value's label (a heat map's tick).
+    pub label: String,
+    /// Changes to the scenario: key path → value.
+    pub set: BTreeMap<String, serde_json::Value>,
+}
+
+/// An axis of a grid experiment: every run is repeated for each of its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// The axis name (`alpha`, `period`, …).
+    pub name: String,
+    /// Its values, in order.
+    pub values: Vec<AxisValue>,
 }
 
 /// Where a run's gains come from (a typed tag for the report).
@@ -141,6 +169,13 @@ pub struct ExperimentSpec {
     /// Its figures (a tracking-error and a torque figure of all runs if none are given).
     #[serde(default, rename = "figure", skip_serializing_if = "Vec::is_empty")]
     pub figures: Vec<FigureSpec>,
+    /// Grid axes: each run below is repeated over the Cartesian product of their values
+    /// (its label extended by `,name=value` per axis, its overrides by the value's).
+    #[serde(default, rename = "axis", skip_serializing_if = "Vec::is_empty")]
+    pub axes: Vec<Axis>,
+    /// Times (s) at which a `linearization` experiment linearises each run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub linearize_at: Vec<f64>,
     /// Its runs.
     #[serde(rename = "run")]
     pub runs: Vec<RunSpec>,
@@ -184,6 +219,10 @@ pub struct PlannedRun {
     pub gains: Option<GainsOrigin>,
     /// How it gets its gains.
     pub tuning: Tuning,
+    /// The manifest run it was expanded from (its own label without axes).
+    pub base: String,
+    /// Its position on the experiment's axes: `(axis name, value label)`, in axis order.
+    pub coordinates: Vec<(String, String)>,
 }
 
 /// An experiment with its scenarios read.
@@ -219,6 +258,52 @@ impl Experiment {
     }
 }
 
+/// Where an expanded run sits: its manifest run and axis values.
+struct Coordinates {
+    base: String,
+    values: Vec<(String, String)>,
+}
+
+/// The experiment's runs repeated over the product of its axes (the runs as they are when
+/// there are none).
+fn expand(spec: &ExperimentSpec) -> Vec<(RunSpec, Coordinates)> {
+    let mut out: Vec<(RunSpec, Coordinates)> = spec
+        .runs
+        .iter()
+        .map(|r| {
+            (
+                r.clone(),
+                Coordinates {
+                    base: r.label.clone(),
+                    values: Vec::new(),
+                },
+            )
+        })
+        .collect();
+    for axis in &spec.axes {
+        out = out
+            .into_iter()
+            .flat_map(|(run, c)| {
+                axis.values.iter().map(move |v| {
+                    let mut r = run.clone();
+                    r.label = format!("{},{}={}", r.label, axis.name, v.label);
+                    r.set.extend(v.set.iter().map(|(k, x)| (k.clone(), x.clone())));
+                    let mut values = c.values.clone();
+                    values.push((axis.name.clone(), v.label.clone()));
+                    (
+                        r,
+                        Coordinates {
+                            base: c.base.clone(),
+                            values,
+                        },
+                    )
+                })
+            })
+            .collect();
+    }
+    out
+}
+
 /// Reads the manifest at `path` and every scenario it names, each run with its own
 /// overrides and then `global` (except on the experiment's `fixed` keys).
 ///
@@ -244,7 +329,7 @@ pub fn load(path: &Path, global: &[Override]) -> Result<Vec<Experiment>> {
     let mut out: Vec<Experiment> = Vec::with_capacity(manifest.experiments.len());
     for spec in manifest.experiments {
         let mut runs: Vec<PlannedRun> = Vec::with_capacity(spec.runs.len());
-        for run in &spec.runs {
+        for (run, coordinates) in expand(&spec) {
             if runs.iter().any(|r| r.label == run.label) {
                 return Err(SimError::Scenario(format!(
                     "{file}: experiment `{}` has two runs labelled `{}`",
@@ -301,6 +386,8 @@ pub fn load(path: &Path, global: &[Override]) -> Result<Vec<Experiment>> {
                     Some(GainsOrigin::Tuned)
                 },
                 tuning,
+                base: coordinates.base,
+                coordinates: coordinates.values,
             });
         }
         for f in &spec.figures {

@@ -37,6 +37,7 @@ pub mod continuous;
 mod error;
 pub mod experiment;
 pub mod integrator;
+pub mod linearize;
 pub mod metrics;
 pub mod ode;
 mod parallel;

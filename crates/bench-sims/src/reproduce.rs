@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use crate::error::{Result, SimError};
-use crate::experiment::{Experiment, GainsOrigin, Tuning};
+use crate::experiment::{Experiment, ExperimentKind, GainsOrigin, Tuning};
 use crate::metrics::Metrics;
 use crate::result::{RunResult, RunTag};
 use crate::scenario::{Recording, Scenario, apply};
@@ -150,6 +150,12 @@ pub struct RunRecord {
     pub envelope: Option<Envelope>,
     /// The step-halving check (for runs that did not diverge).
     pub halving: Option<HalvingCheck>,
+    /// The manifest run it was expanded from (its label without the axes).
+    pub base: String,
+    /// Its position on the experiment's axes, `(axis, value label)`.
+    pub coordinates: Vec<(String, String)>,
+    /// For `linearization` experiments: the linearisations, or why there are none.
+    pub linearization: Option<core::result::Result<Vec<crate::linearize::Linearization>, String>>,
 }
 
 impl RunRecord {
@@ -349,7 +355,7 @@ pub fn run_all(
                 controller: r.controller.as_deref(),
                 setting: r.setting.as_deref(),
                 scenario: s.clone(),
-                envelope: true,
+                envelope: e.spec.kind != ExperimentKind::StabilityMap,
             })
         })
         .collect();
@@ -417,7 +423,38 @@ pub fn run_all(
         }
     }
 
-    let mut flat = firsts.into_iter().zip(checks);
+    // Linearisations of the runs of `linearization` experiments, in parallel.
+    let lin_jobs: Vec<(usize, &[f64])> = experiments
+        .iter()
+        .flat_map(|e| e.runs.iter().map(move |_| e))
+        .enumerate()
+        .filter(|(_, e)| e.spec.kind == ExperimentKind::Linearization)
+        .map(|(i, e)| (i, e.spec.linearize_at.as_slice()))
+        .collect();
+    let lin_order: Vec<usize> = (0..lin_jobs.len()).collect();
+    let lin_done = std::sync::atomic::AtomicUsize::new(0);
+    let lin_results = crate::parallel::map_ordered(&lin_jobs, &lin_order, threads, |_, &(i, times)| {
+        let start = Instant::now();
+        let out = jobs[i].scenario.linearize(times);
+        let n = lin_done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(&Progress {
+            done: n,
+            total: lin_jobs.len(),
+            phase: "linearization",
+            experiment: jobs[i].experiment,
+            label: jobs[i].label,
+            diverged_at: None,
+            seconds: start.elapsed().as_secs_f64(),
+        });
+        out
+    });
+    let mut linearizations: Vec<Option<core::result::Result<Vec<crate::linearize::Linearization>, String>>> =
+        vec![None; jobs.len()];
+    for ((i, _), r) in lin_jobs.iter().zip(lin_results) {
+        linearizations[*i] = Some(r?);
+    }
+
+    let mut flat = firsts.into_iter().zip(checks).zip(linearizations);
     let mut records = Vec::with_capacity(experiments.len());
     for (experiment, outcomes) in experiments.into_iter().zip(tunings) {
         let runs = experiment
@@ -425,7 +462,7 @@ pub fn run_all(
             .iter()
             .zip(outcomes)
             .filter_map(|(r, tuning)| {
-                let ((result, envelope), halving) = flat.next()?;
+                let (((result, envelope), halving), linearization) = flat.next()?;
                 Some(RunRecord {
                     label: r.label.clone(),
                     controller: r.controller.clone(),
@@ -439,6 +476,9 @@ pub fn run_all(
                     result,
                     envelope,
                     halving,
+                    base: r.base.clone(),
+                    coordinates: r.coordinates.clone(),
+                    linearization,
                 })
             })
             .collect();

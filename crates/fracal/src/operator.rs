@@ -71,6 +71,24 @@ pub trait StreamingOperator {
     /// Number of samples consumed since construction or the last reset.
     fn len(&self) -> usize;
 
+    /// Length of the operator's state vector (see [`read_state`](StreamingOperator::read_state)).
+    fn state_len(&self) -> usize;
+
+    /// Writes the operator's memory as a flat vector: everything the next outputs depend on
+    /// besides the next inputs (past samples, history modes, the first samples), in an order
+    /// that does not depend on where a ring buffer stands. With
+    /// [`write_state`](StreamingOperator::write_state) this makes the operator a state-space
+    /// system for linearisation and checkpoints; the sample count is not part of it.
+    fn read_state(&self, out: &mut [f64]);
+
+    /// Overwrites the operator's memory with `x` (as [`read_state`](StreamingOperator::read_state)
+    /// lays it out), keeping the sample count; the last step can no longer be undone.
+    ///
+    /// # Errors
+    /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if `x` does not
+    /// have [`state_len`](StreamingOperator::state_len) entries.
+    fn write_state(&mut self, x: &[f64]) -> Result<()>;
+
     /// `true` before the first sample.
     fn is_empty(&self) -> bool {
         self.len() == 0

@@ -182,4 +182,37 @@ impl StreamingOperator for Oustaloup {
     fn len(&self) -> usize {
         self.n
     }
+
+    fn state_len(&self) -> usize {
+        self.channels * (2 * self.sections.len() + 1)
+    }
+
+    fn read_state(&self, out: &mut [f64]) {
+        let k = self.sections.len();
+        for (c, block) in out.chunks_exact_mut(2 * k + 1).enumerate().take(self.channels) {
+            for (j, &(x, y)) in self.state[self.active][c * k..(c + 1) * k].iter().enumerate() {
+                block[2 * j] = x;
+                block[2 * j + 1] = y;
+            }
+            block[2 * k] = self.initial[c];
+        }
+    }
+
+    fn write_state(&mut self, x: &[f64]) -> Result<()> {
+        if x.len() != self.state_len() {
+            return Err(FracalError::ChannelMismatch {
+                expected: self.state_len(),
+                got: x.len(),
+            });
+        }
+        let k = self.sections.len();
+        for (c, block) in x.chunks_exact(2 * k + 1).enumerate() {
+            for (j, st) in self.state[self.active][c * k..(c + 1) * k].iter_mut().enumerate() {
+                *st = (block[2 * j], block[2 * j + 1]);
+            }
+            self.initial[c] = block[2 * k];
+        }
+        self.armed = false;
+        Ok(())
+    }
 }

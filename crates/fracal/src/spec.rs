@@ -276,4 +276,22 @@ impl StreamingOperator for Operator {
             Operator::Oustaloup(o) => o.len(),
         }
     }
+    fn state_len(&self) -> usize {
+        match self {
+            Operator::Stream(s) => s.state_len(),
+            Operator::Oustaloup(o) => o.state_len(),
+        }
+    }
+    fn read_state(&self, out: &mut [f64]) {
+        match self {
+            Operator::Stream(s) => s.read_state(out),
+            Operator::Oustaloup(o) => o.read_state(out),
+        }
+    }
+    fn write_state(&mut self, x: &[f64]) -> Result<()> {
+        match self {
+            Operator::Stream(s) => s.write_state(x),
+            Operator::Oustaloup(o) => o.write_state(x),
+        }
+    }
 }

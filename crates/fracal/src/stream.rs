@@ -623,6 +623,89 @@ impl StreamingOperator for FractionalStream {
     fn len(&self) -> usize {
         self.n
     }
+
+    fn state_len(&self) -> usize {
+        self.channels * self.state_per_channel()
+    }
+
+    fn read_state(&self, out: &mut [f64]) {
+        let per = self.state_per_channel();
+        let (w, len) = (self.window, self.ring_len());
+        let base = self.logical_origin();
+        for (c, block) in out.chunks_exact_mut(per).enumerate().take(self.channels) {
+            let ring = &self.ring[c * len..(c + 1) * len];
+            let (lags, rest) = block.split_at_mut(w);
+            for (m, v) in lags.iter_mut().enumerate() {
+                *v = ring[(base + m) % w];
+            }
+            let k = self.modes();
+            let (modes, rest) = rest.split_at_mut(k);
+            if let Some(ms) = &self.modes {
+                let (values, comps) = ms.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
+                for ((o, y), e) in modes.iter_mut().zip(values).zip(comps) {
+                    *o = y + e;
+                }
+                rest[0] = ms.sum[c];
+            } else {
+                rest[0] = 0.0;
+            }
+            for j in 0..3 {
+                rest[1 + j] = self.first[j * self.channels + c];
+            }
+            rest[4] = self.initial[c];
+        }
+    }
+
+    fn write_state(&mut self, x: &[f64]) -> Result<()> {
+        if x.len() != self.state_len() {
+            return Err(FracalError::ChannelMismatch {
+                expected: self.state_len(),
+                got: x.len(),
+            });
+        }
+        let per = self.state_per_channel();
+        let (w, len, mirrored, ch) = (self.window, self.ring_len(), self.mirrored, self.channels);
+        let base = self.logical_origin();
+        let k = self.modes();
+        for (c, block) in x.chunks_exact(per).enumerate() {
+            let ring = &mut self.ring[c * len..(c + 1) * len];
+            let (lags, rest) = block.split_at(w);
+            for (m, &v) in lags.iter().enumerate() {
+                let i = (base + m) % w;
+                ring[i] = v;
+                if mirrored {
+                    ring[i + w] = v;
+                }
+            }
+            let (modes, rest) = rest.split_at(k);
+            if let Some(ms) = self.modes.as_mut() {
+                let active = ms.active;
+                let (values, comps) = ms.state[active][2 * c * k..2 * (c + 1) * k].split_at_mut(k);
+                values.copy_from_slice(modes);
+                comps.fill(0.0);
+                ms.sum[c] = rest[0];
+            }
+            for j in 0..3 {
+                self.first[j * ch + c] = rest[1 + j];
+            }
+            self.initial[c] = rest[4];
+        }
+        self.undo.armed = false;
+        Ok(())
+    }
+}
+
+impl FractionalStream {
+    /// State entries per channel: the window's lags, the modes, the constant mode's sum,
+    /// the three first samples and `f(0)`.
+    fn state_per_channel(&self) -> usize {
+        self.window + self.modes() + 5
+    }
+
+    /// Ring index of lag 0 (the newest sample) in the base (unmirrored) ring.
+    fn logical_origin(&self) -> usize {
+        if self.n == 0 { 0 } else { self.pos(self.n - 1) }
+    }
 }
 
 /// The exact window `W` of a backend and whether its ring is mirrored, after checking every

@@ -566,3 +566,63 @@ fn only_the_full_history_has_a_capacity() {
     let exact = 10f64.powf(0.5) / gamma(1.5);
     assert!((y[0] - exact).abs() < 2e-3 * exact, "{} vs {exact}", y[0]);
 }
+
+/// The state vector is the whole memory: a stream stepped on zeros to the same sample count
+/// and given another stream's state continues exactly as that stream does.
+#[test]
+fn state_vector_round_trip() {
+    let backends = [
+        Backend::full(400),
+        Backend::ShortMemory { window: 50 },
+        Backend::Soe {
+            tolerance: 1e-12,
+            window: 16,
+            horizon: 10_000,
+        },
+        Backend::Oustaloup {
+            low: 1.0,
+            high: 100.0,
+            order: 3,
+        },
+    ];
+    for backend in backends {
+        for (op, method) in [
+            (Operation::Derivative(0.4), Method::GrunwaldLetnikov),
+            (Operation::CaputoDerivative(0.4), Method::GrunwaldLetnikov),
+            (Operation::Integral(0.7), Method::Trapezoid),
+        ] {
+            let spec = OperatorSpec::new(op, 1e-2, 2).with_method(method).with_backend(backend);
+            let (mut a, mut b) = (spec.build().unwrap(), spec.build().unwrap());
+            let f = |k: usize| [(0.1 * k as f64).sin() + 0.5, (0.03 * k as f64).cos()];
+            let (mut ya, mut yb) = ([0.0; 2], [0.0; 2]);
+            for k in 0..137 {
+                a.step(&f(k), &mut ya).unwrap();
+                b.step(&[0.0, 0.0], &mut yb).unwrap();
+            }
+            let mut x = vec![0.0; a.state_len()];
+            a.read_state(&mut x);
+            b.write_state(&x).unwrap();
+            let mut back = vec![0.0; b.state_len()];
+            b.read_state(&mut back);
+            assert_eq!(x.len(), back.len());
+            assert!(
+                x.iter()
+                    .zip(&back)
+                    .all(|(p, q)| (p - q).abs() <= 1e-15 * p.abs().max(1.0))
+            );
+            for k in 137..300 {
+                a.step(&f(k), &mut ya).unwrap();
+                b.step(&f(k), &mut yb).unwrap();
+                for c in 0..2 {
+                    assert!(
+                        (ya[c] - yb[c]).abs() <= 1e-12 * ya[c].abs().max(1.0),
+                        "{backend:?} {op:?} {method:?} k {k}: {} vs {}",
+                        ya[c],
+                        yb[c]
+                    );
+                }
+            }
+            assert!(b.write_state(&x[1..]).is_err());
+        }
+    }
+}

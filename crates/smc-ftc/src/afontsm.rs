@@ -156,4 +156,13 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for Afontsm<M, N> {
     fn estimate_names(&self) -> &'static [&'static str] {
         self.0.estimate_names()
     }
+    fn memory_len(&self) -> Option<usize> {
+        self.0.memory_len()
+    }
+    fn read_memory(&self, out: &mut [f64]) {
+        self.0.read_memory(out);
+    }
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        self.0.write_memory(k, x)
+    }
 }

@@ -137,4 +137,12 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
     fn reset(&mut self) {
         self.index.reset();
     }
+    fn memory_len(&self) -> Option<usize> {
+        Some(0)
+    }
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        crate::controller::state_length(0, x.len())?;
+        self.index.set(k);
+        Ok(())
+    }
 }

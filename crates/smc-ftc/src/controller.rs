@@ -51,6 +51,34 @@ pub trait Controller<const N: usize> {
     fn estimate_names(&self) -> &'static [&'static str] {
         &[]
     }
+
+    /// Length of the controller's memory as a flat vector (fractional histories, estimates),
+    /// or `None` if the law does not expose it. With
+    /// [`read_memory`](Controller::read_memory) and [`write_memory`](Controller::write_memory)
+    /// the controller is a discrete state-space system: what the linearisation of the
+    /// sampled loop perturbs.
+    fn memory_len(&self) -> Option<usize> {
+        None
+    }
+
+    /// Writes the memory (see [`memory_len`](Controller::memory_len)) into `out`.
+    fn read_memory(&self, out: &mut [f64]) {
+        let _ = out;
+    }
+
+    /// Sets the memory to `x` and the next sample to `k`: the controller is then as if it
+    /// had reached sample `k` with that memory.
+    ///
+    /// # Errors
+    /// [`ControlError::StateLength`](crate::ControlError::StateLength) for a wrong length or
+    /// a law without an exposed memory.
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        let _ = k;
+        Err(crate::ControlError::StateLength {
+            expected: self.memory_len().unwrap_or(0),
+            got: x.len(),
+        })
+    }
 }
 
 /// What a continuous controller outputs at one instant.
@@ -176,5 +204,10 @@ impl SampleIndex {
 
     pub(crate) fn reset(&mut self) {
         self.0 = 0;
+    }
+
+    /// The next sample is `k`.
+    pub(crate) fn set(&mut self, k: u64) {
+        self.0 = k;
     }
 }

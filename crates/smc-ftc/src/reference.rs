@@ -46,9 +46,12 @@ impl TimeScaleReading {
 ///
 /// ```text
 /// q_d = [cos(ωt) − 1,  cos(ωt + π/2),  sin(ωt + π/2) − 1]
+///     = [cos(ωt) − 1,  −sin(ωt),       cos(ωt) − 1]
 /// ```
 ///
-/// which starts at `q_d(0) = 0`.
+/// evaluated in the second, exact form: it starts at `q_d(0) = 0` exactly, where
+/// `cos(π/2)` in floating point is 6.1e-17, which the non-Lipschitz terms of the law turn
+/// into a different torque at `t = 0` (see the report's sensitivity section).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PaperTrajectory3 {
     /// How `t/5π` is read.
@@ -58,13 +61,11 @@ pub struct PaperTrajectory3 {
 impl Trajectory<3> for PaperTrajectory3 {
     fn sample(&self, t: f64) -> ReferenceSample<3> {
         let w = self.reading.omega();
-        let half_pi = core::f64::consts::FRAC_PI_2;
-        let (s1, c1) = (w * t).sin_cos();
-        let (s2, c2) = (w * t + half_pi).sin_cos();
+        let (s, c) = (w * t).sin_cos();
         ReferenceSample {
-            q: Vector::<3>::new(c1 - 1.0, c2, s2 - 1.0),
-            qd: Vector::<3>::new(-w * s1, -w * s2, w * c2),
-            qdd: Vector::<3>::new(-w * w * c1, -w * w * c2, -w * w * s2),
+            q: Vector::<3>::new(c - 1.0, -s, c - 1.0),
+            qd: Vector::<3>::new(-w * s, -w * c, -w * s),
+            qdd: Vector::<3>::new(-w * w * c, w * w * s, -w * w * c),
         }
     }
 }
@@ -121,6 +122,40 @@ impl<const N: usize> Trajectory<N> for Sinusoid<N> {
             q: Vector::from_fn(|i, _| self.offset[i] + self.amplitude[i] * phase(i).sin()),
             qd: Vector::from_fn(|i, _| self.amplitude[i] * w * phase(i).cos()),
             qdd: Vector::from_fn(|i, _| -self.amplitude[i] * w * w * phase(i).sin()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact form is the printed one to rounding, starts at exactly zero, and its
+    /// derivatives are the position's (central differences).
+    #[test]
+    fn paper_trajectory_exact_form() {
+        let traj = PaperTrajectory3::default();
+        let w = TimeScaleReading::PiTOverFive.omega();
+        let half_pi = core::f64::consts::FRAC_PI_2;
+        let r0 = traj.sample(0.0);
+        assert!(r0.q.iter().all(|&v| v.abs() <= 0.0), "q_d(0) = {:?}", r0.q);
+        for i in 0..200 {
+            let t = 0.05 * f64::from(i);
+            let r = traj.sample(t);
+            let printed = [
+                (w * t).cos() - 1.0,
+                (w * t + half_pi).cos(),
+                (w * t + half_pi).sin() - 1.0,
+            ];
+            for (a, b) in r.q.iter().zip(printed) {
+                assert!((a - b).abs() < 1e-15, "t {t}: {a} vs {b}");
+            }
+            let h = 1e-5;
+            let (p, m) = (traj.sample(t + h), traj.sample(t - h));
+            for j in 0..3 {
+                assert!(((p.q[j] - m.q[j]) / (2.0 * h) - r.qd[j]).abs() < 1e-9);
+                assert!(((p.qd[j] - m.qd[j]) / (2.0 * h) - r.qdd[j]).abs() < 1e-9);
+            }
         }
     }
 }

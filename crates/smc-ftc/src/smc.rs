@@ -147,4 +147,12 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for SmcBoundaryLayer<M, N>
     fn surface(&self) -> Option<Vector<N>> {
         Some(self.surface)
     }
+    fn memory_len(&self) -> Option<usize> {
+        Some(0)
+    }
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        crate::controller::state_length(0, x.len())?;
+        self.index.set(k);
+        Ok(())
+    }
 }

@@ -205,4 +205,13 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for AnyController<M, N> {
     fn estimate_names(&self) -> &'static [&'static str] {
         dispatch!(self, c => c.estimate_names())
     }
+    fn memory_len(&self) -> Option<usize> {
+        dispatch!(self, c => c.memory_len())
+    }
+    fn read_memory(&self, out: &mut [f64]) {
+        dispatch!(self, c => c.read_memory(out))
+    }
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        dispatch!(self, c => c.write_memory(k, x))
+    }
 }

@@ -161,6 +161,59 @@ impl Scenario {
             })?
     }
 
+    /// Linearises the sampled loop along its trajectory at the samples nearest to `times`
+    /// (s, increasing): the spectrum of the one-sample map there (see
+    /// [`crate::linearize`]).
+    ///
+    /// # Errors
+    /// [`SimError::InScenario`] for a setting that cannot be built or a continuous loop; the
+    /// inner `Err` is a linearisation that failed (the loop diverged before a requested time,
+    /// or the controller does not expose its memory): a result.
+    pub fn linearize(
+        &self,
+        times: &[f64],
+    ) -> Result<core::result::Result<Vec<crate::linearize::Linearization>, String>> {
+        struct Lin<'a>(&'a [f64]);
+        impl ForJoints for Lin<'_> {
+            type Out = core::result::Result<Vec<crate::linearize::Linearization>, String>;
+            fn apply<const N: usize>(
+                self,
+                s: &Scenario,
+                p: Model<N>,
+                n: Model<N>,
+            ) -> core::result::Result<Self::Out, Issue> {
+                let prepared = s.prepare::<N>(p, n)?;
+                let LoopParts::Sampled {
+                    mut controller,
+                    mut integrator,
+                } = prepared.parts
+                else {
+                    return Err(scenario_issue(
+                        "simulation.loop",
+                        "the linearisation is of the sampled loop".into(),
+                    ));
+                };
+                let ts = prepared.settings.ts;
+                let samples: Vec<u64> = self.0.iter().map(|t| (t / ts).round().max(0.0) as u64).collect();
+                let mut map = crate::linearize::OneSampleMap::<_, _, _, _, N> {
+                    plant: &prepared.plant,
+                    controller: &mut controller,
+                    trajectory: prepared.trajectory.as_ref(),
+                    integrator: &mut integrator,
+                    ts,
+                };
+                Ok(map
+                    .initial(&prepared.x0)
+                    .and_then(|z0| crate::linearize::along_trajectory(&mut map, z0, &samples)))
+            }
+        }
+        self.for_joints(Lin(times))
+            .map_err(|(path, source)| SimError::InScenario {
+                path,
+                source: Box::new(source),
+            })
+    }
+
     /// Builds the plant and nominal models and hands them to `job` with their joint count.
     fn for_joints<J: ForJoints>(&self, job: J) -> core::result::Result<J::Out, Issue> {
         let m = &self.model;

@@ -211,4 +211,35 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
             &["beta0", "beta1"]
         }
     }
+
+    /// `[surface memory | D^-α (19) state | D^-α (20) state | β̂0, β̂1, β̂χ]`.
+    fn memory_len(&self) -> Option<usize> {
+        Some(self.surface.memory_len() + self.nominal_integral.state_len() + self.fault_integral.state_len() + 3)
+    }
+
+    fn read_memory(&self, out: &mut [f64]) {
+        let (s, rest) = out.split_at_mut(self.surface.memory_len());
+        self.surface.read_memory(s);
+        let (a, rest) = rest.split_at_mut(self.nominal_integral.state_len());
+        self.nominal_integral.read_state(a);
+        let (b, est) = rest.split_at_mut(self.fault_integral.state_len());
+        self.fault_integral.read_state(b);
+        est.copy_from_slice(self.adaptive.estimates());
+    }
+
+    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
+        let expected = self.memory_len().unwrap_or(0);
+        if x.len() != expected {
+            return Err(crate::ControlError::StateLength { expected, got: x.len() });
+        }
+        let (s, rest) = x.split_at(self.surface.memory_len());
+        let (a, rest) = rest.split_at(self.nominal_integral.state_len());
+        let (b, est) = rest.split_at(self.fault_integral.state_len());
+        self.surface.write_memory(s)?;
+        self.nominal_integral.write_state(a)?;
+        self.fault_integral.write_state(b)?;
+        self.adaptive.set([est[0], est[1], est[2]]);
+        self.index.set(k);
+        Ok(())
+    }
 }

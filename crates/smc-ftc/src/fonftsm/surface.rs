@@ -112,6 +112,35 @@ impl<const N: usize> FractionalSurface<N> {
         rate_terms((&self.k1, &self.k2), (self.phi, self.r), e, ed)
     }
 
+    /// Length of the surface's memory: its `D^α` operator's state and `e(0)`.
+    pub fn memory_len(&self) -> usize {
+        self.derivative.state_len() + N
+    }
+
+    /// Writes the memory into `out` (`memory_len` entries).
+    pub fn read_memory(&self, out: &mut [f64]) {
+        let (op, e0) = out.split_at_mut(self.derivative.state_len());
+        self.derivative.read_state(op);
+        e0.copy_from_slice(self.e0.as_slice());
+    }
+
+    /// Sets the memory from `x` (`memory_len` entries).
+    ///
+    /// # Errors
+    /// A wrong length.
+    pub fn write_memory(&mut self, x: &[f64]) -> Result<()> {
+        if x.len() != self.memory_len() {
+            return Err(crate::ControlError::StateLength {
+                expected: self.memory_len(),
+                got: x.len(),
+            });
+        }
+        let (op, e0) = x.split_at(self.derivative.state_len());
+        self.derivative.write_state(op)?;
+        self.e0 = Vector::<N>::from_column_slice(e0);
+        Ok(())
+    }
+
     /// Forgets the history (the next sample is `t = 0` again).
     pub fn reset(&mut self) {
         self.derivative.reset();

@@ -19,6 +19,7 @@
 mod bench;
 mod dynamics;
 mod fracop;
+mod linearize;
 mod regress;
 mod reproduce;
 mod run;
@@ -50,6 +51,9 @@ enum Command {
     Fracop(fracop::Args),
     /// Run one scenario file and print its metrics; write its result, trace and figures.
     Run(run::Args),
+    /// Linearise a scenario's sampled loop along its trajectory: spectral radius of the
+    /// one-sample map.
+    Linearize(linearize::Args),
     /// Re-run every experiment of the paper's Section 6 and write figures, metrics and a report.
     Reproduce(reproduce::Args),
     /// Micro-benchmarks (ns per operation).
@@ -107,6 +111,7 @@ fn main() -> ExitCode {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Fracop(args) => fracop::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Linearize(args) => linearize::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Regress(args) => regress::run(&args),
