@@ -23,6 +23,8 @@ fn spec_of(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> Experime
         step_halving: true,
         fixed: Vec::new(),
         figures,
+        axes: Vec::new(),
+        linearize_at: Vec::new(),
         runs: Vec::new(),
     }
 }
@@ -35,6 +37,8 @@ fn planned(label: &str, scenario: Scenario) -> PlannedRun {
         setting: None,
         gains: None,
         tuning: Tuning::AsGiven,
+        base: label.into(),
+        coordinates: Vec::new(),
     }
 }
 
