@@ -38,8 +38,10 @@ pub enum ExperimentKind {
     /// The sampled loop linearised along its trajectory (`linearize_at`): spectral radius of
     /// the one-sample map.
     Linearization,
-    /// The same runs in the sampled and the continuous loop.
+    /// The paper's figures rerun in the continuous loop.
     ContinuousRerun,
+    /// Rounding-level perturbations of the initial error and the first torques.
+    Sensitivity,
 }
 
 /// One value of an axis: a label and the overrides it stands for.
@@ -240,10 +242,18 @@ impl Experiment {
         &self.spec.id
     }
 
-    /// Its figures, or the default pair (error and torque of every run).
+    /// Its figures, or the default pair (error and torque of every run); none by default
+    /// for the grid, linearisation and sensitivity kinds (their report sections draw their
+    /// own).
     pub fn figures(&self) -> Vec<FigureSpec> {
         if !self.spec.figures.is_empty() {
             return self.spec.figures.clone();
+        }
+        if matches!(
+            self.spec.kind,
+            ExperimentKind::StabilityMap | ExperimentKind::Linearization | ExperimentKind::Sensitivity
+        ) {
+            return Vec::new();
         }
         [("error", Quantity::Error), ("torque", Quantity::Torque)]
             .into_iter()

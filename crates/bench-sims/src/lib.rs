@@ -36,6 +36,7 @@ pub mod bench;
 pub mod continuous;
 mod error;
 pub mod experiment;
+pub mod heatmap;
 pub mod integrator;
 pub mod linearize;
 pub mod metrics;

@@ -151,16 +151,27 @@ pub struct Linearization {
     pub error_norm: f64,
 }
 
+/// The linearisations along a run, and why it stopped early if it did.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Linearizations {
+    /// The linearisations at the requested samples the run reached.
+    pub points: Vec<Linearization>,
+    /// Why the remaining samples were not reached (the loop diverged), if so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<String>,
+}
+
 /// Linearises the loop along its own trajectory from `z0`: the map is iterated to each
-/// sample in `at` (increasing) and linearised there.
+/// sample in `at` (increasing) and linearised there; if the loop fails before a sample,
+/// the points so far are kept and the failure is recorded.
 ///
 /// # Errors
-/// A failure of the map (the loop diverged before a requested sample) or the eigensolver.
+/// The eigensolver did not converge.
 pub fn along_trajectory<P, C, T, I, const N: usize>(
     map: &mut OneSampleMap<'_, P, C, T, I, N>,
     z0: Vec<f64>,
     at: &[u64],
-) -> Result<Vec<Linearization>, String>
+) -> Result<Linearizations, String>
 where
     P: Plant<N> + ?Sized,
     C: Controller<N> + ?Sized,
@@ -170,25 +181,33 @@ where
     let mut z = z0;
     let mut next = vec![0.0; z.len()];
     let mut k = 0u64;
-    let mut out = Vec::new();
+    let mut out = Linearizations::default();
     for &target in at {
         while k < target {
-            map.apply(k, &z, &mut next)?;
+            if let Err(e) = map.apply(k, &z, &mut next) {
+                out.stopped = Some(format!("the loop failed at t = {} s: {e}", k as f64 * map.ts));
+                return Ok(out);
+            }
             core::mem::swap(&mut z, &mut next);
             k += 1;
         }
-        let mut spectrum = |eps| -> Result<Vec<(f64, f64)>, String> {
-            let jac = map.jacobian(k, &z, (eps, 1e-2))?;
-            eigenvalues(&jac)
+        let mut jacobian = |eps| map.jacobian(k, &z, (eps, 1e-2));
+        let (coarse, fine) = match (jacobian(1e-6), jacobian(1e-7)) {
+            (Ok(a), Ok(b)) => (eigenvalues(&a)?, eigenvalues(&b)?),
+            (Err(e), _) | (_, Err(e)) => {
+                out.stopped = Some(format!(
+                    "the map cannot be evaluated near t = {} s: {e}",
+                    k as f64 * map.ts
+                ));
+                return Ok(out);
+            }
         };
-        let coarse = spectrum(1e-6)?;
-        let fine = spectrum(1e-7)?;
         let rho = |e: &[(f64, f64)]| e.first().map_or(0.0, |(a, b)| a.hypot(*b));
         let r = rho(&fine);
         let t = k as f64 * map.ts;
         let r0 = map.trajectory.sample(t);
         let error_norm = (0..N).map(|i| (z[i] - r0.q[i]).abs()).fold(0.0, f64::max);
-        out.push(Linearization {
+        out.points.push(Linearization {
             k,
             t,
             dim: z.len(),
@@ -310,7 +329,8 @@ mod tests {
                 qd: Vector::<1>::new(0.0),
             };
             let z0 = map.initial(&x0).unwrap();
-            let lin = along_trajectory(&mut map, z0, &[0, 3]).unwrap();
+            let lin = along_trajectory(&mut map, z0, &[0, 3]).unwrap().points;
+            assert_eq!(lin.len(), 2);
             // Exact spectrum of the 2×2 map.
             let (a, b, c, d) = (
                 1.0 - kp * ts * ts / 2.0,

@@ -48,6 +48,9 @@ pub struct Metrics {
     pub control_tv: Vec<f64>,
     /// Adaptive estimates at the last sample (β̂0, β̂1, β̂χ for FONFTSM-FTC).
     pub final_estimates: Vec<f64>,
+    /// `|e|` at the last sample (rad): the error a run reached.
+    #[serde(default)]
+    pub final_abs_error: Vec<f64>,
     /// `true` if the run stopped early.
     pub diverged: bool,
     /// Time of divergence (s).
@@ -123,6 +126,7 @@ pub struct MetricsAccumulator<const N: usize> {
     last_inside: [bool; N],
     count: u64,
     last_tau: Option<Vector<N>>,
+    last_error: Vector<N>,
     last_qd: Vector<N>,
     last_t: f64,
     final_estimates: Vec<f64>,
@@ -153,6 +157,7 @@ impl<const N: usize> MetricsAccumulator<N> {
             settled_count: 0,
             count: 0,
             last_tau: None,
+            last_error: Vector::zeros(),
             last_qd: Vector::zeros(),
             last_t: 0.0,
             final_estimates: Vec::new(),
@@ -191,6 +196,7 @@ impl<const N: usize> MetricsAccumulator<N> {
                     (_, true) => Some(self.last_outside[j].map_or(0.0, |t| t + self.ts)),
                 })
                 .collect(),
+            final_abs_error: self.last_error.iter().map(|e| e.abs()).collect(),
             iae: to_vec(&self.iae),
             itae: to_vec(&self.itae),
             peak_torque: to_vec(&self.peak_torque),
@@ -214,6 +220,7 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
     fn sample(&mut self, s: &Sample<'_, N>) {
         let ts = self.ts;
         let e = s.error();
+        self.last_error = e;
         let settled = s.t >= SETTLED_FROM - 1e-9 * ts;
         self.settled_count += u64::from(settled);
         let faulted = self.fault_onset.is_some_and(|t0| s.t >= t0 - 1e-9 * ts);

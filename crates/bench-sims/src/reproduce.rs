@@ -155,7 +155,7 @@ pub struct RunRecord {
     /// Its position on the experiment's axes, `(axis, value label)`.
     pub coordinates: Vec<(String, String)>,
     /// For `linearization` experiments: the linearisations, or why there are none.
-    pub linearization: Option<core::result::Result<Vec<crate::linearize::Linearization>, String>>,
+    pub linearization: Option<core::result::Result<crate::linearize::Linearizations, String>>,
 }
 
 impl RunRecord {
@@ -303,19 +303,25 @@ fn tune_all(
             .find(|(e, l, _)| e == exp && l == label)
             .map(|(_, _, o)| o.clone())
     };
-    Ok(experiments
-        .iter()
-        .map(|e| {
-            e.runs
-                .iter()
-                .map(|r| match &r.tuning {
-                    Tuning::AsGiven => None,
-                    Tuning::Tune(_) => lookup(e.id(), &r.label),
-                    Tuning::From(exp, label) => lookup(exp, label),
-                })
-                .collect()
-        })
-        .collect())
+    let mut out = Vec::with_capacity(experiments.len());
+    for e in experiments {
+        let mut row = Vec::with_capacity(e.runs.len());
+        for r in &e.runs {
+            row.push(match &r.tuning {
+                Tuning::AsGiven => None,
+                Tuning::Tune(_) => lookup(e.id(), &r.label),
+                Tuning::From(exp, label) => Some(lookup(exp, label).ok_or_else(|| {
+                    SimError::Scenario(format!(
+                        "run `{}` of `{}` takes its gains from `{exp}/{label}`, which is not among the experiments run (select `{exp}` too)",
+                        r.label,
+                        e.id()
+                    ))
+                })?),
+            });
+        }
+        out.push(row);
+    }
+    Ok(out)
 }
 
 /// Runs every run of `experiments` on `threads` threads — after tuning the runs that ask for
@@ -448,7 +454,7 @@ pub fn run_all(
         });
         out
     });
-    let mut linearizations: Vec<Option<core::result::Result<Vec<crate::linearize::Linearization>, String>>> =
+    let mut linearizations: Vec<Option<core::result::Result<crate::linearize::Linearizations, String>>> =
         vec![None; jobs.len()];
     for ((i, _), r) in lin_jobs.iter().zip(lin_results) {
         linearizations[*i] = Some(r?);

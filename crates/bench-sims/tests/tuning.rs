@@ -21,6 +21,7 @@ fn metrics(rmse: Vec<f64>, peak: Vec<f64>, tv: Vec<f64>, diverged_at: Option<f64
         peak_torque: peak,
         control_tv: tv,
         final_estimates: Vec::new(),
+        final_abs_error: vec![0.0; 2],
         diverged: diverged_at.is_some(),
         diverged_at,
         t_end: 0.0,

@@ -199,5 +199,10 @@ pub fn write_figures(records: &[ExperimentRecord], out: &Path) -> Result<Vec<(St
         }
         all.push((rec.experiment.id().to_owned(), files));
     }
+    for (id, files) in super::stability::stability_figures(records, out)? {
+        if let Some((_, existing)) = all.iter_mut().find(|(e, _)| *e == id) {
+            existing.extend(files);
+        }
+    }
     Ok(all)
 }

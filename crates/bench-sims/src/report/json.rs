@@ -17,6 +17,25 @@ fn run_json(run: &RunRecord) -> Value {
         serde_json::to_value(&r.scenario).unwrap_or(Value::Null),
     );
     obj.insert("controller".into(), json!(r.controller));
+    if !run.coordinates.is_empty() {
+        obj.insert(
+            "coordinates".into(),
+            run.coordinates
+                .iter()
+                .map(|(a, v)| (a.clone(), json!(v)))
+                .collect::<Map<_, _>>()
+                .into(),
+        );
+    }
+    if let Some(lin) = &run.linearization {
+        obj.insert(
+            "linearization".into(),
+            match lin {
+                Ok(l) => serde_json::to_value(l).unwrap_or(Value::Null),
+                Err(e) => json!({ "failed": e }),
+            },
+        );
+    }
     obj.insert("estimate_names".into(), json!(r.estimate_names));
     obj.insert(
         "diagnostics".into(),

@@ -51,11 +51,23 @@ fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(0.0, f64::max)
 }
 
-/// The runs of every experiment except those of `skip`.
+/// Whether an experiment is one of "where the method works" (stability map, linearisation,
+/// sensitivity, continuous reruns), which have their own sections and settings.
+pub(super) fn is_analysis(kind: ExperimentKind) -> bool {
+    matches!(
+        kind,
+        ExperimentKind::StabilityMap
+            | ExperimentKind::Linearization
+            | ExperimentKind::Sensitivity
+            | ExperimentKind::ContinuousRerun
+    )
+}
+
+/// The runs of every experiment of the paper's reproduction except those of `skip`.
 fn runs_except(records: &[ExperimentRecord], skip: ExperimentKind) -> impl Iterator<Item = &RunRecord> {
     records
         .iter()
-        .filter(move |e| e.experiment.spec.kind != skip)
+        .filter(move |e| e.experiment.spec.kind != skip && !is_analysis(e.experiment.spec.kind))
         .flat_map(|e| e.runs.iter())
 }
 
@@ -271,12 +283,13 @@ fn readings(out: &mut String) {
 fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
     let all: Vec<(&ExperimentRecord, &RunRecord)> = records
         .iter()
+        .filter(|e| !is_analysis(e.experiment.spec.kind))
         .flat_map(|e| e.runs.iter().map(move |r| (e, r)))
         .collect();
     let diverged: Vec<_> = all.iter().filter(|(_, r)| r.metrics().diverged).collect();
     let _ = writeln!(
         out,
-        "## Which runs diverged, when and why\n\n{} of {} runs diverged. For each: the time, what was detected, the \
+        "## Which runs diverged, when and why\n\n{} of {} runs of the reproduction diverged (the stability map, the linearisation and the continuous reruns have their own sections). For each: the time, what was detected, the \
          sliding variable at t = 0, the adaptive estimates after the first sample (one Euler step of \
          Γ‖S(0)‖²), the largest joint acceleration in the first 5 ms (from the sampled velocities), \
          the peak commanded torque, and the estimates at the end.\n",
@@ -666,6 +679,10 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
     super::comparison::comparisons(&mut out, records);
     super::comparison::redesign(&mut out, records);
     sampling_finding(&mut out, records);
+    super::stability::continuous_section(&mut out, records);
+    super::stability::stability_section(&mut out, records);
+    super::stability::linearization_section(&mut out, records);
+    super::stability::sensitivity_section(&mut out, records);
     out.push_str("## Experiments\n\n");
     for rec in records {
         let _ = writeln!(
@@ -694,7 +711,15 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
                 rec.runs.len()
             );
         }
-        metrics_table(&mut out, rec);
+        if rec.experiment.spec.kind == ExperimentKind::StabilityMap {
+            let _ = writeln!(
+                out,
+                "The {} runs' metrics are in `metrics.json`; the map is summarised above.\n",
+                rec.runs.len()
+            );
+        } else {
+            metrics_table(&mut out, rec);
+        }
         out.push('\n');
     }
     halving_section(&mut out, records);

@@ -8,6 +8,7 @@ mod comparison;
 mod figures;
 mod json;
 mod markdown;
+mod stability;
 
 use std::path::Path;
 

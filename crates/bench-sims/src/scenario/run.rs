@@ -169,13 +169,10 @@ impl Scenario {
     /// [`SimError::InScenario`] for a setting that cannot be built or a continuous loop; the
     /// inner `Err` is a linearisation that failed (the loop diverged before a requested time,
     /// or the controller does not expose its memory): a result.
-    pub fn linearize(
-        &self,
-        times: &[f64],
-    ) -> Result<core::result::Result<Vec<crate::linearize::Linearization>, String>> {
+    pub fn linearize(&self, times: &[f64]) -> Result<core::result::Result<crate::linearize::Linearizations, String>> {
         struct Lin<'a>(&'a [f64]);
         impl ForJoints for Lin<'_> {
-            type Out = core::result::Result<Vec<crate::linearize::Linearization>, String>;
+            type Out = core::result::Result<crate::linearize::Linearizations, String>;
             fn apply<const N: usize>(
                 self,
                 s: &Scenario,
