@@ -13,7 +13,8 @@
 //!   diffusive representation, or Oustaloup's filter) for controllers evaluated inside an
 //!   ODE right-hand side.
 //! * [`CaputoFde`]: Adams–Bashforth–Moulton for `ᶜD^α y = f(t, y)` on the same backends.
-//! * Special functions: [`gamma`], [`ln_gamma`], [`mittag_leffler`].
+//! * Special functions: [`gamma`], [`ln_gamma`], [`mittag_leffler`] (series, asymptotic
+//!   expansion and Garrappa's parabolic contour, each where it is accurate).
 //! * [`gl_weights`]: the Grünwald–Letnikov weights `(−1)^k binom(ν, k)`.
 //!
 //! ## Example

@@ -626,3 +626,19 @@ fn state_vector_round_trip() {
         }
     }
 }
+
+/// Integer orders: the weights vanish beyond the order, in O(1) whatever the lag, and below it
+/// they are the signed binomial coefficients.
+#[test]
+fn gl_weights_of_integer_orders_are_binomials_in_constant_time() {
+    assert!(fracal::gl_weight(2.0, usize::MAX).unwrap().abs() < 1e-300);
+    assert!(fracal::gl_weight(2.0, 1 << 60).unwrap().abs() < 1e-300);
+    for (nu, k) in [(100.0f64, 70usize), (80.0, 64), (200.0, 150)] {
+        let mut w = 1.0;
+        for j in 1..=k {
+            w *= 1.0 - (nu + 1.0) / j as f64;
+        }
+        let got = fracal::gl_weight(nu, k).unwrap();
+        assert!((got - w).abs() <= 1e-12 * w.abs(), "ν {nu} k {k}: {got} vs {w}");
+    }
+}

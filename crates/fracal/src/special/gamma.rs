@@ -183,3 +183,15 @@ pub fn gamma(x: f64) -> f64 {
     }
     factor * ln_gamma_near_two(y - 2.0).exp()
 }
+
+/// `1/Γ(x)`, an entire function: 0 at the poles 0, −1, −2, … and beyond 171.7.
+pub(crate) fn rgamma(x: f64) -> f64 {
+    if is_nonpositive_integer(x) || x > 171.7 {
+        return 0.0;
+    }
+    if x < 0.5 {
+        // 1/Γ(x) = sin(π x) Γ(1 − x) / π.
+        return sin_pi(x) * gamma(1.0 - x) / PI;
+    }
+    1.0 / gamma(x)
+}

@@ -70,12 +70,23 @@ pub fn gl_weight(order: f64, k: usize) -> Result<f64> {
 
 /// [`gl_weight`] for a finite order.
 pub(crate) fn gl_weight_unchecked(nu: f64, k: usize) -> f64 {
-    if k < RECURRENCE_LIMIT || is_nonnegative_integer(nu) {
+    if k < RECURRENCE_LIMIT {
         let mut w = 1.0;
         for j in 1..=k {
             w *= 1.0 - (nu + 1.0) / j as f64;
         }
         w
+    } else if is_nonnegative_integer(nu) {
+        // (−1)^k binom(ν, k): zero beyond ν, else from log-Gamma (O(1) in k).
+        let kf = k as f64;
+        if kf > nu {
+            return 0.0;
+        }
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        sign * (crate::special::ln_gamma(nu + 1.0)
+            - crate::special::ln_gamma(kf + 1.0)
+            - crate::special::ln_gamma(nu - kf + 1.0))
+        .exp()
     } else {
         Asymptotic::new(nu).weight(k)
     }
