@@ -174,7 +174,7 @@ fn asymptotic(alpha: f64, beta: f64, z: Complex64) -> Option<Complex64> {
 /// `log` of the target accuracy of the contour integral.
 const LOG_EPSILON: f64 = -34.538_776_394_910_684; // ln(1e-15)
 /// `log` of the unit round-off.
-const LOG_EPS: f64 = -36.043_653_389_117_154; // ln(2^-52)
+const LOG_EPS: f64 = -36.043_653_389_117_15; // ln(2^-52)
 
 /// The inverse Laplace transform by the optimal parabolic contour (Garrappa 2015, §3–4).
 fn contour(alpha: f64, beta: f64, lambda: Complex64) -> Complex64 {
