@@ -1,5 +1,9 @@
 //! What a fault does to one joint's torque: the fault torque `Gτ_i` of eq. (11).
 
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FaultError, Result, finite, positive};
 
 /// A state variable of the arm that an additive fault torque depends on.

@@ -1,5 +1,8 @@
 //! Faults on joints, their composition, and the trait a plant uses.
 
+use alloc::vec;
+use alloc::vec::Vec;
+
 use crate::effect::FaultEffect;
 use crate::error::{FaultError, Result};
 use crate::profile::TimeProfile;

@@ -45,6 +45,9 @@
 //! }
 //! # Ok::<(), faults::FaultError>(())
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 mod effect;
 mod error;

@@ -1,5 +1,8 @@
 //! Time profiles η(t − T_f) of a fault (eq. 10), and intermittent faults.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FaultError, Result, finite, positive};
 
 /// How a fault develops after its onset time `T_f` (eq. 10):

@@ -45,6 +45,11 @@
 //! [`ContinuousOperator::decay_rates`] exposes for linearly implicit integrators: the fastest
 //! diffusive mode decays at `≈ 38/τ`, so an explicit integrator needs steps below `τ/10`.
 
+use alloc::vec;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FracalError, Result, positive};
 use crate::operator::Operation;
 use crate::soe::{self, Target};

@@ -48,7 +48,7 @@ pub enum FracalError {
     #[error("unsupported combination: {reason}")]
     Unsupported {
         /// What is not supported and why.
-        reason: String,
+        reason: &'static str,
     },
     /// The sum-of-exponentials approximation could not reach the requested tolerance.
     #[error("sum-of-exponentials history cannot reach tolerance {tolerance:e} (best {achieved:e})")]

@@ -1,5 +1,8 @@
 //! A Caputo fractional ODE solver: the Adams–Bashforth–Moulton predictor–corrector.
 
+use alloc::vec;
+use alloc::vec::Vec;
+
 use crate::error::{FracalError, Result, nonzero, positive};
 use crate::operator::Operation;
 use crate::spec::{Backend, Method, OperatorSpec};

@@ -43,8 +43,14 @@
 //!
 //! ## Features
 //!
-//! * `serde` (off by default): `Serialize`/`Deserialize` for [`Operation`], [`Method`] and
-//!   [`Backend`].
+//! * `std` (on by default): the standard library. Without it (`default-features = false`)
+//!   the crate is `#![no_std]` and needs only `alloc` (the histories are allocated once, at
+//!   construction) and `libm` for the float maths: it builds for `thumbv7em-none-eabihf`.
+//! * `serde` (off by default, needs `std`): `Serialize`/`Deserialize` for [`Operation`],
+//!   [`Method`], [`Backend`] and [`Representation`].
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 mod continuous;
 mod error;

@@ -1,5 +1,10 @@
 //! Oustaloup's recursive approximation of `s^γ`, the control engineer's fractional operator.
 
+use alloc::vec;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FracalError, Result, nonzero, positive};
 use crate::operator::{Operation, StreamingOperator, check_sample};
 

@@ -29,6 +29,10 @@
 //! the minimiser of the 2-norm is not the minimax one, and its weights alternate in sign
 //! (cancellation up to 10⁶ in the recursion), so the graded quadrature is used as is.
 
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FracalError, Result};
 
 /// A fitted sum of exponentials for lags `m ≥ n0`.

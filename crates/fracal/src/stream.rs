@@ -1,5 +1,10 @@
 //! The convolution engine behind every Grünwald–Letnikov and product-integration operator.
 
+use alloc::vec;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FracalError, Result, nonzero, positive};
 use crate::operator::{Operation, StreamingOperator, check_sample};
 use crate::soe::{self, Target};
@@ -107,7 +112,7 @@ pub struct FractionalStream {
     n: usize,
 }
 
-fn unsupported(reason: String) -> FracalError {
+fn unsupported(reason: &'static str) -> FracalError {
     FracalError::Unsupported { reason }
 }
 
@@ -124,7 +129,7 @@ impl FractionalStream {
         let below_one = alpha < 1.0;
         let (rule, post) = match (spec.method, spec.operation) {
             (Method::GrunwaldLetnikov, Operation::CaputoDerivative(_)) if !below_one => {
-                return Err(unsupported("Caputo derivatives need 0 < alpha < 1".into()));
+                return Err(unsupported("Caputo derivatives need 0 < alpha < 1"));
             }
             (Method::GrunwaldLetnikov, op) => (
                 Rule::Gl { nu: op.signed_order() },
@@ -140,7 +145,7 @@ impl FractionalStream {
             ),
             (Method::Rectangle, _) => {
                 return Err(unsupported(
-                    "the rectangle rule has no derivative (a piecewise-constant signal)".into(),
+                    "the rectangle rule has no derivative (a piecewise-constant signal)",
                 ));
             }
             (Method::Trapezoid | Method::Quadratic, op) => {
@@ -152,7 +157,7 @@ impl FractionalStream {
                 match op {
                     Operation::Integral(_) => (Rule::Product(ProductRule::integral(interp, alpha)), Post::None),
                     _ if !below_one => {
-                        return Err(unsupported("product-rule derivatives need 0 < alpha < 1".into()));
+                        return Err(unsupported("product-rule derivatives need 0 < alpha < 1"));
                     }
                     Operation::CaputoDerivative(_) => (Rule::Product(ProductRule::caputo(interp, alpha)), Post::None),
                     Operation::Derivative(_) => (
@@ -243,14 +248,14 @@ impl FractionalStream {
             Rule::Gl { nu } => {
                 if nu <= -1.0 {
                     return Err(unsupported(
-                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)".into(),
+                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)",
                     ));
                 }
                 if nu >= 0.0 && nu.fract().abs() <= 0.0 {
                     // Integer-order derivative: the weights vanish beyond lag ν.
                     None
                 } else if window as f64 <= nu + 1.0 {
-                    return Err(unsupported("the SOE window must exceed the order".into()));
+                    return Err(unsupported("the SOE window must exceed the order"));
                 } else {
                     let density = move |s: f64| gl_soe_density(nu, s);
                     Some(soe::fit(
@@ -270,7 +275,7 @@ impl FractionalStream {
             Rule::Product(p) => {
                 if alpha >= 1.0 {
                     return Err(unsupported(
-                        "SOE product-rule integrals need alpha < 1 (the kernel must decay)".into(),
+                        "SOE product-rule integrals need alpha < 1 (the kernel must decay)",
                     ));
                 }
                 let density = move |s: f64| p.soe_density(s);
@@ -541,7 +546,7 @@ impl FractionalStream {
     /// [`FracalError::Unsupported`] for derivatives; [`FracalError::ChannelMismatch`].
     pub fn predict(&self, history: &mut [f64]) -> Result<f64> {
         if !matches!(self.operation, Operation::Integral(_)) {
-            return Err(unsupported("predict is for integrals".into()));
+            return Err(unsupported("predict is for integrals"));
         }
         if history.len() != self.channels {
             return Err(FracalError::ChannelMismatch {
@@ -756,9 +761,7 @@ fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
             )?;
             Ok((w, true))
         }
-        Backend::Oustaloup { .. } => Err(unsupported(
-            "build the Oustaloup backend with OperatorSpec::build".into(),
-        )),
+        Backend::Oustaloup { .. } => Err(unsupported("build the Oustaloup backend with OperatorSpec::build")),
     }
 }
 

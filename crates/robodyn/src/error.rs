@@ -1,14 +1,17 @@
 //! The crate's error type.
 
+use alloc::string::String;
+
 /// Everything that can go wrong in `robodyn`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum RobodynError {
-    /// The inertia matrix is not positive definite at this configuration (Cholesky failed).
-    #[error("inertia matrix is not positive definite at q = {q:?}")]
+    /// The inertia matrix is not positive definite at the configuration the caller passed
+    /// (Cholesky failed).
+    #[error("the {dof}-joint inertia matrix is not positive definite at this configuration")]
     NotPositiveDefinite {
-        /// The configuration (rad or m per joint).
-        q: Vec<f64>,
+        /// Joints of the model.
+        dof: usize,
     },
     /// A state or torque entry is NaN or infinite.
     #[error("non-finite {what}[{index}] = {value}")]
@@ -30,6 +33,7 @@ pub enum RobodynError {
         reason: String,
     },
     /// No built-in model has this name.
+    #[cfg(feature = "std")]
     #[error("unknown model `{name}` (known: {known})")]
     UnknownModel {
         /// The requested name.

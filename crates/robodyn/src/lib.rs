@@ -31,8 +31,19 @@
 //!
 //! ## Features
 //!
-//! * `urdf` (off by default): URDF loading through `urdf-rs`.
+//! * `std` (on by default): the standard library and [`catalog`]. Without it
+//!   (`default-features = false`) the crate is `#![no_std]` with `alloc`: the
+//!   [`Manipulator`] trait, [`Vector`]/[`Matrix`], DH chains and every algorithm, and the
+//!   built-in models build for `thumbv7em-none-eabihf`; the errors raised while evaluating
+//!   the dynamics carry no heap data.
+//! * `urdf` (off by default, needs `std`): URDF loading through `urdf-rs`.
+//! * `serde` (off by default, needs `std`): serde for the catalog's adjustments.
 
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
+#[cfg(feature = "std")]
 pub mod catalog;
 pub mod chain;
 mod error;

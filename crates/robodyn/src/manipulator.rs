@@ -1,5 +1,7 @@
 //! The manipulator-model trait: the seam between dynamics and everything that uses it.
 
+use alloc::vec::Vec;
+
 use nalgebra::{SMatrix, SVector};
 
 use crate::error::{Result, RobodynError};
@@ -90,9 +92,7 @@ pub trait Manipulator<const N: usize> {
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;
         let rhs = tau + self.friction(qd) - self.coriolis_times_qd(q, qd) - self.gravity(q);
-        solve_spd(&self.mass_matrix(q), &rhs).ok_or_else(|| RobodynError::NotPositiveDefinite {
-            q: q.iter().copied().collect(),
-        })
+        solve_spd(&self.mass_matrix(q), &rhs).ok_or(RobodynError::NotPositiveDefinite { dof: N })
     }
 }
 
@@ -179,4 +179,4 @@ macro_rules! forward_manipulator {
     )*};
 }
 
-forward_manipulator!(&T, Box<T>, std::sync::Arc<T>);
+forward_manipulator!(&T, alloc::boxed::Box<T>, alloc::sync::Arc<T>);

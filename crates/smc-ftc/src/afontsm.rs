@@ -3,6 +3,8 @@
 //! the seed paper's fractional surface (14), the standard finite-time reaching law
 //! `K (S + sig(S)^μ)`, and the uncertainty adaptation (21)–(22) only (no fault bound).
 
+use alloc::format;
+
 use robodyn::{Manipulator, Vector};
 
 use crate::controller::Controller;

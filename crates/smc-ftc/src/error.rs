@@ -8,10 +8,12 @@
 #[non_exhaustive]
 pub enum ControlError {
     /// A gain or other parameter is outside its valid range.
-    #[error("invalid controller parameter `{name}` = {value}: {reason}")]
+    #[error("invalid controller parameter `{}` = {value}: {reason}", ParameterName { name, index: *index })]
     InvalidParameter {
-        /// Parameter name as in the paper (`alpha`, `r`, `phi`, `k1[0]`…).
-        name: String,
+        /// Parameter name as in the paper (`alpha`, `r`, `phi`, `k1`…).
+        name: &'static str,
+        /// The joint (or entry) of a per-joint parameter (`k1[0]` is `k1` at 0).
+        index: Option<usize>,
         /// The rejected value.
         value: f64,
         /// The valid range.
@@ -80,22 +82,50 @@ impl ControlError {
 /// Shorthand for results of this crate.
 pub type Result<T> = core::result::Result<T, ControlError>;
 
-pub(crate) fn positive(name: impl Into<String>, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ControlError::InvalidParameter {
-            name: name.into(),
-            value,
-            reason: "must be finite and > 0",
-        })
+/// `name` or `name[index]`, for messages and key paths.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ParameterName {
+    /// The parameter.
+    pub name: &'static str,
+    /// Its entry, for per-joint parameters.
+    pub index: Option<usize>,
+}
+
+impl core::fmt::Display for ParameterName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.index {
+            Some(i) => write!(f, "{}[{i}]", self.name),
+            None => f.write_str(self.name),
+        }
     }
 }
 
-pub(crate) fn positive_entries<const N: usize>(name: &str, v: &robodyn::Vector<N>) -> Result<()> {
+/// `Err(InvalidParameter)` for `name` (entry `index`).
+pub(crate) fn invalid<T>(name: &'static str, index: Option<usize>, value: f64, reason: &'static str) -> Result<T> {
+    Err(ControlError::InvalidParameter {
+        name,
+        index,
+        value,
+        reason,
+    })
+}
+
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
+    positive_at(name, None, value)
+}
+
+pub(crate) fn positive_at(name: &'static str, index: Option<usize>, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        invalid(name, index, value, "must be finite and > 0")
+    }
+}
+
+pub(crate) fn positive_entries<const N: usize>(name: &'static str, v: &robodyn::Vector<N>) -> Result<()> {
     v.iter()
         .enumerate()
-        .try_for_each(|(i, &x)| positive(format!("{name}[{i}]"), x))
+        .try_for_each(|(i, &x)| positive_at(name, Some(i), x))
 }
 
 pub(crate) fn finite_entries<const N: usize>(what: &'static str, v: &robodyn::Vector<N>, t: f64) -> Result<()> {

@@ -1,5 +1,7 @@
 //! Diagonal gains given as one value for every joint or one value per joint.
 
+use alloc::vec::Vec;
+
 use robodyn::Vector;
 
 use crate::error::{ControlError, Result};

@@ -46,8 +46,15 @@
 //!
 //! ## Features
 //!
-//! * `serde` (off by default): `Serialize`/`Deserialize` for [`ControllerSpec`] and every
-//!   configuration type (unknown fields are rejected).
+//! * `std` (on by default): the standard library. Without it (`default-features = false`)
+//!   the crate is `#![no_std]` with `alloc` on fracal's and robodyn's no_std cores: the
+//!   controllers build for `thumbv7em-none-eabihf` (allocation at construction only).
+//! * `serde` (off by default, needs `std`): `Serialize`/`Deserialize` for
+//!   [`ControllerSpec`] and every configuration type (unknown fields are rejected).
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 pub mod afontsm;
 mod computed_torque;
@@ -63,7 +70,7 @@ mod spec;
 
 pub use computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueLaw};
 pub use controller::{ContinuousController, ContinuousOutput, Controller};
-pub use error::{ControlError, Result};
+pub use error::{ControlError, ParameterName, Result};
 pub use gain::Gain;
 pub use nftsm::{Nftsm, NftsmConfig};
 pub use smc::{SmcBoundaryLayer, SmcConfig, SmcLaw};

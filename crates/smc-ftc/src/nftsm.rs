@@ -6,7 +6,7 @@
 use robodyn::{Manipulator, Vector, solve_spd};
 
 use crate::controller::{Controller, SampleIndex};
-use crate::error::{ControlError, Result, finite_entries, positive, positive_entries};
+use crate::error::{ControlError, Result, finite_entries, invalid, positive, positive_entries};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
 use crate::sig::{abs_pow, sig_vec};
@@ -101,13 +101,7 @@ impl<M: Manipulator<N>, const N: usize> Nftsm<M, N> {
     /// the wrong length.
     pub fn new(config: &NftsmConfig, model: M, ts: f64, tde: bool) -> Result<Self> {
         positive("ts", ts)?;
-        let bad = |name: &str, value: f64, reason| {
-            Err(ControlError::InvalidParameter {
-                name: name.to_owned(),
-                value,
-                reason,
-            })
-        };
+        let bad = |name: &'static str, value: f64, reason| invalid(name, None, value, reason);
         if !(config.gamma2 > 1.0 && config.gamma2 < 2.0) {
             return bad("gamma2", config.gamma2, "must be in (1, 2)");
         }
@@ -125,7 +119,7 @@ impl<M: Manipulator<N>, const N: usize> Nftsm<M, N> {
         positive_entries("ka", &gains.ka)?;
         for (i, &kb) in gains.kb.iter().enumerate() {
             if !(kb.is_finite() && kb >= 0.0) {
-                return bad(&format!("kb[{i}]"), kb, "must be finite and >= 0");
+                return invalid("kb", Some(i), kb, "must be finite and >= 0");
             }
         }
         Ok(Self {

@@ -1,5 +1,8 @@
 //! Reference trajectories `q_d(t)` with their first two derivatives.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use robodyn::Vector;
 
 /// The desired joint motion at one instant: `q_d` (rad), `q̇_d` (rad/s), `q̈_d` (rad/s²).

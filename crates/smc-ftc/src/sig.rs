@@ -1,5 +1,8 @@
 //! The signed power `sig(x)^p = |x|^p sgn(x)` and friends, element-wise.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use robodyn::Vector;
 
 /// `sig(x)^p = |x|^p · sgn(x)` for a scalar (±0 at 0 for `p > 0`).

@@ -163,7 +163,7 @@ fn smc_first_sample_by_hand() {
 fn baseline_parameters_are_validated_by_name() {
     let arm = Puma560AkbExplicit::new();
     let name_of = |spec: ControllerSpec| match spec.build::<_, 3>(arm, TS) {
-        Err(ControlError::InvalidParameter { name, .. }) => name,
+        Err(ControlError::InvalidParameter { name, index, .. }) => smc_ftc::ParameterName { name, index }.to_string(),
         Err(ControlError::DimensionMismatch { name, .. }) => name.to_owned(),
         Err(other) => panic!("{other}"),
         Ok(_) => "accepted".to_owned(),

@@ -233,7 +233,9 @@ fn invalid_parameters_are_rejected_by_name() {
     ];
     for (cfg, name) in cases {
         match FonftsmFtc::<_, 3>::new(cfg, Puma560AkbExplicit::new(), TS) {
-            Err(ControlError::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
+            Err(ControlError::InvalidParameter { name: got, index, .. }) => {
+                assert_eq!(smc_ftc::ParameterName { name: got, index }.to_string(), name);
+            }
             Err(other) => panic!("{name}: unexpected error {other}"),
             Ok(_) => panic!("{name}: accepted"),
         }
@@ -241,7 +243,7 @@ fn invalid_parameters_are_rejected_by_name() {
     for ts in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             FonftsmFtc::<_, 3>::new(config(0.1), Puma560AkbExplicit::new(), ts),
-            Err(ControlError::InvalidParameter { ref name, .. }) if name == "ts"
+            Err(ControlError::InvalidParameter { name: "ts", .. })
         ));
     }
     let two_gains = FonftsmConfig {

@@ -510,7 +510,9 @@ impl Scenario {
 /// The key path of a controller error: `controller.<parameter>`.
 fn controller_issue(e: &smc_ftc::ControlError, source: smc_ftc::ControlError) -> Issue {
     let path = match e {
-        smc_ftc::ControlError::InvalidParameter { name, .. } => format!("controller.{name}"),
+        smc_ftc::ControlError::InvalidParameter { name, index, .. } => {
+            format!("controller.{}", smc_ftc::ParameterName { name, index: *index })
+        }
         smc_ftc::ControlError::DimensionMismatch { name, .. } => format!("controller.{name}"),
         smc_ftc::ControlError::Fractional(_) => "controller.backend".to_owned(),
         _ => "controller".to_owned(),

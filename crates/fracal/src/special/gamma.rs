@@ -7,6 +7,9 @@
 //! `x = 20`, and Stirling's formula with the power split in two (no overflow, no exp of a large
 //! logarithm) above.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use core::f64::consts::PI;
 
 /// Euler–Mascheroni constant γ.

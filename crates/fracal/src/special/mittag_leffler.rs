@@ -1,5 +1,8 @@
 //! The two-parameter Mittag-Leffler function, by Garrappa's optimal parabolic contour.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use core::f64::consts::PI;
 
 use num_complex::Complex64;

@@ -7,6 +7,9 @@
 //! D^ν f(t_n) ≈ h^-ν Σ_{k=0}^{n} w_k f(t_{n-k})
 //! ```
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::error::{FracalError, Result};
 use crate::special::{gamma, ln_gamma, stirling_correction};
 

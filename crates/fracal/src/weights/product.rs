@@ -13,6 +13,9 @@
 //! second form, free of cancellation, is used for large lags and for the sum-of-exponentials
 //! history.
 
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::special::gamma;
 
 /// A polynomial `c0 + c1 v + c2 v²` on `v ∈ [a, b]`.

@@ -54,9 +54,7 @@ impl<const N: usize> SerialChain<N> {
             u[j] = axis_column(&ia[j], b.joint);
             d[j] = joint_force(b.joint, &u[j]) + b.armature;
             if d[j].is_nan() || d[j] <= 0.0 {
-                return Err(RobodynError::NotPositiveDefinite {
-                    q: q.iter().copied().collect(),
-                });
+                return Err(RobodynError::NotPositiveDefinite { dof: N });
             }
             uu[j] = tau[j] + b.friction(qd[j]) - joint_force(b.joint, &pa[j]);
             if j > 0 {

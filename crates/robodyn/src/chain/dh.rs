@@ -1,6 +1,12 @@
 //! Denavit–Hartenberg link tables, in the standard (distal) and modified (proximal)
 //! conventions, and their conversion to a [`SerialChain`].
 
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use nalgebra::{Matrix3, Vector3};
 
 use super::{Body, JointType, SerialChain};

@@ -6,6 +6,13 @@
 //! convention and URDF files are all brought to this form, so the algorithms only ever see
 //! an axis-aligned motion subspace `S = e_z`.
 
+use alloc::borrow::ToOwned;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 mod aba;
 mod crba;
 mod dh;

@@ -1,6 +1,9 @@
 //! Physical plausibility of a chain's bodies: what a simulator such as MuJoCo refuses, found
 //! and reported rather than rejected (published parameter sets have such bodies).
 
+use alloc::string::String;
+use alloc::vec::Vec;
+
 use super::SerialChain;
 
 /// A body whose parameters are computable but not physically possible.

@@ -2,6 +2,8 @@
 //! Armstrong–Khatib–Burdick set (modified DH). They are two different arms (REFERENCES.md
 //! §3.1): every model name says which one it is.
 
+use alloc::vec;
+
 use core::f64::consts::FRAC_PI_2;
 
 use crate::chain::{DhConvention, DhLink, DhTable, SerialChain};

@@ -14,6 +14,13 @@
 //! `C(q, q̇)` is the Christoffel matrix of this `M` (the analytic partial derivatives of `M`
 //! below); `C q̇` reproduces AK&B's `b(q, q̇)` vector.
 
+use alloc::borrow::ToOwned;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
+
 use crate::manipulator::{Manipulator, Matrix, Vector, christoffel_coriolis};
 
 /// The inertial and gravitational constants of the AK&B explicit model (kg·m², N·m).

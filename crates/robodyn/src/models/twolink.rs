@@ -1,6 +1,8 @@
 //! Two-link planar arms (joint axes along the base z, motion in the x–y plane, gravity
 //! along −y).
 
+use alloc::vec;
+
 use crate::chain::{DhConvention, DhLink, DhTable, SerialChain};
 use crate::error::Result;
 

@@ -2,7 +2,7 @@
 
 use robodyn::Vector;
 
-use crate::error::{ControlError, Result, positive, positive_entries};
+use crate::error::{Result, invalid, positive, positive_at, positive_entries};
 use crate::gain::Gain;
 use crate::sig::sig_vec;
 
@@ -168,16 +168,10 @@ impl FonftsmConfig {
     /// returns the resolved gains.
     ///
     /// # Errors
-    /// [`ControlError::InvalidParameter`] naming the first bad parameter;
-    /// [`ControlError::DimensionMismatch`] for a per-joint gain of the wrong length.
+    /// [`ControlError::InvalidParameter`](crate::ControlError::InvalidParameter) naming the first bad parameter;
+    /// [`ControlError::DimensionMismatch`](crate::ControlError::DimensionMismatch) for a per-joint gain of the wrong length.
     pub(crate) fn validate<const N: usize>(&self) -> Result<Gains<N>> {
-        let bad = |name: &str, value: f64, reason| {
-            Err(ControlError::InvalidParameter {
-                name: name.to_owned(),
-                value,
-                reason,
-            })
-        };
+        let bad = |name: &'static str, value: f64, reason| invalid(name, None, value, reason);
         if !(self.alpha > 0.0 && self.alpha < 1.0) {
             return bad("alpha", self.alpha, "must be in (0, 1)");
         }
@@ -198,15 +192,12 @@ impl FonftsmConfig {
         positive_entries("k1", &gains.k1)?;
         positive_entries("k2", &gains.k2)?;
         positive_entries("k", &gains.k)?;
-        for (name, g) in ["gamma[0]", "gamma[1]", "gamma[2]"].iter().zip(self.gamma) {
-            positive(*name, g)?;
+        for (i, g) in self.gamma.into_iter().enumerate() {
+            positive_at("gamma", Some(i), g)?;
         }
-        for (name, b) in ["beta_init[0]", "beta_init[1]", "beta_init[2]"]
-            .iter()
-            .zip(self.beta_init)
-        {
+        for (i, b) in self.beta_init.into_iter().enumerate() {
             if !(b.is_finite() && b >= 0.0) {
-                return bad(name, b, "must be finite and >= 0");
+                return invalid("beta_init", Some(i), b, "must be finite and >= 0");
             }
         }
         match self.adaptation {

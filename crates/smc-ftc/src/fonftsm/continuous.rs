@@ -1,6 +1,9 @@
 //! FONFTSM-FTC in continuous time: the law (14), (18)–(23) evaluated inside the closed
 //! loop's ODE, its fractional operators and adaptive estimates as states.
 
+use alloc::format;
+use alloc::string::String;
+
 use fracal::{ContinuousOperator, Operation};
 use robodyn::{Manipulator, Vector};
 

@@ -1,5 +1,8 @@
 //! The control law (18)–(20) with the surface (14) and the adaptive laws (21)–(23).
 
+use alloc::format;
+use alloc::string::String;
+
 use fracal::{Operation, Operator, OperatorSpec, StreamingOperator};
 use robodyn::{Manipulator, Vector};
 
