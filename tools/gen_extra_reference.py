@@ -2,7 +2,7 @@
 """Extra reference values for fracal's tests, computed with mpmath at 50 digits.
 
 Run `python3 tools/gen_extra_reference.py` (needs `pip install mpmath`) to regenerate
-`reference/extra/*.json`. The tests only read the JSON; mpmath is not needed to run them.
+`crates/fracal/tests/data/special.json`. The tests only read the JSON; mpmath is not needed to run them.
 """
 import json
 import os
@@ -10,7 +10,7 @@ import os
 import mpmath as mp
 
 mp.mp.dps = 50
-out = os.path.join(os.path.dirname(__file__), "..", "reference", "extra")
+out = os.path.join(os.path.dirname(__file__), "..", "crates", "fracal", "tests", "data")
 os.makedirs(out, exist_ok=True)
 
 xs = [-4.5, -3.3, -2.5, -1.75, -1.25, -0.9, -0.5, -0.1, 1e-3, 0.01, 0.05, 0.2, 0.45, 0.55,

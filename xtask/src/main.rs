@@ -9,18 +9,21 @@
 //!   operation measured in one run; `--json` prints one object per line.
 //! * `cargo xtask regress [ARGS…]`: the latest reproduce run's `metrics.json` against
 //!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
+//! * `cargo xtask package [--allow-dirty]`: every library crate packaged, its tests run from the
+//!   unpacked archive, and `cargo publish --dry-run` for the workspace (`package.rs`).
 //!
 //! `cargo test -p xtask` runs the tidy checks (`tidy.rs`): layering, module docs, and the
 //! paper-to-code map of `docs/architecture.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod package;
 #[cfg(test)]
 mod tidy;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask package [--allow-dirty]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -70,6 +73,7 @@ fn main() -> ExitCode {
         Some("reproduce") => reproduce(&args[1..]),
         Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
         Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
+        Some("package") => package::package(&workspace_root(), &args[1..]),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;

@@ -31,6 +31,7 @@
 //! assert!(run.result.metrics.rmse.iter().all(|&e| e < 1e-2));
 //! # Ok::<(), bench_sims::SimError>(())
 //! ```
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod bench;
 pub mod continuous;
@@ -54,6 +55,12 @@ pub mod trace;
 pub mod tuning;
 
 pub use error::{PlantError, Result, SimError};
+
+/// The layers below, re-exported so that a user of the harness needs no matching versions of
+/// their own (the controllers re-export `fracal`, `robodyn` and `nalgebra`).
+pub use faults;
+pub use serde_json;
+pub use smc_ftc;
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -119,10 +119,10 @@ impl<W: Write> CsvTrace<W> {
     }
 
     fn emit(&mut self, line: &str) {
-        if self.error.is_none() {
-            if let Err(e) = writeln!(self.out, "{line}") {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && let Err(e) = writeln!(self.out, "{line}")
+        {
+            self.error = Some(e);
         }
     }
 
@@ -141,7 +141,7 @@ impl<W: Write> CsvTrace<W> {
 
 impl<W: Write, const N: usize> Observer<N> for CsvTrace<W> {
     fn sample(&mut self, s: &Sample<'_, N>) {
-        if s.k % self.stride != 0 {
+        if !s.k.is_multiple_of(self.stride) {
             return;
         }
         if !self.header_written {

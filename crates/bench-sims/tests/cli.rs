@@ -308,20 +308,6 @@ fn scenario_files_run_and_write_their_outputs() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The shipped §6.4 scenario runs on its own.
-#[test]
-fn the_shipped_fault_scenario_runs() {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/faults.toml");
-    let o = ftc(&["run", file, "--set", "simulation.horizon=0.1"], "");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let metrics: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(
-        metrics["diverged"],
-        Value::Bool(true),
-        "the paper's setting diverges at 1 kHz"
-    );
-}
-
 #[test]
 fn bad_arguments_give_one_line_errors() {
     let cases: Vec<(Vec<&str>, &str)> = vec![

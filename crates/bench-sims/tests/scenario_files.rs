@@ -1,5 +1,9 @@
 //! Scenario files: the shipped ones are the paper's experiments, and every kind of bad file
 //! is a located, typed error (unknown key, wrong type, missing field, out-of-range value).
+//!
+//! A repository test: it reads `scenarios/paper/`, `docs/scenarios.md` and
+//! `reference/regression.json` of the repository, so it is left out of the published package
+//! (`exclude` in Cargo.toml) and runs with `cargo test --workspace`.
 
 use std::path::{Path, PathBuf};
 
@@ -328,4 +332,25 @@ fn docs_scenarios_md_examples_parse() {
             .run(Default::default())
             .unwrap_or_else(|e| panic!("block {i}: {e}"));
     }
+}
+
+/// The shipped §6.4 scenario runs on its own, through the command line.
+#[test]
+fn the_shipped_fault_scenario_runs() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ftc"))
+        .args([
+            "run",
+            shipped("faults.toml").to_str().unwrap(),
+            "--set",
+            "simulation.horizon=0.1",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let metrics: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        metrics["diverged"],
+        serde_json::Value::Bool(true),
+        "the paper's setting diverges at 1 kHz"
+    );
 }

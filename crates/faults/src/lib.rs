@@ -46,6 +46,7 @@
 //! # Ok::<(), faults::FaultError>(())
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 extern crate alloc;
 

@@ -49,6 +49,7 @@
 //! * `serde` (off by default, needs `std`): `Serialize`/`Deserialize` for [`Operation`],
 //!   [`Method`], [`Backend`] and [`Representation`].
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 extern crate alloc;
 
@@ -72,6 +73,11 @@ pub use spec::{Backend, Method, Operator, OperatorSpec, SoeQuadrature};
 pub use special::{gamma, ln_gamma, mittag_leffler, mittag_leffler_real};
 pub use stream::FractionalStream;
 pub use weights::{gl_weight, gl_weights};
+
+/// The complex-number crate of [`mittag_leffler`]'s argument and value, re-exported so that a
+/// user needs no matching version of their own.
+pub use num_complex;
+pub use num_complex::Complex64;
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

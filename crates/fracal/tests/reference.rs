@@ -1,5 +1,5 @@
-//! `fracal` against the 50-digit values of `reference/fractional_truth.json` (and the extra
-//! mpmath table `reference/extra/special.json`).
+//! `fracal` against the 50-digit values of `tests/data/fractional_truth.json` (and the extra
+//! mpmath table `tests/data/special.json`).
 
 mod common;
 
@@ -173,7 +173,7 @@ fn quadratic_rule_reaches_1e_8_at_1_khz() {
 
 #[test]
 fn gl_weights_match_reference() {
-    for (file, tol) in [("fractional_truth.json", 1e-13), ("extra/special.json", 1e-13)] {
+    for (file, tol) in [("fractional_truth.json", 1e-13), ("special.json", 1e-13)] {
         let truth = reference(file);
         let cases = truth["gl_weights"].as_array().unwrap();
         assert!(!cases.is_empty());
@@ -201,7 +201,7 @@ fn gl_weights_match_reference() {
 
 #[test]
 fn gamma_and_ln_gamma_to_1e_15() {
-    for file in ["fractional_truth.json", "extra/special.json"] {
+    for file in ["fractional_truth.json", "special.json"] {
         let truth = reference(file);
         for case in truth["gamma"].as_array().unwrap() {
             let x = case["x"].as_f64().unwrap();

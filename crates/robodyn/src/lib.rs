@@ -40,6 +40,7 @@
 //! * `serde` (off by default, needs `std`): serde for the catalog's adjustments.
 
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 extern crate alloc;
 
@@ -55,6 +56,10 @@ pub mod urdf;
 
 pub use error::{Result, RobodynError};
 pub use manipulator::{Manipulator, Matrix, Vector, check_finite, christoffel_coriolis, solve_spd};
+
+/// The linear-algebra crate of [`Vector`], [`Matrix`] and the spatial types, re-exported so that a
+/// user needs no matching version of their own.
+pub use nalgebra;
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

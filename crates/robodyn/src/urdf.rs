@@ -155,16 +155,16 @@ fn check_joint(model: &str, j: &urdf_rs::Joint) -> Result<()> {
     if movable(j) && !finite(&[j.limit.lower, j.limit.upper]) {
         return Err(invalid(model, format!("joint `{}`: non-finite limit", j.name)));
     }
-    if let Some(d) = &j.dynamics {
-        if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
-            return Err(invalid(
-                model,
-                format!(
-                    "joint `{}`: dynamics damping {} and friction {} must be finite and >= 0",
-                    j.name, d.damping, d.friction
-                ),
-            ));
-        }
+    if let Some(d) = &j.dynamics
+        && !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0)
+    {
+        return Err(invalid(
+            model,
+            format!(
+                "joint `{}`: dynamics damping {} and friction {} must be finite and >= 0",
+                j.name, d.damping, d.friction
+            ),
+        ));
     }
     Ok(())
 }

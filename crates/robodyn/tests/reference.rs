@@ -1,4 +1,4 @@
-//! Every field of every case of `reference/manipulators.json`, every model and variant.
+//! Every field of every case of `tests/data/manipulators.json`, every model and variant.
 
 use robodyn::chain::SerialChain;
 use robodyn::models::{puma560, twolink};
@@ -6,7 +6,7 @@ use robodyn::{Manipulator, Matrix, Vector};
 use serde_json::Value;
 
 fn reference() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/manipulators.json");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/manipulators.json");
     serde_json::from_str(&std::fs::read_to_string(path).expect("reference file")).expect("valid JSON")
 }
 

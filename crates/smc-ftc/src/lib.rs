@@ -53,6 +53,7 @@
 //!   [`ControllerSpec`] and every configuration type (unknown fields are rejected).
 
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 extern crate alloc;
 
@@ -79,7 +80,8 @@ pub use spec::{AnyContinuousController, AnyController, ControllerSpec};
 pub use fracal;
 pub use fracal::{Backend as FractionalBackend, Method as FractionalMethod};
 pub use robodyn;
-pub use robodyn::{Manipulator, Vector};
+pub use robodyn::nalgebra;
+pub use robodyn::{Manipulator, Matrix, Vector};
 
 /// The README examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -75,10 +75,10 @@ fn runs_except(records: &[ExperimentRecord], skip: ExperimentKind) -> impl Itera
 fn distinct<'a>(runs: impl Iterator<Item = &'a RunRecord>, f: impl Fn(&Scenario) -> Option<String>) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for r in runs {
-        if let Some(v) = f(r.scenario()) {
-            if !out.contains(&v) {
-                out.push(v);
-            }
+        if let Some(v) = f(r.scenario())
+            && !out.contains(&v)
+        {
+            out.push(v);
         }
     }
     out

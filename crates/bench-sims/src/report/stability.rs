@@ -392,10 +392,10 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
         .collect();
     let mut kinds: Vec<String> = Vec::new();
     for r in &continuous {
-        if let Some(k) = representation(r) {
-            if !kinds.contains(&k) {
-                kinds.push(k);
-            }
+        if let Some(k) = representation(r)
+            && !kinds.contains(&k)
+        {
+            kinds.push(k);
         }
     }
     let alpha_of = |r: &RunRecord| match &r.scenario().controller {

@@ -363,13 +363,13 @@ impl Scenario {
         }
         let parts = match self.simulation.control_loop {
             ControlLoop::Sampled => {
-                if let Some(capacity) = self.controller.backend().and_then(|b| b.capacity()) {
-                    if (capacity as u64) < samples {
-                        return Err(scenario_issue(
-                            "controller.backend.capacity",
-                            format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
-                        ));
-                    }
+                if let Some(capacity) = self.controller.backend().and_then(|b| b.capacity())
+                    && (capacity as u64) < samples
+                {
+                    return Err(scenario_issue(
+                        "controller.backend.capacity",
+                        format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
+                    ));
                 }
                 LoopParts::Sampled {
                     integrator: self

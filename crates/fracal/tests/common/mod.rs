@@ -4,9 +4,9 @@
 use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 use serde_json::Value;
 
-/// Loads a reference file from the repository's `reference/` directory.
+/// Loads a reference file from the crate's `tests/data/` directory (shipped in the package).
 pub fn reference(name: &str) -> Value {
-    let path = format!("{}/../../reference/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     serde_json::from_str(&text).expect("reference file is valid JSON")
 }

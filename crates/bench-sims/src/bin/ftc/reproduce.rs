@@ -49,13 +49,13 @@ pub fn run(args: &Args) -> Outcome {
     let start = Instant::now();
     check_output_dir(&args.out).map_err(|e| e.to_string())?;
     let mut overrides = Vec::new();
-    if let Some(b) = &args.backend {
-        if b == "full" {
-            overrides.push(Override::set(
-                "controller.backend",
-                serde_json::json!({"kind": "full", "capacity": FULL_CAPACITY}),
-            ));
-        }
+    if let Some(b) = &args.backend
+        && b == "full"
+    {
+        overrides.push(Override::set(
+            "controller.backend",
+            serde_json::json!({"kind": "full", "capacity": FULL_CAPACITY}),
+        ));
     }
     if let Some(m) = &args.model {
         match robodyn::catalog::model(m) {

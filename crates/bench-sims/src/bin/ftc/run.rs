@@ -44,12 +44,12 @@ fn figure(title: &str, envelope: &Envelope, what: Quantity) -> Figure {
             if let Some(s) = envelope.series(signal, j) {
                 series.push(Series::line(format!("joint {}", j + 1), s.t.clone(), s.y.clone()));
             }
-            if what == Quantity::Tracking {
-                if let Some(r) = envelope.series(Signal::QRef, j) {
-                    let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone());
-                    reference.dashed = true;
-                    series.push(reference);
-                }
+            if what == Quantity::Tracking
+                && let Some(r) = envelope.series(Signal::QRef, j)
+            {
+                let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone());
+                reference.dashed = true;
+                series.push(reference);
             }
             Panel {
                 y_label: format!("joint {}: {unit}", j + 1),

@@ -1,0 +1,134 @@
+//! `cargo xtask package`: the library crates as crates.io would receive them.
+//!
+//! 1. `cargo package --workspace` packages and verifies every published crate (a crate that
+//!    depends on an unpublished sibling is built against the packaged sibling);
+//! 2. each `.crate` archive is unpacked into `target/packaged/`, a workspace of its own that
+//!    points crates.io's `fracal`, `robodyn`, … at the unpacked copies (`[patch.crates-io]`)
+//!    and keeps the repository's `Cargo.lock`, and `cargo test --workspace` runs there: the
+//!    tests see only what the archives hold (their reference data included);
+//! 3. `cargo publish --dry-run --workspace` checks what an upload would check.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::Command;
+
+/// The crates that publish, in dependency order (xtask does not).
+const CRATES: [&str; 5] = ["faults", "fracal", "robodyn", "smc-ftc", "bench-sims"];
+
+fn run(cmd: &mut Command) -> Result<(), String> {
+    let shown = format!("{cmd:?}");
+    let status = cmd.status().map_err(|e| format!("could not start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed ({status})"))
+    }
+}
+
+/// The workspace manifest of the unpacked crates.
+fn manifest(version: &str) -> String {
+    let mut s = String::from(
+        "# Written by `cargo xtask package`: the unpacked crates as a workspace.\n[workspace]\nresolver = \"3\"\nmembers = [",
+    );
+    for c in CRATES {
+        let _ = write!(s, "\"{c}-{version}\", ");
+    }
+    s.push_str("]\n\n[patch.crates-io]\n");
+    for c in CRATES {
+        let _ = writeln!(s, "{c} = {{ path = \"{c}-{version}\" }}");
+    }
+    // The same test-profile optimisation as the repository's workspace.
+    for c in CRATES {
+        let _ = writeln!(s, "\n[profile.test.package.{c}]\nopt-level = 3");
+    }
+    s
+}
+
+/// The workspace version (`[workspace.package] version`) of the root manifest.
+fn workspace_version(root: &Path) -> Result<String, String> {
+    let text = std::fs::read_to_string(root.join("Cargo.toml")).map_err(|e| format!("Cargo.toml: {e}"))?;
+    let mut in_package = false;
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            in_package = line == "[workspace.package]";
+        } else if in_package && let Some(v) = line.strip_prefix("version") {
+            let v = v.trim_start().trim_start_matches('=').trim().trim_matches('"');
+            return Ok(v.to_owned());
+        }
+    }
+    Err("no `version` in `[workspace.package]` of Cargo.toml".to_owned())
+}
+
+pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
+    let allow_dirty = args.iter().any(|a| a == "--allow-dirty");
+    if let Some(other) = args.iter().find(|a| *a != "--allow-dirty") {
+        return Err(format!(
+            "unknown argument `{other}` (usage: cargo xtask package [--allow-dirty])"
+        ));
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let version = workspace_version(root)?;
+    let dirty: &[&str] = if allow_dirty { &["--allow-dirty"] } else { &[] };
+
+    println!("== cargo package --workspace");
+    run(Command::new(&cargo)
+        .current_dir(root)
+        .args(["package", "--workspace", "--exclude", "xtask", "--locked"])
+        .args(dirty))?;
+
+    let packaged = root.join("target").join("packaged");
+    if packaged.exists() {
+        std::fs::remove_dir_all(&packaged).map_err(|e| format!("{}: {e}", packaged.display()))?;
+    }
+    std::fs::create_dir_all(&packaged).map_err(|e| format!("{}: {e}", packaged.display()))?;
+    for c in CRATES {
+        let archive = root.join("target").join("package").join(format!("{c}-{version}.crate"));
+        run(Command::new("tar").arg("-xzf").arg(&archive).arg("-C").arg(&packaged))?;
+    }
+    std::fs::write(packaged.join("Cargo.toml"), manifest(&version))
+        .map_err(|e| format!("{}: {e}", packaged.display()))?;
+    std::fs::copy(root.join("Cargo.lock"), packaged.join("Cargo.lock")).map_err(|e| format!("Cargo.lock: {e}"))?;
+
+    println!(
+        "== cargo test --workspace in {} (the unpacked archives)",
+        packaged.display()
+    );
+    // The repository's target directory: the dependencies are not built twice.
+    run(Command::new(&cargo)
+        .current_dir(&packaged)
+        .env("CARGO_TARGET_DIR", root.join("target"))
+        .args(["test", "--workspace"]))?;
+
+    println!("== cargo publish --dry-run --workspace");
+    run(Command::new(&cargo)
+        .current_dir(root)
+        .args(["publish", "--dry-run", "--workspace", "--exclude", "xtask", "--locked"])
+        .args(dirty))?;
+    println!("package: every crate packaged, its tests passed from the archive, publish dry run clean");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_manifest_patches_every_crate_to_its_unpacked_copy() {
+        let m = manifest("1.2.3");
+        for c in CRATES {
+            assert!(m.contains(&format!("\"{c}-1.2.3\", ")), "{m}");
+            assert!(m.contains(&format!("{c} = {{ path = \"{c}-1.2.3\" }}")), "{m}");
+        }
+    }
+
+    #[test]
+    fn the_workspace_version_is_read_from_the_root_manifest() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let v = workspace_version(root).unwrap();
+        assert!(
+            v.split('.').count() == 3 && v.split('.').all(|p| p.parse::<u32>().is_ok()),
+            "{v}"
+        );
+    }
+}
