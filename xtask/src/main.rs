@@ -11,11 +11,14 @@
 //!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
 //! * `cargo xtask package [--allow-dirty]`: every library crate packaged, its tests run from the
 //!   unpacked archive, and `cargo publish --dry-run` for the workspace (`package.rs`).
+//! * `cargo xtask ffi-check`: a C program steps the controller through the C ABI against the
+//!   Rust run and checks every torque bit for bit (`ffi_check.rs`).
 //!
 //! `cargo test -p xtask` runs the tidy checks (`tidy.rs`): layering, module docs, and the
 //! paper-to-code map of `docs/architecture.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod ffi_check;
 mod package;
 #[cfg(test)]
 mod tidy;
@@ -23,7 +26,7 @@ mod tidy;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask package [--allow-dirty]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -33,7 +36,7 @@ fn workspace_root() -> PathBuf {
 }
 
 /// `cargo run --release -p bench-sims --bin ftc -- <args>` from the workspace root.
-fn run_ftc(args: &[String]) -> Result<(), String> {
+pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let status = Command::new(cargo)
         .current_dir(workspace_root())
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
         Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
         Some("package") => package::package(&workspace_root(), &args[1..]),
+        Some("ffi-check") => ffi_check::ffi_check(&workspace_root(), &args[1..]),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;

@@ -13,9 +13,9 @@ use std::path::Path;
 use std::process::Command;
 
 /// The crates that publish, in dependency order (xtask does not).
-const CRATES: [&str; 5] = ["faults", "fracal", "robodyn", "smc-ftc", "bench-sims"];
+const CRATES: [&str; 6] = ["faults", "fracal", "robodyn", "smc-ftc", "bench-sims", "smc-ftc-ffi"];
 
-fn run(cmd: &mut Command) -> Result<(), String> {
+pub(crate) fn run(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     let status = cmd.status().map_err(|e| format!("could not start {shown}: {e}"))?;
     if status.success() {

@@ -2,7 +2,7 @@
 //! the architecture honest and that the compiler does not check.
 //!
 //! * **Layers only point down**: fracal, robodyn and faults depend on no project crate;
-//!   smc-ftc only on layer 0; bench-sims on layers 0–1; xtask on none (normal, dev and build
+//!   smc-ftc only on layer 0; bench-sims and smc-ftc-ffi on layers 0–1; xtask on none (normal, dev and build
 //!   dependencies alike).
 //! * **Every module has a `//!` doc**: every `.rs` file under `crates/*/src`, `crates/*/tests`
 //!   and `xtask/src` starts with one.
@@ -23,12 +23,13 @@ fn read(path: &Path) -> String {
 }
 
 /// The layer of each project crate (a crate may depend only on lower layers).
-const LAYERS: [(&str, u32); 6] = [
+const LAYERS: [(&str, u32); 7] = [
     ("fracal", 0),
     ("robodyn", 0),
     ("faults", 0),
     ("smc-ftc", 1),
     ("bench-sims", 2),
+    ("smc-ftc-ffi", 2),
     ("xtask", 3),
 ];
 

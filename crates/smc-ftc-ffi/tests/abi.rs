@@ -1,0 +1,370 @@
+//! The C ABI as C calls it: the same bits as the Rust controller, every misuse a status code
+//! with a message, no allocation in a step.
+
+// Calls the `extern "C"` functions and counts allocations (a forwarding global allocator).
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::{CStr, CString};
+use std::ptr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use robodyn::catalog::{self, Adjustments, AnyModel};
+use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
+use smc_ftc::reference::{PaperTrajectory3, Trajectory};
+use smc_ftc::{Controller, Vector};
+use smc_ftc_ffi::*;
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+const PUMA: &CStr = c"puma560-akb-explicit";
+
+fn last_error() -> String {
+    // SAFETY: never null, NUL-terminated.
+    unsafe { CStr::from_ptr(ftc_last_error()) }.to_str().unwrap().to_owned()
+}
+
+fn paper_config(alpha: f64) -> FtcFonftsmConfig {
+    let mut c = std::mem::MaybeUninit::<FtcFonftsmConfig>::uninit();
+    // SAFETY: a valid out pointer.
+    assert_eq!(
+        unsafe { ftc_fonftsm_config_paper(alpha, c.as_mut_ptr()) },
+        FtcStatus::Ok
+    );
+    // SAFETY: written by the call.
+    unsafe { c.assume_init() }
+}
+
+fn from_config(cfg: &FtcFonftsmConfig, model: &CStr, ts: f64) -> Result<*mut FtcController, (FtcStatus, String)> {
+    let mut c = ptr::null_mut();
+    // SAFETY: valid pointers.
+    match unsafe { ftc_controller_new_fonftsm(cfg, model.as_ptr(), ts, &mut c) } {
+        FtcStatus::Ok => Ok(c),
+        s => {
+            assert!(c.is_null(), "a failed constructor leaves *out null");
+            Err((s, last_error()))
+        }
+    }
+}
+
+fn from_toml(text: &str, model: &CStr, ts: f64) -> Result<*mut FtcController, (FtcStatus, String)> {
+    let text = CString::new(text).unwrap();
+    let mut c = ptr::null_mut();
+    // SAFETY: valid pointers.
+    match unsafe { ftc_controller_new_toml(text.as_ptr(), model.as_ptr(), ts, &mut c) } {
+        FtcStatus::Ok => Ok(c),
+        s => {
+            assert!(c.is_null());
+            Err((s, last_error()))
+        }
+    }
+}
+
+/// The synthetic measured motion of the allocation tests: the reference plus a wobble.
+fn measured(t: f64) -> ([f64; 3], [f64; 3], smc_ftc::reference::ReferenceSample<3>) {
+    let r = PaperTrajectory3::default().sample(t);
+    let w = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
+    let q = r.q + w;
+    let qd = r.qd + w;
+    ([q[0], q[1], q[2]], [qd[0], qd[1], qd[2]], r)
+}
+
+fn step(
+    c: *mut FtcController,
+    k: u64,
+    q: &[f64],
+    qd: &[f64],
+    r: &smc_ftc::reference::ReferenceSample<3>,
+) -> Result<[f64; 3], FtcStatus> {
+    let mut tau = [f64::NAN; 3];
+    // SAFETY: arrays of 3.
+    let s = unsafe {
+        ftc_controller_step(
+            c,
+            k,
+            3,
+            q.as_ptr(),
+            qd.as_ptr(),
+            r.q.as_ptr(),
+            r.qd.as_ptr(),
+            r.qdd.as_ptr(),
+            tau.as_mut_ptr(),
+        )
+    };
+    if s == FtcStatus::Ok { Ok(tau) } else { Err(s) }
+}
+
+const SECTION_6_2: &str = r#"
+law = "fonftsm_ftc"
+alpha = 0.1
+k1 = 1800.0
+k2 = 200.0
+phi = 1.5
+r = 1.05
+k = 10.0
+mu = 0.9
+gamma = [5.0, 5.0, 5.0]
+beta_init = [1.0, 1.0, 1.0]
+"#;
+
+#[test]
+fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
+    let ts = 1e-3;
+    let AnyModel::Dof3(model) = catalog::build("puma560-akb-explicit", &Adjustments::default()).unwrap() else {
+        panic!("a 3-joint model")
+    };
+    let mut rust = FonftsmFtc::new(FonftsmConfig::paper_section_6_2(0.1), model, ts).unwrap();
+    let by_struct = from_config(&paper_config(0.1), PUMA, ts).unwrap();
+    let by_toml = from_toml(SECTION_6_2, PUMA, ts).unwrap();
+    let scenario = format!("name = \"x\"\n[model]\nname = \"ignored\"\n[controller]\n{SECTION_6_2}");
+    let by_scenario = from_toml(&scenario, PUMA, ts).unwrap();
+    // SAFETY: live handle.
+    assert_eq!(unsafe { ftc_controller_dof(by_struct) }, 3);
+    let mut allocations = 0;
+    for k in 0..1000u64 {
+        let t = k as f64 * ts;
+        let (q, qd, r) = measured(t);
+        let want = rust
+            .control(k, &Vector::<3>::from(q), &Vector::<3>::from(qd), &r)
+            .unwrap();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let got = [
+            step(by_struct, k, &q, &qd, &r).unwrap(),
+            step(by_toml, k, &q, &qd, &r).unwrap(),
+            step(by_scenario, k, &q, &qd, &r).unwrap(),
+        ];
+        allocations += ALLOCATIONS.load(Ordering::Relaxed) - before;
+        for g in got {
+            for j in 0..3 {
+                assert_eq!(g[j].to_bits(), want[j].to_bits(), "k = {k}, joint {j}");
+            }
+        }
+    }
+    assert_eq!(allocations, 0, "allocations in 3000 ABI steps");
+    for c in [by_struct, by_toml, by_scenario] {
+        // SAFETY: live handles, freed once.
+        unsafe { ftc_controller_free(c) };
+    }
+}
+
+#[test]
+fn every_joint_count_and_law_builds() {
+    for (model, dof) in [(c"twolink-feng2002", 2usize), (PUMA, 3), (c"puma560-rtb-6dof", 6)] {
+        let c = from_config(&paper_config(0.3), model, 1e-3).unwrap_or_else(|e| panic!("{model:?}: {e:?}"));
+        // SAFETY: live handle.
+        assert_eq!(unsafe { ftc_controller_dof(c) }, dof);
+        let zeros = [0.0; 6];
+        let mut tau = [f64::NAN; 6];
+        // SAFETY: arrays of 6 ≥ dof.
+        let s = unsafe {
+            ftc_controller_step(
+                c,
+                0,
+                dof,
+                zeros.as_ptr(),
+                zeros.as_ptr(),
+                zeros.as_ptr(),
+                zeros.as_ptr(),
+                zeros.as_ptr(),
+                tau.as_mut_ptr(),
+            )
+        };
+        assert_eq!(s, FtcStatus::Ok, "{}", last_error());
+        assert!(tau[..dof].iter().all(|x| x.is_finite()));
+        assert!(tau[dof..].iter().all(|x| x.is_nan()), "writes only n entries");
+        // SAFETY: live handle, freed once.
+        unsafe { ftc_controller_free(c) };
+    }
+    for law in [
+        "law = \"computed_torque\"\nkp = 100.0\nkd = 20.0",
+        "law = \"smc_boundary_layer\"\nlambda = 10.0\nk = 50.0\nboundary = 0.05",
+    ] {
+        match from_toml(law, PUMA, 1e-3) {
+            Ok(c) => unsafe { ftc_controller_free(c) },
+            Err((s, m)) => panic!("{law}: {s:?} {m}"),
+        }
+    }
+}
+
+#[test]
+fn misuse_is_a_status_with_a_message() {
+    let cfg = paper_config(0.1);
+    // Null pointers.
+    let mut out = ptr::null_mut();
+    // SAFETY: null arguments are part of the contract.
+    assert_eq!(
+        unsafe { ftc_controller_new_fonftsm(ptr::null(), PUMA.as_ptr(), 1e-3, &mut out) },
+        FtcStatus::NullPointer
+    );
+    assert!(last_error().contains("config"), "{}", last_error());
+    assert_eq!(
+        unsafe { ftc_controller_new_fonftsm(&cfg, PUMA.as_ptr(), 1e-3, ptr::null_mut()) },
+        FtcStatus::NullPointer
+    );
+    assert_eq!(
+        unsafe { ftc_fonftsm_config_paper(0.1, ptr::null_mut()) },
+        FtcStatus::NullPointer
+    );
+    // Unknown model, bad code, bad value.
+    assert_eq!(from_config(&cfg, c"nope", 1e-3).unwrap_err().0, FtcStatus::UnknownModel);
+    let mut bad = cfg;
+    bad.surface = 7;
+    let (s, m) = from_config(&bad, PUMA, 1e-3).unwrap_err();
+    assert_eq!(s, FtcStatus::InvalidArgument);
+    assert!(m.contains("surface") && m.contains('7'), "{m}");
+    let mut bad = cfg;
+    bad.k1[1] = -1.0;
+    let (s, m) = from_config(&bad, PUMA, 1e-3).unwrap_err();
+    assert_eq!(s, FtcStatus::InvalidConfig);
+    assert!(m.contains("k1[1]"), "{m}");
+    let mut bad = cfg;
+    bad.alpha = f64::NAN;
+    assert_eq!(from_config(&bad, PUMA, 1e-3).unwrap_err().0, FtcStatus::InvalidConfig);
+    assert_eq!(from_config(&cfg, PUMA, -1.0).unwrap_err().0, FtcStatus::InvalidConfig);
+    // TOML: a located parse error, an unknown key, a wrong joint count.
+    let (s, m) = from_toml("law = \"fonftsm_ftc\"\nalpha = ", PUMA, 1e-3).unwrap_err();
+    assert_eq!(s, FtcStatus::Parse);
+    assert!(m.contains("line 2"), "{m}");
+    let (s, m) = from_toml(&format!("{SECTION_6_2}\nalhpa = 0.2"), PUMA, 1e-3).unwrap_err();
+    assert_eq!(s, FtcStatus::Parse);
+    assert!(m.contains("alhpa"), "{m}");
+    let (s, m) = from_toml(&SECTION_6_2.replace("k1 = 1800.0", "k1 = [1.0, 2.0]"), PUMA, 1e-3).unwrap_err();
+    assert_eq!(s, FtcStatus::InvalidConfig);
+    assert!(m.contains("k1"), "{m}");
+    let not_utf8 = [0xffu8, 0xfe, 0];
+    let mut out = ptr::null_mut();
+    // SAFETY: a NUL-terminated byte string.
+    let s = unsafe { ftc_controller_new_toml(not_utf8.as_ptr().cast(), PUMA.as_ptr(), 1e-3, &mut out) };
+    assert_eq!(s, FtcStatus::InvalidArgument);
+
+    // Steps: wrong length, out of order, non-finite input — each leaves the controller as it was.
+    let c = from_config(&cfg, PUMA, 1e-3).unwrap();
+    let twin = from_config(&cfg, PUMA, 1e-3).unwrap();
+    let (q, qd, r) = measured(0.0);
+    let mut tau = [0.0; 3];
+    // SAFETY: arrays of 3; n is wrong on purpose.
+    let s = unsafe {
+        ftc_controller_step(
+            c,
+            0,
+            2,
+            q.as_ptr(),
+            qd.as_ptr(),
+            r.q.as_ptr(),
+            r.qd.as_ptr(),
+            r.qdd.as_ptr(),
+            tau.as_mut_ptr(),
+        )
+    };
+    assert_eq!(s, FtcStatus::InvalidArgument);
+    assert!(last_error().contains("3 joints"), "{}", last_error());
+    let s = unsafe {
+        ftc_controller_step(
+            c,
+            0,
+            3,
+            ptr::null(),
+            qd.as_ptr(),
+            r.q.as_ptr(),
+            r.qd.as_ptr(),
+            r.qdd.as_ptr(),
+            tau.as_mut_ptr(),
+        )
+    };
+    assert_eq!(s, FtcStatus::NullPointer);
+    assert_eq!(step(c, 5, &q, &qd, &r), Err(FtcStatus::SampleOutOfOrder));
+    assert_eq!(step(c, 0, &[f64::NAN, 0.0, 0.0], &qd, &r), Err(FtcStatus::Diverged));
+    assert!(last_error().contains("non-finite"), "{}", last_error());
+    assert_eq!(
+        step(c, 0, &[1e300, 0.0, 0.0], &[1e300; 3], &r),
+        Err(FtcStatus::Diverged)
+    );
+    for k in 0..50u64 {
+        let (q, qd, r) = measured(k as f64 * 1e-3);
+        let a = step(c, k, &q, &qd, &r).unwrap();
+        let b = step(twin, k, &q, &qd, &r).unwrap();
+        assert_eq!(
+            a.map(f64::to_bits),
+            b.map(f64::to_bits),
+            "k = {k}: failed steps left no trace"
+        );
+    }
+    // Reset starts again at sample 0, with the same bits.
+    // SAFETY: live handle.
+    assert_eq!(unsafe { ftc_controller_reset(c) }, FtcStatus::Ok);
+    assert_eq!(unsafe { ftc_controller_reset(twin) }, FtcStatus::Ok);
+    assert_eq!(
+        step(c, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits)),
+        step(twin, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits))
+    );
+    // SAFETY: live handles, freed once; null is ignored.
+    unsafe {
+        ftc_controller_free(c);
+        ftc_controller_free(twin);
+        ftc_controller_free(ptr::null_mut());
+        assert_eq!(ftc_controller_dof(ptr::null()), 0);
+        assert_eq!(ftc_controller_reset(ptr::null_mut()), FtcStatus::NullPointer);
+    }
+}
+
+#[test]
+fn status_names_match_their_codes() {
+    let all = [
+        (FtcStatus::Ok, "OK"),
+        (FtcStatus::NullPointer, "NULL_POINTER"),
+        (FtcStatus::InvalidArgument, "INVALID_ARGUMENT"),
+        (FtcStatus::InvalidConfig, "INVALID_CONFIG"),
+        (FtcStatus::UnknownModel, "UNKNOWN_MODEL"),
+        (FtcStatus::Parse, "PARSE"),
+        (FtcStatus::SampleOutOfOrder, "SAMPLE_OUT_OF_ORDER"),
+        (FtcStatus::Diverged, "DIVERGED"),
+        (FtcStatus::StepFailed, "STEP_FAILED"),
+        (FtcStatus::Poisoned, "POISONED"),
+        (FtcStatus::Panic, "PANIC"),
+    ];
+    for (s, name) in all {
+        // SAFETY: static strings.
+        let got = unsafe { CStr::from_ptr(ftc_status_name(s as i32)) }.to_str().unwrap();
+        assert_eq!(got, format!("FTC_STATUS_{name}"));
+    }
+    for bad in [-1, 11, i32::MAX] {
+        let got = unsafe { CStr::from_ptr(ftc_status_name(bad)) }.to_str().unwrap();
+        assert_eq!(got, "FTC_STATUS_UNKNOWN");
+    }
+    let v = unsafe { CStr::from_ptr(ftc_version()) }.to_str().unwrap();
+    assert_eq!(v, env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn the_reference_is_the_rust_trajectory() {
+    let (mut q, mut qd, mut qdd) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+    for t in [0.0, 0.123, 7.5, 1e4] {
+        // SAFETY: arrays of 3.
+        assert_eq!(
+            unsafe { ftc_reference_paper(t, 0, q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr()) },
+            FtcStatus::Ok
+        );
+        let r = PaperTrajectory3::default().sample(t);
+        assert_eq!(q.map(f64::to_bits), [r.q[0], r.q[1], r.q[2]].map(f64::to_bits));
+        assert_eq!(qdd.map(f64::to_bits), [r.qdd[0], r.qdd[1], r.qdd[2]].map(f64::to_bits));
+    }
+    assert_eq!(
+        unsafe { ftc_reference_paper(0.0, 2, q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr()) },
+        FtcStatus::InvalidArgument
+    );
+}
