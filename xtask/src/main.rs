@@ -13,6 +13,8 @@
 //!   unpacked archive, and `cargo publish --dry-run` for the workspace (`package.rs`).
 //! * `cargo xtask ffi-check`: a C program steps the controller through the C ABI against the
 //!   Rust run and checks every torque bit for bit (`ffi_check.rs`).
+//! * `cargo xtask stress [ARGS…]`: random hostile inputs against every public API family
+//!   (`tools/stress`, 100 000 cases per family by default; `stress.rs`).
 //!
 //! `cargo test -p xtask` runs the tidy checks (`tidy.rs`): layering, module docs, and the
 //! paper-to-code map of `docs/architecture.md`.
@@ -20,13 +22,14 @@
 
 mod ffi_check;
 mod package;
+mod stress;
 #[cfg(test)]
 mod tidy;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
         Some("package") => package::package(&workspace_root(), &args[1..]),
         Some("ffi-check") => ffi_check::ffi_check(&workspace_root(), &args[1..]),
+        Some("stress") => stress::stress(&workspace_root(), &args[1..]),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;

@@ -23,7 +23,7 @@ fn read(path: &Path) -> String {
 }
 
 /// The layer of each project crate (a crate may depend only on lower layers).
-const LAYERS: [(&str, u32); 7] = [
+const LAYERS: [(&str, u32); 8] = [
     ("fracal", 0),
     ("robodyn", 0),
     ("faults", 0),
@@ -31,6 +31,7 @@ const LAYERS: [(&str, u32); 7] = [
     ("bench-sims", 2),
     ("smc-ftc-ffi", 2),
     ("xtask", 3),
+    ("stress", 3),
 ];
 
 /// The project crates a `Cargo.toml` depends on, per dependency section.
@@ -78,6 +79,7 @@ fn crate_dirs() -> Vec<(String, PathBuf)> {
         })
         .unwrap_or_default();
     dirs.push(("xtask".to_owned(), root().join("xtask")));
+    dirs.push(("stress".to_owned(), root().join("tools").join("stress")));
     dirs.sort();
     dirs
 }

@@ -86,7 +86,11 @@ where
     fn decay_rates(&self, out: &mut [f64]) {
         let (plant, ctrl) = out.split_at_mut(2 * N);
         plant.fill(0.0);
-        self.controller.decay_rates(ctrl);
+        // The buffer is the system's own (its length is the controller's state length), so
+        // this cannot fail; if it did, no stiff diagonal is only a slower integration.
+        if self.controller.decay_rates(ctrl).is_err() {
+            ctrl.fill(0.0);
+        }
     }
 
     fn next_breakpoint(&self, after: f64) -> Option<f64> {

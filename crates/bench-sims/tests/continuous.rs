@@ -153,8 +153,9 @@ fn closed_loop_layout() {
                 surface: None,
             })
         }
-        fn decay_rates(&self, out: &mut [f64]) {
+        fn decay_rates(&self, out: &mut [f64]) -> smc_ftc::Result<()> {
             out[0] = 7.0;
+            Ok(())
         }
     }
     struct Unit;

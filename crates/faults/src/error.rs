@@ -32,6 +32,26 @@ pub enum FaultError {
         /// Entries given.
         got: usize,
     },
+    /// A fault torque is not finite: finite but extreme states or commands overflowed, or an
+    /// input was NaN or infinite.
+    #[error("non-finite fault torque {value} on joint {joint} at t = {t} s")]
+    NonFiniteTorque {
+        /// The joint (0-based).
+        joint: usize,
+        /// The value.
+        value: f64,
+        /// The time (s).
+        t: f64,
+    },
+    /// [`latch`](crate::ActuatorFault::latch) was called with a time that is not finite or
+    /// is before the previous latch (samples go forward in time).
+    #[error("latch at t = {t} s after a latch at t = {last} s: latches must go forward in time")]
+    TimeOrder {
+        /// The time given (s).
+        t: f64,
+        /// The previous latch's time (s; NaN if none).
+        last: f64,
+    },
 }
 
 /// Shorthand for results of this crate.

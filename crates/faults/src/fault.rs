@@ -20,7 +20,9 @@ pub trait ActuatorFault {
     /// commanded torque `tau` held since the last [`latch`](Self::latch).
     ///
     /// # Errors
-    /// [`FaultError::DimensionMismatch`] if a slice does not have [`dof`](Self::dof) entries.
+    /// [`FaultError::DimensionMismatch`] if a slice does not have [`dof`](Self::dof) entries;
+    /// [`FaultError::NonFiniteTorque`] if a fault torque is not finite (`out` is then
+    /// unspecified).
     fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()>;
 
     /// Tells the faults a new command `tau` (N·m) is held from time `t` (s) on (a control
@@ -28,7 +30,8 @@ pub trait ActuatorFault {
     /// Call it once per sample, in time order, before integrating the sample's interval.
     ///
     /// # Errors
-    /// [`FaultError::DimensionMismatch`] if `tau` does not have [`dof`](Self::dof) entries.
+    /// [`FaultError::DimensionMismatch`] if `tau` does not have [`dof`](Self::dof) entries;
+    /// [`FaultError::TimeOrder`] if `t` is not finite or is before the previous latch.
     fn latch(&mut self, t: f64, tau: &[f64]) -> Result<()>;
 
     /// The first time after `after` (s) at which the fault torque may jump (an onset, a
@@ -123,7 +126,14 @@ impl ActuatorFault for FaultSet {
                 out[f.joint] += eta * f.effect.torque(q, qd, tau[f.joint], elapsed, delivered);
             }
         }
-        Ok(())
+        match out.iter().position(|g| !g.is_finite()) {
+            Some(joint) => Err(FaultError::NonFiniteTorque {
+                joint,
+                value: out[joint],
+                t,
+            }),
+            None => Ok(()),
+        }
     }
 
     fn latch(&mut self, t: f64, tau: &[f64]) -> Result<()> {
@@ -132,6 +142,12 @@ impl ActuatorFault for FaultSet {
                 what: "tau",
                 dof: self.dof,
                 got: tau.len(),
+            });
+        }
+        if !t.is_finite() || self.last_latch.is_some_and(|last| t < last) {
+            return Err(FaultError::TimeOrder {
+                t,
+                last: self.last_latch.unwrap_or(f64::NAN),
             });
         }
         let dt = self.last_latch.map_or(0.0, |last| t - last);

@@ -184,7 +184,12 @@ impl ContinuousOperator {
     }
 
     /// Writes one channel's states at `t = 0` for the input's initial value `u0`.
-    pub fn initial_states(&self, u0: f64, w: &mut [f64]) {
+    ///
+    /// # Errors
+    /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if a slice does not
+    /// have [`states`](Self::states) entries.
+    pub fn initial_states(&self, u0: f64, w: &mut [f64]) -> Result<()> {
+        self.check_len(w.len())?;
         let rl_derivative = matches!(self.operation, Operation::Derivative(_));
         match &self.form {
             Form::Diffusive { derivative: true, .. } if rl_derivative => w.fill(u0),
@@ -195,6 +200,16 @@ impl ContinuousOperator {
                 }
             }
             _ => w.fill(0.0),
+        }
+        Ok(())
+    }
+
+    fn check_len(&self, got: usize) -> Result<()> {
+        let expected = self.states();
+        if got == expected {
+            Ok(())
+        } else {
+            Err(crate::FracalError::ChannelMismatch { expected, got })
         }
     }
 
@@ -207,7 +222,12 @@ impl ContinuousOperator {
     /// The decay rates `ω_i` (1/s) of the states, so that `∂ẇ_i/∂w_i = −ω_i`: the stiff
     /// diagonal a linearly implicit integrator treats implicitly. `out` has
     /// [`states`](Self::states) entries.
-    pub fn decay_rates(&self, out: &mut [f64]) {
+    ///
+    /// # Errors
+    /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if a slice does not
+    /// have [`states`](Self::states) entries.
+    pub fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
+        self.check_len(out.len())?;
         match &self.form {
             Form::Diffusive { rates, .. } => out.copy_from_slice(rates),
             Form::Oustaloup { sections, .. } => {
@@ -217,11 +237,18 @@ impl ContinuousOperator {
                 }
             }
         }
+        Ok(())
     }
 
     /// Writes `ẇ` for one channel's states `w`, input `u` and input rate `u̇` (used only
     /// when [`needs_rate`](Self::needs_rate)).
-    pub fn derivative(&self, w: &[f64], u: f64, u_rate: f64, dw: &mut [f64]) {
+    ///
+    /// # Errors
+    /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if a slice does not
+    /// have [`states`](Self::states) entries.
+    pub fn derivative(&self, w: &[f64], u: f64, u_rate: f64, dw: &mut [f64]) -> Result<()> {
+        self.check_len(w.len())?;
+        self.check_len(dw.len())?;
         match &self.form {
             Form::Diffusive { derivative, rates, .. } => {
                 let drive = if *derivative { u_rate } else { u };
@@ -243,6 +270,7 @@ impl ContinuousOperator {
                 }
             }
         }
+        Ok(())
     }
 
     /// The Oustaloup sections' states and the filter's input (`u − u(0)` for Caputo).
@@ -255,8 +283,13 @@ impl ContinuousOperator {
 
     /// The operator's value for one channel's states `w`, input `u` and input rate `u̇`
     /// (used only when [`needs_rate`](Self::needs_rate)).
-    pub fn output(&self, w: &[f64], u: f64, u_rate: f64) -> f64 {
-        match &self.form {
+    ///
+    /// # Errors
+    /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if `w` does not
+    /// have [`states`](Self::states) entries.
+    pub fn output(&self, w: &[f64], u: f64, u_rate: f64) -> Result<f64> {
+        self.check_len(w.len())?;
+        Ok(match &self.form {
             Form::Diffusive {
                 derivative,
                 weights,
@@ -271,7 +304,7 @@ impl ContinuousOperator {
                 }
                 v
             }
-        }
+        })
     }
 
     /// The frequency response `H(iω)` at `ω` (rad/s) as `(re, im)`: for the diffusive

@@ -71,6 +71,30 @@ pub enum FracalError {
         /// The offending value.
         value: f64,
     },
+    /// A step's output overflowed (finite but extreme inputs or parameters): the step was
+    /// reverted, the operator is as before it (the step before it can then no longer be
+    /// undone).
+    #[error("non-finite output {value} at sample {sample}, channel {channel}")]
+    NonFiniteOutput {
+        /// Index of the sample in the stream (0 = first).
+        sample: usize,
+        /// Channel of the offending value.
+        channel: usize,
+        /// The offending value.
+        value: f64,
+    },
+}
+
+/// The first non-finite entry of a step's output, as an error.
+pub(crate) fn check_output(output: &[f64], sample: usize) -> Result<()> {
+    match output.iter().position(|x| !x.is_finite()) {
+        Some(channel) => Err(FracalError::NonFiniteOutput {
+            sample,
+            channel,
+            value: output[channel],
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Shorthand for results of this crate.

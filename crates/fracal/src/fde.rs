@@ -51,6 +51,8 @@ pub struct CaputoFde<F> {
     y: Vec<f64>,
     f: Vec<f64>,
     predicted: Vec<f64>,
+    /// `y(t_n)` kept while a step runs, to restore it when the step fails.
+    y_prev: Vec<f64>,
     history: Vec<f64>,
     predictor: FractionalStream,
     corrector: FractionalStream,
@@ -95,6 +97,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
             y: y0.to_vec(),
             f,
             predicted: vec![0.0; dim],
+            y_prev: vec![0.0; dim],
             history: vec![0.0; dim],
             predictor,
             corrector,
@@ -166,8 +169,22 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
     /// Advances one step and returns `y(t_{n+1})`.
     ///
     /// # Errors
-    /// A non-finite right-hand side or a full history.
+    /// A non-finite right-hand side, a non-finite solution
+    /// ([`FracalError::NonFiniteOutput`]: the step overflowed) or a full history; the solver is
+    /// then as it was before the call.
     pub fn step(&mut self) -> Result<&[f64]> {
+        self.y_prev.copy_from_slice(&self.y);
+        match self.try_step() {
+            Ok(()) => Ok(&self.y),
+            Err(e) => {
+                self.y.copy_from_slice(&self.y_prev);
+                Err(e)
+            }
+        }
+    }
+
+    /// One step; on error `y` may be changed (restored by [`step`](Self::step)), nothing else is.
+    fn try_step(&mut self) -> Result<()> {
         let t = (self.n + 1) as f64 * self.h;
         // Predict: y^P = y0 + I_rect (no weight on the new point).
         self.predictor.predict(&mut self.history)?;
@@ -194,6 +211,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
                 self.newton(t, w0, tolerance, max_iterations)?;
             }
         }
+        crate::error::check_output(&self.y, self.n + 1)?;
         (self.rhs)(t, &self.y, &mut self.f);
         if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
             return Err(FracalError::NonFiniteInput {
@@ -205,7 +223,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
         self.predictor.push(&self.f)?;
         self.corrector.push(&self.f)?;
         self.n += 1;
-        Ok(&self.y)
+        Ok(())
     }
 
     /// The current solution `y(t_n)`.

@@ -160,6 +160,10 @@ impl StreamingOperator for Oustaloup {
         self.active ^= 1;
         self.armed = true;
         self.n += 1;
+        if let Err(e) = crate::error::check_output(output, self.n - 1) {
+            self.undo()?;
+            return Err(e);
+        }
         Ok(())
     }
 

@@ -605,6 +605,10 @@ impl StreamingOperator for FractionalStream {
         check_sample(input, output, self.channels, self.n)?;
         self.push_checked(input)?;
         self.evaluate(output);
+        if let Err(e) = crate::error::check_output(output, self.n - 1) {
+            FractionalStream::undo(self)?;
+            return Err(e);
+        }
         Ok(())
     }
 

@@ -21,7 +21,7 @@ fn diffusive(op: Operation) -> ContinuousOperator {
 
 fn rates(op: &ContinuousOperator) -> Vec<f64> {
     let mut r = vec![0.0; op.states()];
-    op.decay_rates(&mut r);
+    op.decay_rates(&mut r).unwrap();
     r
 }
 
@@ -63,14 +63,14 @@ fn integral_step_and_ramp_meet_the_stated_bound() {
         for t in times() {
             // u = 1: exact t^β/Γ(1+β); L = 0, so the error is the fit's.
             let exact = t.powf(beta) / gamma(1.0 + beta);
-            let got = op.output(&step_states(&r, t), 1.0, 0.0);
+            let got = op.output(&step_states(&r, t), 1.0, 0.0).unwrap();
             assert!(
                 (got - exact).abs() <= 2.0 * TOL * exact,
                 "β {beta} t {t}: {got} vs {exact}"
             );
             // u = t: exact t^{1+β}/Γ(2+β); bound ε I^β|u| + 2 L τ^{1+β}/Γ(1+β), L = 1.
             let exact = t.powf(1.0 + beta) / gamma(2.0 + beta);
-            let got = op.output(&ramp_states(&r, t), t, 1.0);
+            let got = op.output(&ramp_states(&r, t), t, 1.0).unwrap();
             let bound = 2.0 * TOL * exact + 2.0 * TAU.powf(1.0 + beta) / gamma(1.0 + beta);
             assert!((got - exact).abs() <= bound, "β {beta} t {t}: {got} vs {exact}");
         }
@@ -87,17 +87,17 @@ fn rl_derivative_of_constant_and_ramp() {
             // D^α 1 = t^{−α}/Γ(1−α): the kernel of I^{1−α}, resolved from τ on.
             let decayed: Vec<f64> = r.iter().map(|&w| (-w * t).exp()).collect();
             let mut y0 = vec![0.0; r.len()];
-            op.initial_states(1.0, &mut y0);
+            op.initial_states(1.0, &mut y0).unwrap();
             assert!(y0.iter().all(|&y| (y - 1.0).abs() < 1e-15), "RL: y(0) = u(0)");
             let exact = t.powf(-alpha) / gamma(1.0 - alpha);
-            let got = op.output(&decayed, 1.0, 0.0);
+            let got = op.output(&decayed, 1.0, 0.0).unwrap();
             assert!(
                 (got - exact).abs() <= 2.0 * TOL * exact,
                 "α {alpha} t {t}: {got} vs {exact}"
             );
             // D^α t = t^{1−α}/Γ(2−α) = I^{1−α} 1, with the near part from u̇ = 1.
             let exact = t.powf(1.0 - alpha) / gamma(2.0 - alpha);
-            let got = op.output(&step_states(&r, t), t, 1.0);
+            let got = op.output(&step_states(&r, t), t, 1.0).unwrap();
             assert!(
                 (got - exact).abs() <= 2.0 * TOL * exact,
                 "α {alpha} t {t}: {got} vs {exact}"
@@ -167,18 +167,18 @@ fn oustaloup_cascade_realises_its_transfer_function() {
     let omega = 3.0;
     let n = op.states();
     let mut poles = vec![0.0; n];
-    op.decay_rates(&mut poles);
+    op.decay_rates(&mut poles).unwrap();
     // Phasors by forward substitution through `derivative`'s structure: probe with unit
     // vectors to read the lower-triangular system ẇ = A w + b u.
     let mut a = vec![vec![0.0; n]; n];
     let mut b = vec![0.0; n];
     let mut dw = vec![0.0; n];
-    op.derivative(&vec![0.0; n], 1.0, 0.0, &mut dw);
+    op.derivative(&vec![0.0; n], 1.0, 0.0, &mut dw).unwrap();
     b.copy_from_slice(&dw);
     for j in 0..n {
         let mut w = vec![0.0; n];
         w[j] = 1.0;
-        op.derivative(&w, 0.0, 0.0, &mut dw);
+        op.derivative(&w, 0.0, 0.0, &mut dw).unwrap();
         for i in 0..n {
             a[i][j] = dw[i];
         }
@@ -197,7 +197,7 @@ fn oustaloup_cascade_realises_its_transfer_function() {
     let re: Vec<f64> = x.iter().map(|v| v.0).collect();
     let im: Vec<f64> = x.iter().map(|v| v.1).collect();
     // The output is linear in (w, u): real part with u = 1, imaginary part with u = 0.
-    let y = (op.output(&re, 1.0, 0.0), op.output(&im, 0.0, 0.0));
+    let y = (op.output(&re, 1.0, 0.0).unwrap(), op.output(&im, 0.0, 0.0).unwrap());
     assert!(rel(y, op.frequency_response(omega)) < 1e-12);
 }
 
@@ -252,9 +252,9 @@ fn oustaloup_caputo_ignores_the_initial_value() {
     )
     .unwrap();
     let mut w = vec![0.0; op.states()];
-    op.initial_states(2.5, &mut w);
+    op.initial_states(2.5, &mut w).unwrap();
     let mut dw = vec![1.0; op.states()];
-    op.derivative(&w, 2.5, 0.0, &mut dw);
+    op.derivative(&w, 2.5, 0.0, &mut dw).unwrap();
     assert!(dw.iter().all(|&d| d.abs() < 1e-15));
-    assert!(op.output(&w, 2.5, 0.0).abs() < 1e-15);
+    assert!(op.output(&w, 2.5, 0.0).unwrap().abs() < 1e-15);
 }

@@ -75,7 +75,8 @@ pub trait Manipulator<const N: usize> {
     /// Forward dynamics `q̈ = M⁻¹ (τ + F(q̇) − C q̇ − G)` (rad/s²), by a Cholesky solve.
     ///
     /// # Errors
-    /// [`RobodynError::NonFinite`] if an entry of `q`, `q̇` or `τ` is NaN or infinite;
+    /// [`RobodynError::NonFinite`] if an entry of `q`, `q̇` or `τ` is NaN or infinite, or if
+    /// the result `q̈` is not finite (finite but extreme states overflow: `what = "qdd"`);
     /// [`RobodynError::NotPositiveDefinite`] if `M(q)` cannot be factored.
     fn forward_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Result<Vector<N>> {
         self.forward_dynamics_cholesky(q, qd, tau)
@@ -92,7 +93,9 @@ pub trait Manipulator<const N: usize> {
         check_finite("qd", qd)?;
         check_finite("tau", tau)?;
         let rhs = tau + self.friction(qd) - self.coriolis_times_qd(q, qd) - self.gravity(q);
-        solve_spd(&self.mass_matrix(q), &rhs).ok_or(RobodynError::NotPositiveDefinite { dof: N })
+        let qdd = solve_spd(&self.mass_matrix(q), &rhs).ok_or(RobodynError::NotPositiveDefinite { dof: N })?;
+        check_finite("qdd", &qdd)?;
+        Ok(qdd)
     }
 }
 

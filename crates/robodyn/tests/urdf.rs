@@ -291,3 +291,21 @@ fn long_fixed_tails_load_and_merge() {
     );
     assert!(reason(chain_from_urdf::<1>(&too_many).unwrap_err()).contains("at most"));
 }
+
+/// Deeply nested XML is a typed error, not a stack overflow of the XML parser (found by
+/// `cargo xtask stress`: 20 000 levels aborted the process); comments and quoted `>` do not
+/// count as nesting.
+#[test]
+fn deep_nesting_is_rejected_before_parsing() {
+    let inner = r#"<robot name="r"><link name="base"/></robot>"#;
+    let deep = format!("{}{inner}{}", "<a>".repeat(20_000), "</a>".repeat(20_000));
+    match robodyn::urdf::urdf_dof(&deep) {
+        Err(robodyn::RobodynError::InvalidModel { reason, .. }) => assert!(reason.contains("nested"), "{reason}"),
+        other => panic!("expected a nesting error, got {other:?}"),
+    }
+    let commented = format!(
+        r#"<!-- {} --><robot name="r" note="a > b"><link name="base"/></robot>"#,
+        "<x>".repeat(1000)
+    );
+    assert_eq!(robodyn::urdf::urdf_dof(&commented).unwrap(), 0);
+}

@@ -85,7 +85,9 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ComputedTorq
             surface: None,
         })
     }
-    fn decay_rates(&self, _: &mut [f64]) {}
+    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
+        crate::controller::state_length(0, out.len())
+    }
 }
 
 /// Computed-torque (inverse-dynamics) PD control:

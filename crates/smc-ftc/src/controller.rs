@@ -138,7 +138,11 @@ pub trait ContinuousController<const N: usize> {
     /// Writes the decay rate `ω_i ≥ 0` (1/s) of each state, `∂ẋ_i/∂x_i ≈ −ω_i`: the stiff
     /// diagonal (the fast fractional modes) that a linearly implicit integrator treats
     /// implicitly; 0 for the other states.
-    fn decay_rates(&self, out: &mut [f64]);
+    ///
+    /// # Errors
+    /// [`ControlError::StateLength`](crate::ControlError::StateLength) if `out` does not have
+    /// [`state_len`](ContinuousController::state_len) entries.
+    fn decay_rates(&self, out: &mut [f64]) -> Result<()>;
 
     /// The adaptive estimates held in the state `x` (empty for non-adaptive laws), named by
     /// [`estimate_names`](ContinuousController::estimate_names).

@@ -72,10 +72,17 @@ pub enum ControlError {
 }
 
 impl ControlError {
-    /// `true` if the error means the numbers blew up ([`ControlError::NonFinite`]), so that
-    /// a closed loop reports a divergence; `false` for misuse or a bad configuration.
+    /// `true` if the error means the numbers blew up ([`ControlError::NonFinite`], or a
+    /// fractional operator whose input or output is no longer finite), so that a closed loop
+    /// reports a divergence; `false` for misuse or a bad configuration.
     pub fn is_divergence(&self) -> bool {
-        matches!(self, ControlError::NonFinite { .. })
+        matches!(
+            self,
+            ControlError::NonFinite { .. }
+                | ControlError::Fractional(
+                    fracal::FracalError::NonFiniteInput { .. } | fracal::FracalError::NonFiniteOutput { .. }
+                )
+        )
     }
 }
 

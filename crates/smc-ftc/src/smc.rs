@@ -86,7 +86,9 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for SmcLaw<M, N>
         let (tau, s) = self.torque(t, q, qd, r)?;
         Ok(ContinuousOutput { tau, surface: Some(s) })
     }
-    fn decay_rates(&self, _: &mut [f64]) {}
+    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
+        crate::controller::state_length(0, out.len())
+    }
 }
 
 /// Sliding mode control with a linear surface and a boundary layer (Slotine & Li):

@@ -143,7 +143,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for AnyContinuou
     ) -> Result<ContinuousOutput<N>> {
         dispatch_continuous!(self, c => c.evaluate(t, state, r, x, dx))
     }
-    fn decay_rates(&self, out: &mut [f64]) {
+    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
         dispatch_continuous!(self, c => c.decay_rates(out))
     }
     fn estimates<'x>(&self, x: &'x [f64]) -> &'x [f64] {

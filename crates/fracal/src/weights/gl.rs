@@ -52,7 +52,8 @@ impl Asymptotic {
 /// `k` (it costs `O(1)` for `k ≥ 64`).
 ///
 /// # Errors
-/// [`FracalError::InvalidParameter`] if `order` is not finite.
+/// [`FracalError::InvalidParameter`] if `order` is not finite;
+/// [`FracalError::NotComputable`] if the weight overflows f64 (very large `|order|`).
 ///
 /// ```
 /// // w_k ~ k^(−ν−1)/Γ(−ν) for large k.
@@ -68,7 +69,14 @@ pub fn gl_weight(order: f64, k: usize) -> Result<f64> {
             reason: "must be finite",
         });
     }
-    Ok(gl_weight_unchecked(order, k))
+    let w = gl_weight_unchecked(order, k);
+    if w.is_finite() {
+        Ok(w)
+    } else {
+        Err(FracalError::NotComputable {
+            what: "Grünwald–Letnikov weight (it overflows f64 for this order)",
+        })
+    }
 }
 
 /// [`gl_weight`] for a finite order.
@@ -103,7 +111,9 @@ pub(crate) fn gl_weight_unchecked(nu: f64, k: usize) -> f64 {
 /// few ulp, also at `k = 10⁷`.
 ///
 /// # Errors
-/// [`FracalError::InvalidParameter`] if `order` is not finite.
+/// [`FracalError::InvalidParameter`] if `order` is not finite;
+/// [`FracalError::NotComputable`] if a weight overflows f64 (very large `|order|`; the
+/// contents of `out` are then unspecified).
 ///
 /// ```
 /// let mut w = [0.0; 4];
@@ -134,7 +144,13 @@ pub fn gl_weights(order: f64, out: &mut [f64]) -> Result<()> {
             }
         };
     }
-    Ok(())
+    if out.iter().all(|w| w.is_finite()) {
+        Ok(())
+    } else {
+        Err(FracalError::NotComputable {
+            what: "Grünwald–Letnikov weights (they overflow f64 for this order)",
+        })
+    }
 }
 
 /// Sum-of-exponentials density of the GL weights for `k > ν`:

@@ -451,6 +451,9 @@ impl<const N: usize> Manipulator<N> for SerialChain<N> {
         crate::manipulator::check_finite("q", q)?;
         crate::manipulator::check_finite("qd", qd)?;
         crate::manipulator::check_finite("tau", tau)?;
-        self.aba(q, qd, tau)
+        let qdd = self.aba(q, qd, tau)?;
+        // Finite but extreme states (|q̇| ~ 1e300) overflow on the way.
+        crate::manipulator::check_finite("qdd", &qdd)?;
+        Ok(qdd)
     }
 }

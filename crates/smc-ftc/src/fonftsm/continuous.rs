@@ -110,7 +110,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         let (s, i) = self.blocks();
         let (surface, rest) = x.split_at_mut(N * s);
         for (j, w) in surface.chunks_exact_mut(s).enumerate() {
-            self.surface_op.initial_states(e0[j], w);
+            self.surface_op.initial_states(e0[j], w)?;
         }
         let (integrals, estimates) = rest.split_at_mut(2 * N * i);
         integrals.fill(0.0);
@@ -143,9 +143,9 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         let mut d_alpha_e = Vector::<N>::zeros();
         for j in 0..N {
             let w = &xs[j * ns..(j + 1) * ns];
-            d_alpha_e[j] = self.surface_op.output(w, e[j], ed[j]);
+            d_alpha_e[j] = self.surface_op.output(w, e[j], ed[j])?;
             self.surface_op
-                .derivative(w, e[j], ed[j], &mut dxs[j * ns..(j + 1) * ns]);
+                .derivative(w, e[j], ed[j], &mut dxs[j * ns..(j + 1) * ns])?;
         }
         let k12 = (&self.gains.k1, &self.gains.k2);
         let exps = (self.config.phi, self.config.r);
@@ -164,12 +164,12 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         let mut i_f = Vector::<N>::zeros();
         for j in 0..N {
             let range = j * ni..(j + 1) * ni;
-            i_nom[j] = self.integral_op.output(&x_nom[range.clone()], u_nom[j], 0.0);
+            i_nom[j] = self.integral_op.output(&x_nom[range.clone()], u_nom[j], 0.0)?;
             self.integral_op
-                .derivative(&x_nom[range.clone()], u_nom[j], 0.0, &mut dx_nom[range.clone()]);
-            i_f[j] = self.integral_op.output(&x_f[range.clone()], u_f[j], 0.0);
+                .derivative(&x_nom[range.clone()], u_nom[j], 0.0, &mut dx_nom[range.clone()])?;
+            i_f[j] = self.integral_op.output(&x_f[range.clone()], u_f[j], 0.0)?;
             self.integral_op
-                .derivative(&x_f[range.clone()], u_f[j], 0.0, &mut dx_f[range]);
+                .derivative(&x_f[range.clone()], u_f[j], 0.0, &mut dx_f[range])?;
         }
         let tau = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom - i_f;
         finite_entries("tau", &tau, t)?;
@@ -180,17 +180,19 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         Ok(ContinuousOutput { tau, surface: Some(s) })
     }
 
-    fn decay_rates(&self, out: &mut [f64]) {
+    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
+        state_length(self.state_len(), out.len())?;
         let (ns, ni) = self.blocks();
         let (surface, rest) = out.split_at_mut(N * ns);
         for w in surface.chunks_exact_mut(ns) {
-            self.surface_op.decay_rates(w);
+            self.surface_op.decay_rates(w)?;
         }
         let (integrals, estimates) = rest.split_at_mut(2 * N * ni);
         for w in integrals.chunks_exact_mut(ni) {
-            self.integral_op.decay_rates(w);
+            self.integral_op.decay_rates(w)?;
         }
         estimates.fill(0.0);
+        Ok(())
     }
 
     fn estimates<'x>(&self, x: &'x [f64]) -> &'x [f64] {

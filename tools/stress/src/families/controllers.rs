@@ -1,0 +1,226 @@
+//! smc-ftc: every law's specification (TOML, as a scenario's `[controller]`) with hostile
+//! gains and options, built for the catalog's 2-, 3- and 6-joint models with a hostile
+//! control period, stepped with hostile states, references and sample indices.
+
+use rand::Rng;
+use rand::rngs::StdRng;
+use robodyn::catalog::{self, Adjustments, AnyModel};
+use smc_ftc::reference::ReferenceSample;
+use smc_ftc::{ContinuousController, Controller, ControllerSpec, Manipulator, Vector};
+
+use crate::hostile::{f64_in, floats, mutate};
+use crate::{Outcome, finite, rejected};
+
+/// One specification per law, every option spelled out.
+const LAWS: &[&str] = &[
+    r#"law = "fonftsm_ftc"
+alpha = 0.1
+k1 = 1800.0
+k2 = 200.0
+phi = 1.5
+r = 1.05
+k = 10.0
+mu = 0.9
+gamma = [5.0, 5.0, 5.0]
+beta_init = [1.0, 1.0, 1.0]
+surface = "riemann_liouville"
+reaching_law = "paper"
+adaptation = { kind = "sigma", sigma = 0.1 }
+method = "grunwald_letnikov"
+backend = { kind = "soe", tolerance = 1e-12, window = 64, horizon = 1048576 }"#,
+    r#"law = "fonftsm_ftc"
+alpha = 0.5
+k1 = [10.0, 20.0, 30.0]
+k2 = 2.0
+phi = 1.5
+r = 1.05
+k = 10.0
+mu = 0.5
+gamma = [1.0, 1.0, 1.0]
+beta_init = [0.0, 0.0, 0.0]
+surface = "caputo"
+reaching_law = "standard"
+adaptation = { kind = "dead_zone", width = 0.01 }
+method = "trapezoid"
+backend = { kind = "full", capacity = 100 }"#,
+    r#"law = "afontsm"
+alpha = 0.3
+k1 = 100.0
+k2 = 20.0
+phi = 1.5
+r = 1.05
+k = 10.0
+mu = 0.9
+gamma = [5.0, 5.0]
+beta_init = [1.0, 1.0]
+backend = { kind = "short_memory", window = 50 }"#,
+    r#"law = "nftsmc_ftc"
+k1 = 1.0
+k2 = 0.05
+gamma1 = 2.0
+gamma2 = 1.6666666666666667
+ka = 20.0
+kb = 50.0"#,
+    r#"law = "nftsm"
+k1 = 1.0
+k2 = 0.05
+gamma1 = 2.0
+gamma2 = 1.6666666666666667
+ka = 20.0
+kb = 50.0"#,
+    r#"law = "smc_boundary_layer"
+lambda = 20.0
+k = 50.0
+boundary = 0.05"#,
+    r#"law = "computed_torque"
+kp = 400.0
+kd = 40.0"#,
+];
+
+const NAMES: [&str; 3] = ["twolink-feng2002", "puma560-akb-explicit", "puma560-rtb-6dof"];
+
+#[derive(Debug)]
+pub struct Step {
+    k: u64,
+    x: [Vec<f64>; 5],
+}
+
+#[derive(Debug)]
+pub struct Input {
+    spec: toml::Value,
+    model: &'static str,
+    ts: f64,
+    steps: Vec<Step>,
+    continuous: bool,
+}
+
+pub fn generate(rng: &mut StdRng) -> Input {
+    let mut spec: toml::Value =
+        toml::from_str(LAWS[rng.random_range(0..LAWS.len())]).unwrap_or(toml::Value::Table(toml::Table::new()));
+    if rng.random_bool(0.8) {
+        mutate(rng, &mut spec, 0.05);
+    }
+    let model_i = rng.random_range(0..NAMES.len());
+    let n = [2, 3, 6][model_i];
+    let mut k = 0u64;
+    let steps = (0..rng.random_range(0..40))
+        .map(|_| {
+            let kk = if rng.random_bool(0.95) {
+                k
+            } else {
+                rng.random_range(0..u64::MAX)
+            };
+            k += 1;
+            let p = 0.03;
+            Step {
+                k: kk,
+                x: [
+                    floats(rng, n, -3.0, 3.0, p),
+                    floats(rng, n, -10.0, 10.0, p),
+                    floats(rng, n, -3.0, 3.0, p),
+                    floats(rng, n, -10.0, 10.0, p),
+                    floats(rng, n, -100.0, 100.0, p),
+                ],
+            }
+        })
+        .collect();
+    Input {
+        spec,
+        model: NAMES[model_i],
+        ts: f64_in(rng, 1e-4, 1e-2, 0.1),
+        steps,
+        continuous: rng.random_bool(0.2),
+    }
+}
+
+fn run<const N: usize, M: Manipulator<N> + Clone>(spec: &ControllerSpec, model: M, input: &Input) -> Outcome {
+    if input.continuous {
+        let c = match spec.build_continuous(model) {
+            Ok(c) => c,
+            Err(e) => return rejected("smc-ftc", &e),
+        };
+        let n = c.state_len();
+        if n > 100_000 {
+            return Outcome::Accepted;
+        }
+        // The state buffers: the right length, mostly.
+        let m = if input.steps.len() % 7 == 3 { n + 1 } else { n };
+        let mut z = vec![0.0; m];
+        let mut dz = vec![0.0; m];
+        if let Err(e) = c.decay_rates(&mut dz) {
+            return rejected("smc-ftc", &e);
+        }
+        let _ = c.estimates(&z);
+        let mut last = Outcome::Accepted;
+        for (i, s) in input.steps.iter().enumerate() {
+            let v = |j: usize| Vector::<N>::from_column_slice(&s.x[j]);
+            let r = ReferenceSample {
+                q: v(2),
+                qd: v(3),
+                qdd: v(4),
+            };
+            if i == 0
+                && let Err(e) = c.initial_state(&v(0), &v(1), &r, &mut z)
+            {
+                return rejected("smc-ftc", &e);
+            }
+            match c.evaluate(i as f64 * 1e-3, (&v(0), &v(1)), &r, &z, &mut dz) {
+                Ok(out) => {
+                    if let o @ Outcome::Violation(_) = finite("continuous τ", out.tau.as_slice()) {
+                        return o;
+                    }
+                }
+                Err(e) => last = rejected("smc-ftc", &e),
+            }
+        }
+        return last;
+    }
+    let mut c = match spec.build(model, input.ts) {
+        Ok(c) => c,
+        Err(e) => return rejected("smc-ftc", &e),
+    };
+    let mut last = Outcome::Accepted;
+    for s in &input.steps {
+        let v = |j: usize| Vector::<N>::from_column_slice(&s.x[j]);
+        let r = ReferenceSample {
+            q: v(2),
+            qd: v(3),
+            qdd: v(4),
+        };
+        match c.control(s.k, &v(0), &v(1), &r) {
+            Ok(tau) => {
+                if let o @ Outcome::Violation(_) = finite("τ", tau.as_slice()) {
+                    return o;
+                }
+            }
+            Err(e) => last = rejected("smc-ftc", &e),
+        }
+    }
+    c.reset();
+    last
+}
+
+pub fn execute(input: &Input) -> Outcome {
+    let spec: ControllerSpec = match input.spec.clone().try_into() {
+        Ok(s) => s,
+        Err(e) => return Outcome::Rejected(format!("toml::{}", crate::kind(&e))),
+    };
+    match catalog::build(input.model, &Adjustments::default()) {
+        Ok(AnyModel::Dof2(m)) => run::<2, _>(
+            &spec,
+            std::sync::Arc::<dyn Manipulator<2> + Send + Sync>::from(m),
+            input,
+        ),
+        Ok(AnyModel::Dof3(m)) => run::<3, _>(
+            &spec,
+            std::sync::Arc::<dyn Manipulator<3> + Send + Sync>::from(m),
+            input,
+        ),
+        Ok(AnyModel::Dof6(m)) => run::<6, _>(
+            &spec,
+            std::sync::Arc::<dyn Manipulator<6> + Send + Sync>::from(m),
+            input,
+        ),
+        Err(e) => rejected("robodyn", &e),
+    }
+}
