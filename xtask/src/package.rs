@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
-/// The crates that publish, in dependency order (xtask does not).
+/// The crates that publish, in dependency order (xtask and tools/stress do not).
 const CRATES: [&str; 6] = ["faults", "fracal", "robodyn", "smc-ftc", "bench-sims", "smc-ftc-ffi"];
 
 pub(crate) fn run(cmd: &mut Command) -> Result<(), String> {
@@ -74,7 +74,15 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo package --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args(["package", "--workspace", "--exclude", "xtask", "--locked"])
+        .args([
+            "package",
+            "--workspace",
+            "--exclude",
+            "xtask",
+            "--exclude",
+            "stress",
+            "--locked",
+        ])
         .args(dirty))?;
 
     let packaged = root.join("target").join("packaged");
@@ -103,7 +111,16 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo publish --dry-run --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args(["publish", "--dry-run", "--workspace", "--exclude", "xtask", "--locked"])
+        .args([
+            "publish",
+            "--dry-run",
+            "--workspace",
+            "--exclude",
+            "xtask",
+            "--exclude",
+            "stress",
+            "--locked",
+        ])
         .args(dirty))?;
     println!("package: every crate packaged, its tests passed from the archive, publish dry run clean");
     Ok(())
