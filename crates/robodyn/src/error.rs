@@ -1,5 +1,6 @@
 //! The crate's error type.
 
+#[cfg(feature = "std")]
 use alloc::string::String;
 
 /// Everything that can go wrong in `robodyn`.
@@ -23,8 +24,24 @@ pub enum RobodynError {
         /// The offending value.
         value: f64,
     },
-    /// A model description is invalid (negative mass, non-finite parameter, a robot
-    /// description that is not a serial chain…).
+    /// A parameter of a chain or model is outside its valid range (a body's mass, armature,
+    /// friction, transform, limit or inertia; a DH link's parameter; a scale; gravity). Static
+    /// text and numbers only, so that it is the same without `std`.
+    #[error("invalid {}: {value} {reason}", Indexed { what, index: *index })]
+    InvalidParameter {
+        /// The parameter (`"body mass"`, `"inertia_scale"`, `"gravity"`, `"DH link parameter"` …).
+        what: &'static str,
+        /// The body, link or entry (0-based) it belongs to.
+        index: Option<usize>,
+        /// The offending value (NaN for a parameter that is not one number: a transform, an
+        /// inertia matrix).
+        value: f64,
+        /// The valid range.
+        reason: &'static str,
+    },
+    /// A robot description is invalid (a URDF that is malformed or not a serial chain, an
+    /// unknown named constant …); with `std`.
+    #[cfg(feature = "std")]
     #[error("invalid model `{model}`: {reason}")]
     InvalidModel {
         /// The model's name (or file).
@@ -51,6 +68,21 @@ pub enum RobodynError {
         /// Entries given.
         got: usize,
     },
+}
+
+/// `what` or `what[index]`, for messages.
+struct Indexed {
+    what: &'static str,
+    index: Option<usize>,
+}
+
+impl core::fmt::Display for Indexed {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.index {
+            Some(i) => write!(f, "{}[{i}]", self.what),
+            None => f.write_str(self.what),
+        }
+    }
 }
 
 /// Shorthand for results of this crate.

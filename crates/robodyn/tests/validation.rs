@@ -36,11 +36,23 @@ fn non_finite_parameters_are_rejected() {
         |t| t.gravity[1] = f64::NAN,
         |t| t.links[1].limits = Some((f64::NAN, 1.0)),
     ];
-    for (i, edit) in edits.iter().enumerate() {
-        assert!(
-            matches!(two_link(edit), Err(RobodynError::InvalidModel { .. })),
-            "edit {i} accepted"
-        );
+    // (link, parameter) of each edit: the error says which (a static message, also without std).
+    let expected: [(Option<usize>, &str); 7] = [
+        (Some(0), "DH link parameter"),
+        (Some(1), "DH link parameter"),
+        (Some(1), "DH link parameter"),
+        (Some(0), "DH link parameter"),
+        (Some(0), "DH link parameter"),
+        (Some(1), "gravity"),
+        (Some(1), "body joint limit"),
+    ];
+    for (i, (edit, (index, what))) in edits.iter().zip(expected).enumerate() {
+        match two_link(edit) {
+            Err(RobodynError::InvalidParameter { what: w, index: j, .. }) => {
+                assert_eq!((j, w), (index, what), "edit {i}");
+            }
+            other => panic!("edit {i}: expected an invalid parameter, got {other:?}"),
+        }
     }
     let chain = two_link(|_| {}).unwrap();
     assert!(chain.clone().with_gravity([0.0, f64::NAN, 0.0]).is_err());

@@ -135,7 +135,7 @@ impl DhTable {
     ///
     /// # Errors
     /// [`RobodynError::DimensionMismatch`] if the table does not have `N` rows;
-    /// [`RobodynError::InvalidModel`] for non-finite parameters or invalid inertias.
+    /// [`RobodynError::InvalidParameter`] for non-finite parameters or invalid inertias.
     pub fn to_chain<const N: usize>(&self) -> Result<SerialChain<N>> {
         if self.links.len() != N {
             return Err(RobodynError::DimensionMismatch {
@@ -158,15 +158,17 @@ impl DhTable {
                 l.coulomb.0,
                 l.coulomb.1,
             ];
-            if values
+            if let Some(&v) = values
                 .iter()
                 .chain(l.com.iter())
                 .chain(l.inertia.iter().flatten())
-                .any(|v| !v.is_finite())
+                .find(|v| !v.is_finite())
             {
-                return Err(RobodynError::InvalidModel {
-                    model: self.name.clone(),
-                    reason: format!("link {}: non-finite parameter", j + 1),
+                return Err(RobodynError::InvalidParameter {
+                    what: "DH link parameter",
+                    index: Some(j),
+                    value: v,
+                    reason: "must be finite",
                 });
             }
         }

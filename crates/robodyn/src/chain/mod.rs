@@ -6,8 +6,6 @@
 //! convention and URDF files are all brought to this form, so the algorithms only ever see
 //! an axis-aligned motion subspace `S = e_z`.
 
-use alloc::borrow::ToOwned;
-use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
@@ -120,15 +118,16 @@ impl<const N: usize> SerialChain<N> {
     /// [`physical_issues`](Self::physical_issues).
     ///
     /// # Errors
-    /// [`RobodynError::InvalidModel`] if a body has a negative or non-finite mass, armature or
-    /// friction, a non-finite transform, offset or limit, or an inertia that is not symmetric
-    /// positive semi-definite about its centre; or if gravity is not finite.
+    /// [`RobodynError::InvalidParameter`] (with the body's index) if a body has a negative or
+    /// non-finite mass, armature or friction, a non-finite transform, offset or limit, or an
+    /// inertia that is not symmetric positive semi-definite about its centre; or if gravity is
+    /// not finite.
     pub fn new(name: impl Into<String>, bodies: [Body; N], gravity: [f64; 3]) -> Result<Self> {
         let name = name.into();
-        for b in &bodies {
-            validate_body(&name, b)?;
+        for (j, b) in bodies.iter().enumerate() {
+            validate_body(j, b)?;
         }
-        check_gravity(&name, gravity)?;
+        check_gravity(gravity)?;
         let pre_rot = core::array::from_fn(|j| frame::PreRot::classify(&bodies[j].pre.e));
         let pre_trans = core::array::from_fn(|j| frame::PreTrans::classify(&bodies[j].pre.r));
         Ok(Self {
@@ -155,9 +154,9 @@ impl<const N: usize> SerialChain<N> {
     /// The same chain with another gravity vector (base frame, m/s²).
     ///
     /// # Errors
-    /// [`RobodynError::InvalidModel`] if an entry is not finite.
+    /// [`RobodynError::InvalidParameter`] if an entry is not finite.
     pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self> {
-        check_gravity(&self.name, gravity)?;
+        check_gravity(gravity)?;
         self.gravity = Vector3::from(gravity);
         Ok(self)
     }
@@ -167,7 +166,7 @@ impl<const N: usize> SerialChain<N> {
     /// joint), for plant/model mismatch.
     ///
     /// # Errors
-    /// [`RobodynError::DimensionMismatch`] for a wrong length; [`RobodynError::InvalidModel`]
+    /// [`RobodynError::DimensionMismatch`] for a wrong length; [`RobodynError::InvalidParameter`]
     /// for a scale that is not finite and > 0.
     pub fn with_inertia_scale(mut self, scale: &[f64]) -> Result<Self> {
         for (b, &c) in self.scales("inertia scale", scale, true)? {
@@ -224,12 +223,15 @@ impl<const N: usize> SerialChain<N> {
             .enumerate()
             .find(|(_, c)| !(c.is_finite() && (**c > 0.0 || (!strictly_positive && **c == 0.0))))
         {
-            return Err(RobodynError::InvalidModel {
-                model: self.name.clone(),
-                reason: format!(
-                    "{what}[{j}] = {c} must be finite and {}",
-                    if strictly_positive { "> 0" } else { ">= 0" }
-                ),
+            return Err(RobodynError::InvalidParameter {
+                what,
+                index: Some(j),
+                value: *c,
+                reason: if strictly_positive {
+                    "must be finite and > 0"
+                } else {
+                    "must be finite and >= 0"
+                },
             });
         }
         Ok(self.bodies.iter_mut().zip(scale))
@@ -272,12 +274,13 @@ impl<const N: usize> SerialChain<N> {
     /// The first `M` joints of a longer chain, the rest removed with their masses.
     ///
     /// # Errors
-    /// [`RobodynError::InvalidModel`] if `M > L`.
+    /// [`RobodynError::DimensionMismatch`] if `M > L`.
     pub fn truncated<const L: usize>(chain: &SerialChain<L>, name: impl Into<String>) -> Result<Self> {
         if N > L {
-            return Err(RobodynError::InvalidModel {
-                model: chain.name.clone(),
-                reason: format!("cannot keep {N} of {L} joints"),
+            return Err(RobodynError::DimensionMismatch {
+                what: "joints kept (at most the chain's)",
+                expected: L,
+                got: N,
             });
         }
         Ok(Self {
@@ -295,18 +298,22 @@ impl<const N: usize> SerialChain<N> {
     /// bodies rigidly attached to body `M` (their armature and friction dropped).
     ///
     /// # Errors
-    /// [`RobodynError::InvalidModel`] if `M > L` or `locked` does not have `L − M` entries.
+    /// [`RobodynError::DimensionMismatch`] if `M > L`, `M = 0` or `locked` does not have `L − M`
+    /// entries.
     pub fn locked<const L: usize>(chain: &SerialChain<L>, locked: &[f64], name: impl Into<String>) -> Result<Self> {
         let mut c = Self::truncated(chain, name)?;
-        if locked.len() != L - N || N == 0 {
-            return Err(RobodynError::InvalidModel {
-                model: chain.name.clone(),
-                reason: format!(
-                    "locking joints {}..{L} needs {} angles, got {}",
-                    N + 1,
-                    L - N,
-                    locked.len()
-                ),
+        if N == 0 {
+            return Err(RobodynError::DimensionMismatch {
+                what: "joints kept (at least one)",
+                expected: 1,
+                got: 0,
+            });
+        }
+        if locked.len() != L - N {
+            return Err(RobodynError::DimensionMismatch {
+                what: "angles of the locked joints",
+                expected: L - N,
+                got: locked.len(),
             });
         }
         // Pose of each locked body in body N−1's frame, and its inertia there.
@@ -322,14 +329,15 @@ impl<const N: usize> SerialChain<N> {
     }
 }
 
-fn check_gravity(model: &str, gravity: [f64; 3]) -> Result<()> {
-    if gravity.iter().all(|g| g.is_finite()) {
-        Ok(())
-    } else {
-        Err(RobodynError::InvalidModel {
-            model: model.to_owned(),
-            reason: format!("gravity {gravity:?} must be finite"),
-        })
+fn check_gravity(gravity: [f64; 3]) -> Result<()> {
+    match gravity.iter().position(|g| !g.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(RobodynError::InvalidParameter {
+            what: "gravity",
+            index: Some(i),
+            value: gravity[i],
+            reason: "must be finite",
+        }),
     }
 }
 
@@ -337,53 +345,60 @@ fn transform_is_finite(t: &Transform) -> bool {
     t.e.iter().chain(t.r.iter()).all(|v| v.is_finite())
 }
 
-fn validate_body(model: &str, b: &Body) -> Result<()> {
-    let bad = |reason: String| {
-        Err(RobodynError::InvalidModel {
-            model: model.to_owned(),
+/// Checks body `j` (its index in the chain is the error's `index`).
+fn validate_body(j: usize, b: &Body) -> Result<()> {
+    let bad = |what: &'static str, value: f64, reason: &'static str| {
+        Err(RobodynError::InvalidParameter {
+            what,
+            index: Some(j),
+            value,
             reason,
         })
     };
-    for (what, t) in [("pre-joint transform", &b.pre), ("link-frame transform", &b.distal)] {
+    for (what, t) in [
+        ("body pre-joint transform", &b.pre),
+        ("body link-frame transform", &b.distal),
+    ] {
         if !transform_is_finite(t) {
-            return bad(format!("body `{}`: {what} must be finite", b.name));
+            return bad(what, f64::NAN, "must be finite");
         }
     }
     let limits = b.limits.map_or([0.0; 2], |(lo, hi)| [lo, hi]);
     for (what, v) in [
-        ("joint offset", b.offset),
-        ("fixed joint coordinate", b.fixed),
-        ("Coulomb friction", b.coulomb.0),
-        ("Coulomb friction", b.coulomb.1),
-        ("joint limit", limits[0]),
-        ("joint limit", limits[1]),
+        ("body joint offset", b.offset),
+        ("body fixed joint coordinate", b.fixed),
+        ("body Coulomb friction", b.coulomb.0),
+        ("body Coulomb friction", b.coulomb.1),
+        ("body joint limit", limits[0]),
+        ("body joint limit", limits[1]),
     ] {
         if !v.is_finite() {
-            return bad(format!("body `{}`: {what} {v} must be finite", b.name));
+            return bad(what, v, "must be finite");
         }
     }
     let i = &b.inertia;
     if !(i.m.is_finite() && i.m >= 0.0) {
-        return bad(format!("body `{}`: mass {} must be finite and >= 0", b.name, i.m));
+        return bad("body mass", i.m, "must be finite and >= 0");
     }
-    for (what, v) in [("armature", b.armature), ("viscous friction", b.viscous)] {
+    for (what, v) in [("body armature", b.armature), ("body viscous friction", b.viscous)] {
         if !(v.is_finite() && v >= 0.0) {
-            return bad(format!("body `{}`: {what} {v} must be finite and >= 0", b.name));
+            return bad(what, v, "must be finite and >= 0");
         }
     }
     let ic = i.inertia_about_com();
     if ic.iter().any(|x| !x.is_finite()) || (ic - ic.transpose()).abs().max() > 1e-9 * ic.abs().max().max(1.0) {
-        return bad(format!("body `{}`: inertia must be finite and symmetric", b.name));
+        return bad("body inertia", f64::NAN, "must be finite and symmetric");
     }
     // Tolerance at the scale of the inertia about the origin (a point mass has I_com = 0 up
     // to the rounding of the parallel-axis terms).
     let scale = i.io.abs().max().max(ic.abs().max()).max(1e-12);
     let eig = ic.symmetric_eigenvalues();
     if eig.min() < -1e-9 * scale {
-        return bad(format!(
-            "body `{}`: inertia about the centre of mass is not positive semi-definite",
-            b.name
-        ));
+        return bad(
+            "body inertia about the centre of mass (its least eigenvalue)",
+            eig.min(),
+            "must be >= 0 (positive semi-definite)",
+        );
     }
     Ok(())
 }

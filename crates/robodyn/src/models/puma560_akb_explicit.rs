@@ -14,10 +14,6 @@
 //! `C(q, q̇)` is the Christoffel matrix of this `M` (the analytic partial derivatives of `M`
 //! below); `C q̇` reproduces AK&B's `b(q, q̇)` vector.
 
-use alloc::borrow::ToOwned;
-use alloc::format;
-use alloc::string::String;
-use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
@@ -152,7 +148,8 @@ impl AkbConstants {
     ///
     /// # Errors
     /// [`RobodynError::InvalidModel`](crate::RobodynError::InvalidModel) for an unknown name
-    /// or a non-finite value.
+    /// or a non-finite value (with `std`: the message names the constant).
+    #[cfg(feature = "std")]
     pub fn set(&mut self, name: &str, value: f64) -> crate::Result<()> {
         let invalid = |reason: String| crate::RobodynError::InvalidModel {
             model: Puma560AkbExplicit::NAME.to_owned(),
