@@ -5,9 +5,9 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ffi::{CStr, CString};
 use std::ptr;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use robodyn::catalog::{self, Adjustments, AnyModel};
 use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
@@ -16,12 +16,22 @@ use smc_ftc::{Controller, Vector};
 use smc_ftc_ffi::*;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
-// SAFETY: forwards every call unchanged to the system allocator.
+thread_local! {
+    /// Allocations made by this thread: the tests of this file run in parallel threads, so a
+    /// process-wide count would see the others' allocations.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+// SAFETY: forwards every call unchanged to the system allocator; the counter is a
+// const-initialised thread-local without destructor (touching it does not allocate).
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -135,27 +145,27 @@ fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
     let by_scenario = from_toml(&scenario, PUMA, ts).unwrap();
     // SAFETY: live handle.
     assert_eq!(unsafe { ftc_controller_dof(by_struct) }, 3);
-    let mut allocations = 0;
+    let mut counted = 0;
     for k in 0..1000u64 {
         let t = k as f64 * ts;
         let (q, qd, r) = measured(t);
         let want = rust
             .control(k, &Vector::<3>::from(q), &Vector::<3>::from(qd), &r)
             .unwrap();
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let got = [
             step(by_struct, k, &q, &qd, &r).unwrap(),
             step(by_toml, k, &q, &qd, &r).unwrap(),
             step(by_scenario, k, &q, &qd, &r).unwrap(),
         ];
-        allocations += ALLOCATIONS.load(Ordering::Relaxed) - before;
+        counted += allocations() - before;
         for g in got {
             for j in 0..3 {
                 assert_eq!(g[j].to_bits(), want[j].to_bits(), "k = {k}, joint {j}");
             }
         }
     }
-    assert_eq!(allocations, 0, "allocations in 3000 ABI steps");
+    assert_eq!(counted, 0, "allocations in 3000 ABI steps");
     for c in [by_struct, by_toml, by_scenario] {
         // SAFETY: live handles, freed once.
         unsafe { ftc_controller_free(c) };
