@@ -41,7 +41,6 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use robodyn::Manipulator;
 use robodyn::catalog::{self, Adjustments, AnyModel};
-use smc_ftc::fonftsm::FonftsmFtc;
 use smc_ftc::reference::{PaperTrajectory3, TimeScaleReading, Trajectory};
 use smc_ftc::{AnyController, ControlError, Controller, ControllerSpec, Vector};
 
@@ -157,6 +156,16 @@ fn config_error(e: &ControlError) -> FtcStatus {
     fail(FtcStatus::InvalidConfig, format_args!("{e}"))
 }
 
+/// The controller `spec` for model `m` (its joint count chooses `N`) and control period `ts`:
+/// the one construction both constructors share.
+fn build(m: AnyModel, spec: &ControllerSpec, ts: f64) -> Result<Inner, FtcStatus> {
+    Ok(match m {
+        AnyModel::Dof2(m) => Inner::Dof2(spec.build(m, ts).map_err(|e| config_error(&e))?),
+        AnyModel::Dof3(m) => Inner::Dof3(spec.build(m, ts).map_err(|e| config_error(&e))?),
+        AnyModel::Dof6(m) => Inner::Dof6(spec.build(m, ts).map_err(|e| config_error(&e))?),
+    })
+}
+
 /// Writes a new controller to `*out` (a null `*out` on failure).
 ///
 /// # Safety
@@ -221,25 +230,13 @@ pub unsafe extern "C" fn ftc_controller_new_fonftsm(
             // SAFETY: by contract.
             let name = unsafe { text(model, "model") }?;
             let m = self::model(name)?;
-            let convert = |dof| {
-                config.to_config(dof).map_err(|b| {
-                    fail(
-                        FtcStatus::InvalidArgument,
-                        format_args!("`{}` = {}: unknown code", b.field, b.value),
-                    )
-                })
-            };
-            Ok(match m {
-                AnyModel::Dof2(m) => Inner::Dof2(AnyController::FonftsmFtc(
-                    FonftsmFtc::new(convert(2)?, m, ts).map_err(|e| config_error(&e))?,
-                )),
-                AnyModel::Dof3(m) => Inner::Dof3(AnyController::FonftsmFtc(
-                    FonftsmFtc::new(convert(3)?, m, ts).map_err(|e| config_error(&e))?,
-                )),
-                AnyModel::Dof6(m) => Inner::Dof6(AnyController::FonftsmFtc(
-                    FonftsmFtc::new(convert(6)?, m, ts).map_err(|e| config_error(&e))?,
-                )),
-            })
+            let config = config.to_config(m.dof()).map_err(|b| {
+                fail(
+                    FtcStatus::InvalidArgument,
+                    format_args!("`{}` = {}: unknown code", b.field, b.value),
+                )
+            })?;
+            build(m, &ControllerSpec::FonftsmFtc(config), ts)
         })();
         // SAFETY: `out` checked non-null above.
         unsafe { publish(out, built) }
@@ -285,11 +282,7 @@ pub unsafe extern "C" fn ftc_controller_new_toml(
             let spec = parse_spec(unsafe { text(toml, "toml") }?)?;
             // SAFETY: by contract.
             let m = self::model(unsafe { text(model, "model") }?)?;
-            Ok(match m {
-                AnyModel::Dof2(m) => Inner::Dof2(spec.build(m, ts).map_err(|e| config_error(&e))?),
-                AnyModel::Dof3(m) => Inner::Dof3(spec.build(m, ts).map_err(|e| config_error(&e))?),
-                AnyModel::Dof6(m) => Inner::Dof6(spec.build(m, ts).map_err(|e| config_error(&e))?),
-            })
+            build(m, &spec, ts)
         })();
         // SAFETY: `out` checked non-null above.
         unsafe { publish(out, built) }
