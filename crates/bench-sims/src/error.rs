@@ -58,6 +58,9 @@ pub enum SimError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The closed loop cannot be set up.
+    #[error("{0}")]
+    Engine(#[from] ftc_engine::SimError),
     /// Drawing a figure failed.
     #[error("plotting {path}: {message}")]
     Plot {
@@ -78,15 +81,3 @@ pub(crate) fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) ->
     }
 }
 
-/// Why a plant could not give its state derivative: in a closed loop, a divergence.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum PlantError {
-    /// The model failed (a non-finite state or torque, an inertia matrix that cannot be
-    /// factored).
-    #[error("{0}")]
-    Model(#[from] robodyn::RobodynError),
-    /// The fault model failed.
-    #[error("fault: {0}")]
-    Fault(#[from] faults::FaultError),
-}

@@ -35,28 +35,22 @@
 
 pub mod bench;
 pub mod campaign;
-pub mod continuous;
 mod error;
 pub mod experiment;
 pub mod heatmap;
-pub mod inloop;
-pub mod integrator;
 pub mod linearize;
-pub mod metrics;
-pub mod ode;
 mod parallel;
-pub mod plant;
 pub mod plot;
 pub mod regression;
 pub mod report;
 pub mod reproduce;
 pub mod result;
 pub mod scenario;
-pub mod sim;
-pub mod trace;
 pub mod tuning;
 
-pub use error::{PlantError, Result, SimError};
+pub use error::{Result, SimError};
+pub use ftc_engine::PlantError;
+pub use ftc_engine::{continuous, inloop, integrator, metrics, observer, ode, plant, sampled, settings, trace};
 
 /// The layers below, re-exported so that a user of the harness needs no matching versions of
 /// their own (the controllers re-export `fracal`, `robodyn` and `nalgebra`).

@@ -16,7 +16,7 @@ use smc_ftc::reference::Trajectory;
 
 use crate::integrator::Integrator;
 use crate::plant::{Plant, State};
-use crate::sim::Bounds;
+use crate::settings::Bounds;
 
 /// Bounds that never stop a linearisation.
 const NO_BOUNDS: Bounds = Bounds {

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, SimError, io_error};
 use crate::metrics::{Diagnostics, Metrics};
 use crate::scenario::Scenario;
-use crate::sim::Divergence;
+use crate::settings::Divergence;
 
 /// The identity of a run: a 64-bit FNV-1a hash of the canonical JSON of its scenario with
 /// the parts that do not change the numbers (name, description, output) removed and an

@@ -151,6 +151,7 @@ fn loop_of(s: &Scenario) -> Option<String> {
             t.atol,
             short(t.h_max)
         ),
+        other => format!("{other:?}"),
     };
     let kind = match s.simulation.control_loop {
         crate::scenario::ControlLoop::Sampled => "sampled controller with zero-order hold",

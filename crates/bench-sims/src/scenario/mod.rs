@@ -19,7 +19,7 @@ use smc_ftc::reference::TimeScaleReading;
 use smc_ftc::{ControllerSpec, Gain};
 
 use crate::integrator::IntegratorSpec;
-use crate::sim::Bounds;
+use crate::settings::Bounds;
 use crate::trace::Signal;
 
 pub use load::{Format, Override, apply, parse, read};
@@ -451,11 +451,11 @@ impl Scenario {
     /// # Errors
     /// Invalid simulation settings.
     pub fn samples(&self) -> crate::Result<u64> {
-        self.sim_settings().samples()
+        Ok(self.sim_settings().samples()?)
     }
 
-    fn sim_settings(&self) -> crate::sim::SimSettings {
-        crate::sim::SimSettings {
+    fn sim_settings(&self) -> crate::settings::SimSettings {
+        crate::settings::SimSettings {
             ts: self.simulation.ts,
             horizon: self.simulation.horizon,
             bounds: self.simulation.bounds,

@@ -19,7 +19,9 @@ use crate::metrics::MetricsAccumulator;
 use crate::ode::Adaptive;
 use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, TimeLoad, Uncertainty};
 use crate::result::{Provenance, RunId, RunResult};
-use crate::sim::{Observer, SimSettings, simulate};
+use crate::observer::Observer;
+use crate::sampled::simulate;
+use crate::settings::SimSettings;
 use crate::trace::{CsvTrace, Envelope};
 
 /// What a run records besides its result.

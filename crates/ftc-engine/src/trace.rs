@@ -7,7 +7,7 @@ use std::io::Write;
 use robodyn::Vector;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Observer, Sample};
+use crate::observer::{Observer, Sample};
 
 /// A recorded signal (a group of CSV columns).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

@@ -10,7 +10,8 @@ use smc_ftc::reference::Trajectory;
 use crate::error::Result;
 use crate::ode::{Adaptive, OdeFailure, OdeSystem};
 use crate::plant::{Plant, State};
-use crate::sim::{Divergence, Observer, Outcome, Sample, SimSettings};
+use crate::observer::{Observer, Outcome, Sample};
+use crate::settings::{Divergence, SimSettings};
 
 /// Plant, continuous controller and reference as one ODE on
 /// `x = [q (N), q̇ (N), controller states]`.

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, SimError};
 use crate::ode::{Adaptive, Method, OdeFailure, OdeSystem, Tolerances};
 use crate::plant::{Plant, State};
-use crate::sim::{Bounds, Divergence};
+use crate::settings::{Bounds, Divergence};
 
 /// Advances a plant from one control sample to the next with the commanded torque held.
 pub trait Integrator<const N: usize> {
@@ -99,7 +99,7 @@ impl IntegratorSpec {
     /// [`SimError::InvalidSetting`] for RK4 (not adaptive) or a tolerance out of range.
     pub fn build_adaptive(&self, dim: usize) -> Result<Adaptive> {
         let (method, tol) = self.adaptive().ok_or_else(|| {
-            SimError::Scenario(
+            SimError::Mismatch(
                 "`kind = \"rk4\"` is a fixed-step plant integrator: the continuous loop needs an error-controlled one (`dopri5` or `rosenbrock_w`)".into(),
             )
         })?;

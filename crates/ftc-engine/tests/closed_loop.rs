@@ -1,12 +1,14 @@
 //! The harness against closed forms: integrator, breakpoints, divergence, metrics, traces.
 
 use approx::assert_relative_eq;
-use bench_sims::PlantError;
-use bench_sims::integrator::IntegratorSpec;
-use bench_sims::metrics::MetricsAccumulator;
-use bench_sims::plant::{ManipulatorPlant, NoUncertainty, Plant, State};
-use bench_sims::sim::{Bounds, Observer, Outcome, Sample, SimSettings, simulate};
-use bench_sims::trace::{CsvTrace, Envelope, Signal};
+use ftc_engine::PlantError;
+use ftc_engine::integrator::IntegratorSpec;
+use ftc_engine::metrics::MetricsAccumulator;
+use ftc_engine::plant::{ManipulatorPlant, NoUncertainty, Plant, State};
+use ftc_engine::observer::{Observer, Outcome, Sample};
+use ftc_engine::sampled::simulate;
+use ftc_engine::settings::{Bounds, SimSettings};
+use ftc_engine::trace::{CsvTrace, Envelope, Signal};
 use faults::FaultSet;
 use robodyn::Vector;
 use robodyn::models::Puma560AkbExplicit;
@@ -215,7 +217,7 @@ fn known_samples(observer: &mut dyn Observer<1>) {
 
 /// The metrics of a 1-joint run at Ts = 1 s whose error at sample `k` is `errors[k]` (at rest,
 /// no torque), with the first fault at `fault_onset`.
-fn metrics_of_errors(fault_onset: Option<f64>, errors: &[f64]) -> bench_sims::metrics::Metrics {
+fn metrics_of_errors(fault_onset: Option<f64>, errors: &[f64]) -> ftc_engine::metrics::Metrics {
     let mut acc = MetricsAccumulator::<1>::new(1.0, fault_onset);
     for (k, e) in errors.iter().enumerate() {
         let state = State {

@@ -4,7 +4,7 @@
 use robodyn::Vector;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Observer, Outcome, Sample};
+use crate::observer::{Observer, Outcome, Sample};
 
 /// Start (s) of the "after the transient" window.
 pub const SETTLED_FROM: f64 = 2.0;

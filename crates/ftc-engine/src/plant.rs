@@ -203,7 +203,7 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
     /// [`SimError::Scenario`] if the fault set was built for another number of joints.
     pub fn new(model: M, uncertainty: U, faults: FaultSet) -> Result<Self, SimError> {
         if faults.dof() != N {
-            return Err(SimError::Scenario(format!(
+            return Err(SimError::Mismatch(format!(
                 "fault set is for {} joints, the plant has {N}",
                 faults.dof()
             )));
