@@ -265,6 +265,48 @@ impl Envelope {
     pub fn finish(&mut self) {
         self.series.iter_mut().flatten().for_each(EnvelopeSeries::close);
     }
+
+    /// The finished envelope as bytes (little-endian: `b"ENV1"`, the bucket size and joint
+    /// count as u64, then per signal and joint the point count and the `t` and `y` values as
+    /// f64), for a result cache. [`from_bytes`](Self::from_bytes) reads it back bit for bit.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let points: usize = self.series.iter().flatten().map(|s| s.t.len()).sum();
+        let mut out = Vec::with_capacity(20 + 8 * (self.series.len() * self.dof() + 2 * points));
+        out.extend_from_slice(b"ENV1");
+        out.extend_from_slice(&self.per_bucket.to_le_bytes());
+        out.extend_from_slice(&(self.dof() as u64).to_le_bytes());
+        for s in self.series.iter().flatten() {
+            out.extend_from_slice(&(s.t.len() as u64).to_le_bytes());
+            for v in s.t.iter().chain(&s.y) {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// An envelope written by [`to_bytes`](Self::to_bytes), or `None` for bytes that are not
+    /// one (cut short, another format).
+    pub fn from_bytes(bytes: &[u8]) -> Option<Self> {
+        let mut rest = bytes.strip_prefix(b"ENV1")?;
+        let mut word = || -> Option<u64> {
+            let (w, tail) = rest.split_first_chunk::<8>()?;
+            rest = tail;
+            Some(u64::from_le_bytes(*w))
+        };
+        let per_bucket = word()?;
+        let dof = usize::try_from(word()?).ok().filter(|&d| d <= 64)?;
+        let mut series = vec![vec![EnvelopeSeries::default(); dof]; Self::SIGNALS.len()];
+        for s in series.iter_mut().flatten() {
+            let n = usize::try_from(word()?).ok().filter(|&n| n <= 4 * Self::BUCKETS as usize)?;
+            for _ in 0..n {
+                s.t.push(f64::from_bits(word()?));
+            }
+            for _ in 0..n {
+                s.y.push(f64::from_bits(word()?));
+            }
+        }
+        rest.is_empty().then_some(Self { per_bucket, series })
+    }
 }
 
 impl<const N: usize> Observer<N> for Envelope {

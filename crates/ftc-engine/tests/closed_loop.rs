@@ -386,6 +386,14 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
     let q = env.series(Signal::Q, 0).unwrap();
     assert!(q.t.len() <= 2 * Envelope::BUCKETS as usize);
     assert!(q.y.contains(&7.0) && q.t.windows(2).all(|w| w[0] < w[1]));
+    // The bytes of a result cache read back bit for bit; anything else is refused.
+    let bytes = env.to_bytes();
+    let back = Envelope::from_bytes(&bytes).unwrap();
+    let (a, b) = (env.series(Signal::Q, 0).unwrap(), back.series(Signal::Q, 0).unwrap());
+    assert!(a.t.iter().zip(&b.t).chain(a.y.iter().zip(&b.y)).all(|(x, y)| x.to_bits() == y.to_bits()));
+    assert_eq!((a.t.len(), back.dof()), (b.t.len(), 1));
+    assert!(Envelope::from_bytes(&bytes[..bytes.len() - 1]).is_none());
+    assert!(Envelope::from_bytes(b"ENV2").is_none());
 }
 
 #[test]

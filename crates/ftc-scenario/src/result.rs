@@ -2,14 +2,12 @@
 //! [`RunId`] derived from the canonical scenario.
 
 use std::io::Write;
-use std::path::Path;
 
+use ftc_engine::metrics::{Diagnostics, Metrics};
+use ftc_engine::settings::Divergence;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError, io_error};
-use crate::metrics::{Diagnostics, Metrics};
-use crate::scenario::Scenario;
-use crate::settings::Divergence;
+use crate::spec::{OutputSpec, Scenario};
 
 /// The identity of a run: a 64-bit FNV-1a hash of the canonical JSON of its scenario with
 /// the parts that do not change the numbers (name, description, output) removed and an
@@ -24,7 +22,7 @@ impl RunId {
         let mut s = scenario.clone();
         s.name = None;
         s.description = None;
-        s.output = crate::scenario::OutputSpec::default();
+        s.output = OutputSpec::default();
         // At rest is the same run whether said or left out.
         if s.initial_state.qd.is_none() {
             s.initial_state.qd = Some(vec![0.0; s.initial_state.q.len()]);
@@ -36,7 +34,7 @@ impl RunId {
 }
 
 /// FNV-1a, 64 bits.
-pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= u64::from(b);
@@ -146,21 +144,5 @@ impl RunResult {
     pub fn write_json_line(&self, out: &mut dyn Write) -> std::io::Result<()> {
         let line = serde_json::to_string(self).map_err(std::io::Error::other)?;
         writeln!(out, "{line}")
-    }
-
-    /// Reads the results of a JSON-lines file.
-    ///
-    /// # Errors
-    /// [`SimError::Io`]; [`SimError::Scenario`] for a line that is not a result.
-    pub fn read_json_lines(path: &Path) -> Result<Vec<RunResult>> {
-        let text = std::fs::read_to_string(path).map_err(io_error(path))?;
-        text.lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-            .map(|(i, l)| {
-                serde_json::from_str(l)
-                    .map_err(|e| SimError::Scenario(format!("{}:{}: not a run result: {e}", path.display(), i + 1)))
-            })
-            .collect()
     }
 }

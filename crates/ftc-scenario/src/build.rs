@@ -1,28 +1,30 @@
-//! Building a scenario into a closed loop and running it: the one place each setting of the
-//! spec becomes an object.
+//! Building a scenario into a closed loop, and running it: the one place each setting of the
+//! spec becomes an object. [`Scenario::build`] makes the run's parts once ([`BuiltRun`]); a
+//! check is a build, and the same build is what runs.
 
 use std::io::Write;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use faults::FaultSet;
+use ftc_engine::continuous::simulate_continuous;
+use ftc_engine::inloop::{Measured, Saturation, Sensor};
+use ftc_engine::integrator::PlantIntegrator;
+use ftc_engine::metrics::MetricsAccumulator;
+use ftc_engine::observer::Observer;
+use ftc_engine::ode::Adaptive;
+use ftc_engine::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, TimeLoad, Uncertainty};
+use ftc_engine::sampled::simulate;
+use ftc_engine::settings::SimSettings;
+use ftc_engine::trace::{CsvTrace, Envelope};
 use robodyn::catalog::{self, AnyModel};
 use robodyn::{Manipulator, Vector};
 use smc_ftc::reference::{Feng2002Trajectory, PaperTrajectory3, ReferenceSample, SetPoint, Sinusoid, Trajectory};
 use smc_ftc::{AnyContinuousController, AnyController, ContinuousController, Controller};
 
-use super::{ControlLoop, SaturationSpec, Scenario, TrajectorySpec, UncertaintySpec};
-use crate::continuous::simulate_continuous;
-use crate::error::{Result, SimError};
-use crate::inloop::{Measured, Saturation, Sensor};
-use crate::integrator::PlantIntegrator;
-use crate::metrics::MetricsAccumulator;
-use crate::ode::Adaptive;
-use crate::plant::{JointUncertainty, ManipulatorPlant, NoUncertainty, State, TimeLoad, Uncertainty};
+use crate::error::{Result, ScenarioError};
 use crate::result::{Provenance, RunId, RunResult};
-use crate::observer::Observer;
-use crate::sampled::simulate;
-use crate::settings::SimSettings;
-use crate::trace::{CsvTrace, Envelope};
+use crate::spec::{ControlLoop, SaturationSpec, Scenario, TrajectorySpec, UncertaintySpec};
 
 /// What a run records besides its result.
 #[derive(Default)]
@@ -43,54 +45,126 @@ pub struct RunOutput {
 }
 
 /// A setting that cannot be built: its key path and why.
-type Issue = (String, SimError);
+type Issue = (String, ScenarioError);
 
-fn issue(path: &str, e: impl Into<SimError>) -> Issue {
+fn issue(path: &str, e: impl Into<ScenarioError>) -> Issue {
     (path.to_owned(), e.into())
 }
 
 fn scenario_issue(path: &str, message: String) -> Issue {
-    (path.to_owned(), SimError::Scenario(message))
+    (path.to_owned(), ScenarioError::Invalid(message))
 }
 
-type Model<const N: usize> = Box<dyn Manipulator<N> + Send + Sync>;
+/// A model behind a pointer: the plant's and the nominal model's type in a built run.
+pub type Model<const N: usize> = Box<dyn Manipulator<N> + Send + Sync>;
 
-/// The controller and integrator of one kind of loop (built once per run).
+/// The controller and integrator of one kind of loop.
 #[allow(clippy::large_enum_variant)]
-enum LoopParts<const N: usize> {
+pub enum LoopParts<const N: usize> {
     /// A sampled controller, the plant integrated between samples.
     Sampled {
+        /// The controller.
         controller: AnyController<Model<N>, N>,
+        /// The plant's integrator over one control period.
         integrator: PlantIntegrator,
     },
     /// A continuous controller integrated with the plant.
     Continuous {
+        /// The controller.
         controller: AnyContinuousController<Model<N>, N>,
+        /// The integrator of plant and controller together.
         solver: Adaptive,
     },
 }
 
-/// Everything a run needs, built from the spec.
-struct Prepared<const N: usize> {
-    plant: ManipulatorPlant<Model<N>, Box<dyn Uncertainty<N>>, N>,
-    parts: LoopParts<N>,
-    trajectory: Box<dyn Trajectory<N>>,
-    x0: State<N>,
-    sensor: Option<Sensor<N>>,
-    settings: SimSettings,
-    samples: u64,
-    warnings: Vec<String>,
+/// Every part of an `N`-joint run, built from its scenario.
+pub struct Built<const N: usize> {
+    /// The simulated arm: model, friction and load, faults, saturation.
+    pub plant: ManipulatorPlant<Model<N>, Box<dyn Uncertainty<N>>, N>,
+    /// Controller and integrator.
+    pub parts: LoopParts<N>,
+    /// The reference.
+    pub trajectory: Box<dyn Trajectory<N> + Send + Sync>,
+    /// The state at `t = 0`.
+    pub x0: State<N>,
+    /// What the controller measures (`None`: the exact state).
+    pub sensor: Option<Sensor<N>>,
+    /// Control period, horizon and bounds.
+    pub settings: SimSettings,
+    /// Control samples of the run.
+    pub samples: u64,
+    /// Physically impossible model parameters, found while building.
+    pub warnings: Vec<String>,
 }
 
-/// Work to do once the number of joints is known.
-trait ForJoints {
+/// A built run's parts, by joint count.
+enum Joints {
+    Two(Box<Built<2>>),
+    Three(Box<Built<3>>),
+    Six(Box<Built<6>>),
+}
+
+/// A scenario built into its closed loop: what [`Scenario::build`] returns, ready to
+/// [`run`](Self::run) (or to be taken apart by [`with_parts`](Self::with_parts)).
+pub struct BuiltRun {
+    scenario: Scenario,
+    joints: Joints,
+}
+
+/// Work on a built run's parts, generic in the joint count (the linearisation of the
+/// sampled loop, say).
+pub trait WithParts {
+    /// What the work returns.
     type Out;
-    fn apply<const N: usize>(
-        self,
-        s: &Scenario,
-        plant: Model<N>,
-        nominal: Model<N>,
-    ) -> core::result::Result<Self::Out, Issue>;
+    /// Does the work on the parts of `scenario`.
+    fn apply<const N: usize>(self, scenario: &Scenario, parts: Built<N>) -> Self::Out;
+}
+
+/// Builds so far in this process (see [`builds`]).
+static BUILDS: AtomicU64 = AtomicU64::new(0);
+
+/// How many times [`Scenario::build`] has built a run in this process: a counting hook for
+/// the tests that show each run is built once.
+pub fn builds() -> u64 {
+    BUILDS.load(Ordering::Relaxed)
+}
+
+impl BuiltRun {
+    /// The scenario it was built from.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The run's control samples.
+    pub fn samples(&self) -> u64 {
+        match &self.joints {
+            Joints::Two(b) => b.samples,
+            Joints::Three(b) => b.samples,
+            Joints::Six(b) => b.samples,
+        }
+    }
+
+    /// Runs it, recording what `recording` asks for.
+    ///
+    /// # Errors
+    /// A trace write failure or a controller error that is not a divergence. A divergence is
+    /// a result.
+    pub fn run(self, recording: Recording<'_>) -> Result<RunOutput> {
+        match self.joints {
+            Joints::Two(b) => execute(&self.scenario, *b, recording),
+            Joints::Three(b) => execute(&self.scenario, *b, recording),
+            Joints::Six(b) => execute(&self.scenario, *b, recording),
+        }
+    }
+
+    /// Hands the parts to `work`, with their joint count.
+    pub fn with_parts<W: WithParts>(self, work: W) -> W::Out {
+        match self.joints {
+            Joints::Two(b) => work.apply(&self.scenario, *b),
+            Joints::Three(b) => work.apply(&self.scenario, *b),
+            Joints::Six(b) => work.apply(&self.scenario, *b),
+        }
+    }
 }
 
 fn vector<const N: usize>(path: &str, v: &[f64]) -> core::result::Result<Vector<N>, Issue> {
@@ -130,117 +204,48 @@ impl<const M: usize, const N: usize, T: Trajectory<M>> Trajectory<N> for Embed<M
     }
 }
 
+
 impl Scenario {
     /// The run's identity (see [`RunId`]).
     pub fn run_id(&self) -> RunId {
         RunId::of(self)
     }
 
-    /// Builds every part of the run once without running it; the error names the key path.
-    pub(crate) fn check(&self) -> core::result::Result<(), (String, String)> {
-        struct Check;
-        impl ForJoints for Check {
-            type Out = ();
-            fn apply<const N: usize>(self, s: &Scenario, p: Model<N>, n: Model<N>) -> core::result::Result<(), Issue> {
-                s.prepare::<N>(p, n).map(drop)
-            }
-        }
-        self.for_joints(Check).map_err(|(path, e)| (path, e.to_string()))
-    }
-
-    /// Runs the scenario, recording what `recording` asks for.
+    /// Builds every part of the run: the one build of a run, which checks every setting.
     ///
     /// # Errors
-    /// [`SimError::InScenario`] naming the key path of a setting that cannot be built; a
-    /// trace write failure. A divergence is a result.
+    /// [`ScenarioError::At`] naming the key path of a setting that cannot be built.
+    pub fn build(&self) -> Result<BuiltRun> {
+        BUILDS.fetch_add(1, Ordering::Relaxed);
+        let joints = self.build_joints().map_err(|(path, source)| ScenarioError::At {
+            path,
+            source: Box::new(source),
+        })?;
+        Ok(BuiltRun {
+            scenario: self.clone(),
+            joints,
+        })
+    }
+
+    /// Builds the scenario and runs it (`build()?.run(recording)`).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build) and [`BuiltRun::run`].
     pub fn run(&self, recording: Recording<'_>) -> Result<RunOutput> {
-        struct Run<'a>(Recording<'a>);
-        impl ForJoints for Run<'_> {
-            type Out = Result<RunOutput>;
-            fn apply<const N: usize>(
-                self,
-                s: &Scenario,
-                p: Model<N>,
-                n: Model<N>,
-            ) -> core::result::Result<Self::Out, Issue> {
-                let prepared = s.prepare::<N>(p, n)?;
-                Ok(s.execute(prepared, self.0))
-            }
-        }
-        self.for_joints(Run(recording))
-            .map_err(|(path, source)| SimError::InScenario {
-                path,
-                source: Box::new(source),
-            })?
-    }
-
-    /// Linearises the sampled loop along its trajectory at the samples nearest to `times`
-    /// (s, increasing): the spectrum of the one-sample map there (see
-    /// [`crate::linearize`]).
-    ///
-    /// # Errors
-    /// [`SimError::InScenario`] for a setting that cannot be built or a continuous loop; the
-    /// inner `Err` is a linearisation that failed (the loop diverged before a requested time,
-    /// or the controller does not expose its memory): a result.
-    pub fn linearize(&self, times: &[f64]) -> Result<core::result::Result<crate::linearize::Linearizations, String>> {
-        struct Lin<'a>(&'a [f64]);
-        impl ForJoints for Lin<'_> {
-            type Out = core::result::Result<crate::linearize::Linearizations, String>;
-            fn apply<const N: usize>(
-                self,
-                s: &Scenario,
-                p: Model<N>,
-                n: Model<N>,
-            ) -> core::result::Result<Self::Out, Issue> {
-                let prepared = s.prepare::<N>(p, n)?;
-                let LoopParts::Sampled {
-                    mut controller,
-                    mut integrator,
-                } = prepared.parts
-                else {
-                    return Err(scenario_issue(
-                        "simulation.loop",
-                        "the linearisation is of the sampled loop".into(),
-                    ));
-                };
-                if prepared.sensor.is_some() {
-                    return Err(scenario_issue(
-                        "sensors",
-                        "the linearisation is of the loop with exact measurements".into(),
-                    ));
-                }
-                let ts = prepared.settings.ts;
-                let samples: Vec<u64> = self.0.iter().map(|t| (t / ts).round().max(0.0) as u64).collect();
-                let mut map = crate::linearize::OneSampleMap::<_, _, _, _, N> {
-                    plant: &prepared.plant,
-                    controller: &mut controller,
-                    trajectory: prepared.trajectory.as_ref(),
-                    integrator: &mut integrator,
-                    ts,
-                };
-                Ok(map
-                    .initial(&prepared.x0)
-                    .and_then(|z0| crate::linearize::along_trajectory(&mut map, z0, &samples)))
-            }
-        }
-        self.for_joints(Lin(times))
-            .map_err(|(path, source)| SimError::InScenario {
-                path,
-                source: Box::new(source),
-            })
+        self.build()?.run(recording)
     }
 
     /// Builds the plant and nominal models and hands them to `job` with their joint count.
-    fn for_joints<J: ForJoints>(&self, job: J) -> core::result::Result<J::Out, Issue> {
+    fn build_joints(&self) -> core::result::Result<Joints, Issue> {
         let m = &self.model;
         match (&m.name, &m.urdf) {
             (Some(name), None) => {
                 let plant = catalog::build(name, &m.plant).map_err(|e| issue("model.plant", e))?;
                 let nominal = catalog::build(name, &m.nominal).map_err(|e| issue("model.nominal", e))?;
                 match (plant, nominal) {
-                    (AnyModel::Dof2(p), AnyModel::Dof2(n)) => job.apply::<2>(self, p, n),
-                    (AnyModel::Dof3(p), AnyModel::Dof3(n)) => job.apply::<3>(self, p, n),
-                    (AnyModel::Dof6(p), AnyModel::Dof6(n)) => job.apply::<6>(self, p, n),
+                    (AnyModel::Dof2(p), AnyModel::Dof2(n)) => Ok(Joints::Two(Box::new(self.parts::<2>(p, n)?))),
+                    (AnyModel::Dof3(p), AnyModel::Dof3(n)) => Ok(Joints::Three(Box::new(self.parts::<3>(p, n)?))),
+                    (AnyModel::Dof6(p), AnyModel::Dof6(n)) => Ok(Joints::Six(Box::new(self.parts::<6>(p, n)?))),
                     _ => Err(scenario_issue(
                         "model",
                         "plant and nominal models differ in joints".into(),
@@ -251,7 +256,7 @@ impl Scenario {
                 let xml = std::fs::read_to_string(path).map_err(|e| {
                     issue(
                         "model.urdf",
-                        SimError::Io {
+                        ScenarioError::Io {
                             path: path.display().to_string(),
                             source: e,
                         },
@@ -263,13 +268,13 @@ impl Scenario {
                         let chain = robodyn::urdf::chain_from_urdf::<$n>(&xml).map_err(|e| issue("model.urdf", e))?;
                         let p = catalog::adjust_chain(chain.clone(), &m.plant).map_err(|e| issue("model.plant", e))?;
                         let n = catalog::adjust_chain(chain, &m.nominal).map_err(|e| issue("model.nominal", e))?;
-                        job.apply::<$n>(self, Box::new(p), Box::new(n))
+                        self.parts::<$n>(Box::new(p), Box::new(n))
                     }};
                 }
                 match dof {
-                    2 => urdf!(2),
-                    3 => urdf!(3),
-                    6 => urdf!(6),
+                    2 => Ok(Joints::Two(Box::new(urdf!(2)?))),
+                    3 => Ok(Joints::Three(Box::new(urdf!(3)?))),
+                    6 => Ok(Joints::Six(Box::new(urdf!(6)?))),
                     other => Err(scenario_issue(
                         "model.urdf",
                         format!("{other} movable joints: scenarios run arms of 2, 3 or 6 joints"),
@@ -283,7 +288,8 @@ impl Scenario {
         }
     }
 
-    fn trajectory_for<const N: usize>(&self) -> core::result::Result<Box<dyn Trajectory<N>>, Issue> {
+
+    fn trajectory_for<const N: usize>(&self) -> core::result::Result<Box<dyn Trajectory<N> + Send + Sync>, Issue> {
         let path = "trajectory";
         let misfit = |what: &str, joints: usize| {
             scenario_issue(
@@ -405,7 +411,8 @@ impl Scenario {
         Ok(Some(Saturation { limit }))
     }
 
-    fn prepare<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Prepared<N>, Issue> {
+
+    fn parts<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Built<N>, Issue> {
         let settings = self.sim_settings();
         let samples = settings.samples().map_err(|e| issue("simulation", e))?;
         let q0 = vector::<N>("initial_state.q", &self.initial_state.q)?;
@@ -472,7 +479,7 @@ impl Scenario {
         let plant = ManipulatorPlant::new(plant, self.uncertainty_for::<N>()?, faults)
             .map_err(|e| issue("faults", e))?
             .with_saturation(self.saturation_for::<N>()?);
-        Ok(Prepared {
+        Ok(Built {
             plant,
             parts,
             trajectory: self.trajectory_for::<N>()?,
@@ -484,108 +491,110 @@ impl Scenario {
         })
     }
 
-    fn execute<const N: usize>(&self, p: Prepared<N>, recording: Recording<'_>) -> Result<RunOutput> {
-        let start = Instant::now();
-        let Prepared {
-            mut plant,
-            parts,
-            trajectory,
-            x0,
-            sensor,
-            settings,
-            samples,
-            warnings,
-        } = p;
-        let (name, estimate_names, has_surface) = match &parts {
-            LoopParts::Sampled { controller, .. } => (
-                controller.name().to_owned(),
-                controller.estimate_names(),
-                controller.surface().is_some(),
-            ),
-            LoopParts::Continuous { controller, .. } => (
-                controller.name().to_owned(),
-                controller.estimate_names(),
-                !matches!(controller, AnyContinuousController::ComputedTorque(_)),
-            ),
-        };
-        let first_fault = self.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
-        let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
-        let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
-        let mut trace = recording.trace.map(|w| {
-            CsvTrace::new(
-                w,
-                &self.output.signals,
-                self.output.trace_stride,
-                estimate_names,
-                has_surface,
-            )
-        });
-        let outcome = {
-            let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut metrics];
-            if let Some(e) = envelope.as_mut() {
-                observers.push(e);
-            }
-            if let Some(t) = trace.as_mut() {
-                observers.push(t);
-            }
-            match parts {
-                LoopParts::Sampled {
-                    mut controller,
-                    mut integrator,
-                } => simulate(
-                    &mut plant,
-                    // Without `[sensors]` the ideal sensor: it passes the state through exactly.
-                    &mut Measured {
-                        inner: &mut controller,
-                        sensor: sensor.unwrap_or_else(Sensor::ideal),
-                    },
-                    trajectory.as_ref(),
-                    &mut integrator,
-                    x0,
-                    settings,
-                    &mut observers,
-                )?,
-                LoopParts::Continuous { controller, mut solver } => simulate_continuous(
-                    &mut plant,
-                    &controller,
-                    trajectory.as_ref(),
-                    &mut solver,
-                    x0,
-                    settings,
-                    &mut observers,
-                )?,
-            }
-        };
-        if let Some(t) = trace {
-            t.finish().map_err(|source| SimError::Io {
-                path: "trace".into(),
-                source,
-            })?;
-        }
+
+}
+
+fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recording<'_>) -> Result<RunOutput> {
+    let start = Instant::now();
+    let Built {
+        mut plant,
+        parts,
+        trajectory,
+        x0,
+        sensor,
+        settings,
+        samples,
+        warnings,
+    } = p;
+    let (name, estimate_names, has_surface) = match &parts {
+        LoopParts::Sampled { controller, .. } => (
+            controller.name().to_owned(),
+            controller.estimate_names(),
+            controller.surface().is_some(),
+        ),
+        LoopParts::Continuous { controller, .. } => (
+            controller.name().to_owned(),
+            controller.estimate_names(),
+            !matches!(controller, AnyContinuousController::ComputedTorque(_)),
+        ),
+    };
+    let first_fault = scenario.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
+    let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
+    let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
+    let mut trace = recording.trace.map(|w| {
+        CsvTrace::new(
+            w,
+            &scenario.output.signals,
+            scenario.output.trace_stride,
+            estimate_names,
+            has_surface,
+        )
+    });
+    let outcome = {
+        let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut metrics];
         if let Some(e) = envelope.as_mut() {
-            e.finish();
+            observers.push(e);
         }
-        let (metrics, diagnostics) = metrics.finish(&outcome);
-        Ok(RunOutput {
-            result: RunResult {
-                id: self.run_id(),
-                tag: None,
-                point: None,
-                scenario: self.clone(),
-                controller: name,
-                estimate_names: estimate_names.iter().map(|s| (*s).to_owned()).collect(),
-                metrics,
-                divergence: outcome.divergence,
-                diagnostics,
-                warnings,
-                provenance: Provenance {
-                    generator: concat!("bench-sims ", env!("CARGO_PKG_VERSION")).to_owned(),
-                    wall_time_s: start.elapsed().as_secs_f64(),
+        if let Some(t) = trace.as_mut() {
+            observers.push(t);
+        }
+        match parts {
+            LoopParts::Sampled {
+                mut controller,
+                mut integrator,
+            } => simulate(
+                &mut plant,
+                // Without `[sensors]` the ideal sensor: it passes the state through exactly.
+                &mut Measured {
+                    inner: &mut controller,
+                    sensor: sensor.unwrap_or_else(Sensor::ideal),
                 },
-            },
-            envelope,
-        })
+                trajectory.as_ref(),
+                &mut integrator,
+                x0,
+                settings,
+                &mut observers,
+            )?,
+            LoopParts::Continuous { controller, mut solver } => simulate_continuous(
+                &mut plant,
+                &controller,
+                trajectory.as_ref(),
+                &mut solver,
+                x0,
+                settings,
+                &mut observers,
+            )?,
+        }
+    };
+    if let Some(t) = trace {
+        t.finish().map_err(|source| ScenarioError::Io {
+            path: "trace".into(),
+            source,
+        })?;
     }
+    if let Some(e) = envelope.as_mut() {
+        e.finish();
+    }
+    let (metrics, diagnostics) = metrics.finish(&outcome);
+    Ok(RunOutput {
+        result: RunResult {
+            id: scenario.run_id(),
+            tag: None,
+            point: None,
+            scenario: scenario.clone(),
+            controller: name,
+            estimate_names: estimate_names.iter().map(|s| (*s).to_owned()).collect(),
+            metrics,
+            divergence: outcome.divergence,
+            diagnostics,
+            warnings,
+            provenance: Provenance {
+                generator: concat!("ftc-scenario ", env!("CARGO_PKG_VERSION")).to_owned(),
+                wall_time_s: start.elapsed().as_secs_f64(),
+            },
+        },
+        envelope,
+    })
 }
 
 /// The key path of a controller error: `controller.<parameter>`.

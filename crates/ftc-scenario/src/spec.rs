@@ -1,29 +1,20 @@
-//! Scenarios: one closed-loop run described as plain data, read from a TOML (or JSON) file.
+//! Scenarios: one closed-loop run described as plain data (SI units).
 //!
 //! A scenario has the sections `model`, `uncertainty`, `trajectory`, `controller`,
-//! `faults`, `initial_state`, `simulation` and `output` (see `docs/scenarios.md` for every
-//! key). Unknown keys are rejected; every error names the key path and, for files, the line.
-//! [`Scenario::run`] builds everything from the spec and runs it into a
-//! [`RunResult`](crate::result::RunResult): nothing of the run is decided anywhere else.
-
-mod load;
-mod run;
+//! `faults`, `initial_state`, `sensors`, `actuators`, `simulation` and `output` (see
+//! `docs/scenarios.md` for every key). Unknown keys are rejected. [`Scenario::build`] builds
+//! everything from the spec ([`crate::build`]): nothing of a run is decided anywhere else.
 
 use std::path::PathBuf;
 
-use faults::{Basis, FaultEffect, JointFault, Term, TimeProfile, Variable};
+use faults::JointFault;
+use ftc_engine::integrator::IntegratorSpec;
+use ftc_engine::settings::Bounds;
+use ftc_engine::trace::Signal;
 use robodyn::catalog::Adjustments;
 use serde::{Deserialize, Serialize};
-use smc_ftc::fonftsm::FonftsmConfig;
 use smc_ftc::reference::TimeScaleReading;
 use smc_ftc::{ControllerSpec, Gain};
-
-use crate::integrator::IntegratorSpec;
-use crate::settings::Bounds;
-use crate::trace::Signal;
-
-pub use load::{Format, Override, apply, parse, read};
-pub use run::{Recording, RunOutput};
 
 /// One closed-loop run, as data (SI units: m, kg, s, rad, N·m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,7 +110,7 @@ pub enum UncertaintySpec {
     /// benchmark's disturbance is [`UncertaintySpec::feng2002`].
     TimeSinusoids {
         /// The terms of each joint.
-        joints: Vec<Vec<crate::plant::Sinusoid>>,
+        joints: Vec<Vec<ftc_engine::plant::Sinusoid>>,
     },
 }
 
@@ -128,7 +119,7 @@ impl UncertaintySpec {
     /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
     pub fn feng2002() -> Self {
         UncertaintySpec::TimeSinusoids {
-            joints: crate::plant::TimeLoad::feng2002().joints.to_vec(),
+            joints: ftc_engine::plant::TimeLoad::feng2002().joints.to_vec(),
         }
     }
 
@@ -335,90 +326,7 @@ impl Default for OutputSpec {
     }
 }
 
-/// The paper's first initial state, `q(0) = −π/16` on every joint.
-pub fn paper_q0() -> Vec<f64> {
-    vec![-core::f64::consts::PI / 16.0; 3]
-}
-
-/// The paper's second initial state, `q(0) = (−π/12, −π/9, π/12)`.
-pub fn paper_q0_second() -> Vec<f64> {
-    use core::f64::consts::PI;
-    vec![-PI / 12.0, -PI / 9.0, PI / 12.0]
-}
-
-/// How the paper's printed `0.75 τ3 (75 % partial loss)` is read (NOTES.md §6.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LossReading {
-    /// The joint delivers `0.25 τ3`: `Gτ3 = −0.75 τ3` (default).
-    #[default]
-    Loss,
-    /// The literal `Gτ3 = +0.75 τ3` (a 75 % gain increase).
-    LiteralPlus,
-}
-
-/// The §6.4 fault vector: joint 2 from 10 s `20 q2² + 15 q̇2² + 25 cos q2`, joint 3 from
-/// 20 s a 75 % loss (or the literal `+0.75 τ3`), abrupt (the paper gives no ς).
-pub fn paper_faults(reading: LossReading) -> Vec<JointFault> {
-    vec![
-        JointFault {
-            joint: 1,
-            profile: TimeProfile::Abrupt { onset: 10.0 },
-            effect: FaultEffect::Additive {
-                terms: vec![
-                    Term::new(20.0, Variable::Position(1), Basis::Power(2)),
-                    Term::new(15.0, Variable::Velocity(1), Basis::Power(2)),
-                    Term::new(25.0, Variable::Position(1), Basis::Cos),
-                ],
-            },
-        },
-        JointFault {
-            joint: 2,
-            profile: TimeProfile::Abrupt { onset: 20.0 },
-            effect: match reading {
-                LossReading::Loss => FaultEffect::LossOfEffectiveness { loss: 0.75 },
-                LossReading::LiteralPlus => FaultEffect::Proportional { gain: 0.75 },
-            },
-        },
-    ]
-}
-
 impl Scenario {
-    /// FONFTSM-FTC with the §6.2 gains (α given) on the AK&B explicit PUMA with the §6.1
-    /// uncertainty and trajectory, from `q0` at rest, 1 ms control and RK4 at 0.1 ms, no
-    /// faults: the setting of the shipped `scenarios/paper/*.toml` files.
-    pub fn paper(alpha: f64, q0: Vec<f64>, horizon: f64) -> Self {
-        Self {
-            name: None,
-            description: None,
-            model: ModelSpec {
-                name: Some(robodyn::models::Puma560AkbExplicit::NAME.to_owned()),
-                urdf: None,
-                plant: Adjustments::default(),
-                nominal: Adjustments::default(),
-            },
-            uncertainty: UncertaintySpec::paper_section_6_1(),
-            trajectory: TrajectorySpec::Paper {
-                time_scale: TimeScaleReading::default(),
-            },
-            controller: ControllerSpec::FonftsmFtc(FonftsmConfig::paper_section_6_2(alpha)),
-            faults: Vec::new(),
-            initial_state: InitialState {
-                qd: Some(vec![0.0; q0.len()]),
-                q: q0,
-            },
-            sensors: SensorSpec::default(),
-            actuators: ActuatorSpec::default(),
-            simulation: SimulationSpec {
-                control_loop: ControlLoop::Sampled,
-                ts: 1e-3,
-                horizon,
-                integrator: IntegratorSpec::default(),
-                bounds: Bounds::default(),
-            },
-            output: OutputSpec::default(),
-        }
-    }
-
     /// The same scenario refined `factor` times for the convergence check: in the sampled
     /// loop the control period divided by `factor` (RK4 keeps its steps per period, so its
     /// step is divided too); in the continuous loop, which has no control period, the
@@ -454,8 +362,8 @@ impl Scenario {
         Ok(self.sim_settings().samples()?)
     }
 
-    fn sim_settings(&self) -> crate::settings::SimSettings {
-        crate::settings::SimSettings {
+    pub(crate) fn sim_settings(&self) -> ftc_engine::settings::SimSettings {
+        ftc_engine::settings::SimSettings {
             ts: self.simulation.ts,
             horizon: self.simulation.horizon,
             bounds: self.simulation.bounds,
@@ -467,6 +375,6 @@ impl Scenario {
     /// # Errors
     /// A value TOML cannot hold (a non-finite number).
     pub fn to_toml(&self) -> crate::Result<String> {
-        toml::to_string(self).map_err(|e| crate::SimError::Scenario(format!("cannot write the scenario as TOML: {e}")))
+        toml::to_string(self).map_err(|e| crate::ScenarioError::Invalid(format!("cannot write the scenario as TOML: {e}")))
     }
 }
