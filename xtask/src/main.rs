@@ -51,7 +51,7 @@ pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
             "--quiet",
             "--release",
             "--package",
-            "bench-sims",
+            "ftc-cli",
             "--bin",
             "ftc",
             "--",

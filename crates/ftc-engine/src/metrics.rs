@@ -68,35 +68,217 @@ pub struct Metrics {
     pub t_end: f64,
 }
 
-impl Metrics {
-    /// The named per-joint metrics, for tables and comparisons (windowed ones only when
-    /// present).
-    pub fn named(&self) -> Vec<(&'static str, &[f64])> {
-        let mut v: Vec<(&'static str, &[f64])> = vec![("rmse", &self.rmse)];
-        if let Some(x) = &self.rmse_after_2s {
-            v.push(("rmse_after_2s", x));
+/// A metric of [`Metrics`]: one name for the accumulator, the reports, the summaries and the
+/// regression check. Its [`name`](Self::name) is its field's key in `Metrics`' JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum MetricId {
+    /// RMS tracking error over the whole run.
+    #[serde(rename = "rmse")]
+    Rmse,
+    /// RMS error over `t ≥ 2 s`.
+    #[serde(rename = "rmse_after_2s")]
+    RmseAfter2s,
+    /// `max |e|` over `t ≥ 2 s`.
+    #[serde(rename = "max_abs_error_after_2s")]
+    MaxAbsErrorAfter2s,
+    /// RMS error from the first fault onset on.
+    #[serde(rename = "rmse_after_fault")]
+    RmseAfterFault,
+    /// `max |e|` from the first fault onset on.
+    #[serde(rename = "max_abs_error_after_fault")]
+    MaxAbsErrorAfterFault,
+    /// Integral of absolute error.
+    #[serde(rename = "iae")]
+    Iae,
+    /// Integral of time-weighted absolute error.
+    #[serde(rename = "itae")]
+    Itae,
+    /// Peak commanded torque.
+    #[serde(rename = "peak_torque")]
+    PeakTorque,
+    /// Control total variation.
+    #[serde(rename = "control_tv")]
+    ControlTv,
+    /// `|e|` at the last sample.
+    #[serde(rename = "final_abs_error")]
+    FinalAbsError,
+    /// The adaptive estimates at the last sample (not per joint).
+    #[serde(rename = "final_estimates")]
+    FinalEstimates,
+}
+
+impl MetricId {
+    /// Every metric, in the order of [`Metrics`]' fields.
+    pub const ALL: [MetricId; 11] = [
+        MetricId::Rmse,
+        MetricId::RmseAfter2s,
+        MetricId::MaxAbsErrorAfter2s,
+        MetricId::RmseAfterFault,
+        MetricId::MaxAbsErrorAfterFault,
+        MetricId::Iae,
+        MetricId::Itae,
+        MetricId::PeakTorque,
+        MetricId::ControlTv,
+        MetricId::FinalAbsError,
+        MetricId::FinalEstimates,
+    ];
+
+    /// The per-joint error and effort metrics that tables and convergence checks compare.
+    pub const COMPARED: [MetricId; 9] = [
+        MetricId::Rmse,
+        MetricId::RmseAfter2s,
+        MetricId::MaxAbsErrorAfter2s,
+        MetricId::RmseAfterFault,
+        MetricId::MaxAbsErrorAfterFault,
+        MetricId::Iae,
+        MetricId::Itae,
+        MetricId::PeakTorque,
+        MetricId::ControlTv,
+    ];
+
+    /// Its key (`rmse`, `max_abs_error_after_2s`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            MetricId::Rmse => "rmse",
+            MetricId::RmseAfter2s => "rmse_after_2s",
+            MetricId::MaxAbsErrorAfter2s => "max_abs_error_after_2s",
+            MetricId::RmseAfterFault => "rmse_after_fault",
+            MetricId::MaxAbsErrorAfterFault => "max_abs_error_after_fault",
+            MetricId::Iae => "iae",
+            MetricId::Itae => "itae",
+            MetricId::PeakTorque => "peak_torque",
+            MetricId::ControlTv => "control_tv",
+            MetricId::FinalAbsError => "final_abs_error",
+            MetricId::FinalEstimates => "final_estimates",
         }
-        if let Some(x) = &self.max_abs_error_after_2s {
-            v.push(("max_abs_error_after_2s", x));
-        }
-        if let Some(x) = &self.rmse_after_fault {
-            v.push(("rmse_after_fault", x));
-        }
-        if let Some(x) = &self.max_abs_error_after_fault {
-            v.push(("max_abs_error_after_fault", x));
-        }
-        v.extend([
-            ("iae", self.iae.as_slice()),
-            ("itae", self.itae.as_slice()),
-            ("peak_torque", self.peak_torque.as_slice()),
-            ("control_tv", self.control_tv.as_slice()),
-        ]);
-        v
     }
 
-    /// The per-joint values of the metric called `name`, if present.
-    pub fn get(&self, name: &str) -> Option<&[f64]> {
-        self.named().into_iter().find(|(n, _)| *n == name).map(|(_, v)| v)
+    /// The metric called `name`, if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Its SI unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            MetricId::Iae => "rad·s",
+            MetricId::Itae => "rad·s²",
+            MetricId::PeakTorque | MetricId::ControlTv => "N·m",
+            MetricId::FinalEstimates => "(the estimate's)",
+            _ => "rad",
+        }
+    }
+
+    /// What it is, in a few words (a table header).
+    pub fn doc(self) -> &'static str {
+        match self {
+            MetricId::Rmse => "RMSE",
+            MetricId::RmseAfter2s => "RMSE t≥2 s",
+            MetricId::MaxAbsErrorAfter2s => "max|e| t≥2 s",
+            MetricId::RmseAfterFault => "RMSE after fault",
+            MetricId::MaxAbsErrorAfterFault => "max|e| after fault",
+            MetricId::Iae => "IAE",
+            MetricId::Itae => "ITAE",
+            MetricId::PeakTorque => "peak |τ|",
+            MetricId::ControlTv => "TV(τ)",
+            MetricId::FinalAbsError => "|e| at the end",
+            MetricId::FinalEstimates => "final estimates",
+        }
+    }
+}
+
+impl core::fmt::Display for MetricId {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How a per-joint metric becomes one number for a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reduction {
+    /// The mean over the joints.
+    Mean,
+    /// The worst joint (the largest value).
+    Max,
+    /// The worst joint, per second of the run (a total variation as a rate).
+    MaxPerSecond,
+}
+
+/// One number of a run: a metric reduced over its joints (`rmse.mean`,
+/// `control_tv.max_per_s`…).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Scalar {
+    /// The metric.
+    pub metric: MetricId,
+    /// How its joints are reduced.
+    pub reduction: Reduction,
+}
+
+impl Scalar {
+    /// `metric` reduced by `reduction`.
+    pub const fn new(metric: MetricId, reduction: Reduction) -> Self {
+        Self { metric, reduction }
+    }
+
+    /// Its name: the metric's and the reduction's, `rmse.mean`.
+    pub fn name(&self) -> String {
+        let r = match self.reduction {
+            Reduction::Mean => "mean",
+            Reduction::Max => "max",
+            Reduction::MaxPerSecond => "max_per_s",
+        };
+        format!("{}.{r}", self.metric.name())
+    }
+
+    /// What it is, with its unit.
+    pub fn description(&self) -> String {
+        let (how, unit) = match self.reduction {
+            Reduction::Mean => ("mean over joints", self.metric.unit().to_owned()),
+            Reduction::Max => ("worst joint", self.metric.unit().to_owned()),
+            Reduction::MaxPerSecond => ("worst joint, per second", format!("{}/s", self.metric.unit())),
+        };
+        format!("{}, {how} ({unit})", self.metric.doc())
+    }
+
+    /// Its value for a run, `None` for a windowed metric the run did not reach.
+    pub fn of(&self, m: &Metrics) -> Option<f64> {
+        let v = m.get(self.metric)?;
+        let max = v.iter().copied().reduce(f64::max);
+        match self.reduction {
+            Reduction::Mean => (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64),
+            Reduction::Max => max,
+            Reduction::MaxPerSecond => max.map(|x| x / m.t_end.max(f64::MIN_POSITIVE)),
+        }
+    }
+}
+
+impl Metrics {
+    /// The values of `metric` (one per joint; the estimates for
+    /// [`MetricId::FinalEstimates`]), `None` for a windowed metric the run did not reach.
+    pub fn get(&self, metric: MetricId) -> Option<&[f64]> {
+        Some(match metric {
+            MetricId::Rmse => &self.rmse,
+            MetricId::RmseAfter2s => self.rmse_after_2s.as_deref()?,
+            MetricId::MaxAbsErrorAfter2s => self.max_abs_error_after_2s.as_deref()?,
+            MetricId::RmseAfterFault => self.rmse_after_fault.as_deref()?,
+            MetricId::MaxAbsErrorAfterFault => self.max_abs_error_after_fault.as_deref()?,
+            MetricId::Iae => &self.iae,
+            MetricId::Itae => &self.itae,
+            MetricId::PeakTorque => &self.peak_torque,
+            MetricId::ControlTv => &self.control_tv,
+            MetricId::FinalAbsError => &self.final_abs_error,
+            MetricId::FinalEstimates => &self.final_estimates,
+        })
+    }
+
+    /// The [compared](MetricId::COMPARED) metrics the run has, with their values.
+    pub fn compared(&self) -> Vec<(MetricId, &[f64])> {
+        MetricId::COMPARED
+            .into_iter()
+            .filter_map(|m| self.get(m).map(|v| (m, v)))
+            .collect()
     }
 }
 

@@ -269,6 +269,20 @@ impl<'p> Runner<'p> {
     /// The first run that could not be built or run, located in its source; an I/O failure
     /// of the journal or the cache. Divergences are results.
     pub fn run(&self, phase: &str, jobs: Vec<Job>) -> Result<Vec<Arc<Entry>>> {
+        self.execute(phase, jobs, false)?.into_iter().collect()
+    }
+
+    /// As [`run`](Self::run), but a run that cannot be built or run is that job's error
+    /// (`Err` in its slot) rather than the end of the phase: for searches, where a point the
+    /// law refuses is a bad point, not a failure.
+    ///
+    /// # Errors
+    /// An I/O failure of the journal or the cache.
+    pub fn run_each(&self, phase: &str, jobs: Vec<Job>) -> Result<Vec<Result<Arc<Entry>>>> {
+        self.execute(phase, jobs, true)
+    }
+
+    fn execute(&self, phase: &str, jobs: Vec<Job>, each: bool) -> Result<Vec<Result<Arc<Entry>>>> {
         let ids: Vec<RunId> = jobs.iter().map(|j| j.scenario.run_id()).collect();
         let mut wants: HashMap<RunId, bool> = HashMap::new();
         for (j, id) in jobs.iter().zip(&ids) {
@@ -301,29 +315,36 @@ impl<'p> Runner<'p> {
         drop(jobs);
         let next = AtomicUsize::new(0);
         let stop = AtomicBool::new(false);
-        let first_error: Mutex<Option<RunnerError>> = Mutex::new(None);
+        let failures: Mutex<HashMap<RunId, RunnerError>> = Mutex::new(HashMap::new());
+        let fatal: Mutex<Option<RunnerError>> = Mutex::new(None);
         let work = || {
             while !stop.load(Ordering::Relaxed) {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(slot) = slots.get(k) else { break };
                 let Some(mut job) = slot.lock().ok().and_then(|mut s| s.take()) else { break };
                 let start = Instant::now();
-                match self.compute(&mut job, wants[&ids[todo[k]]]) {
-                    Ok(entry) => {
-                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        self.report(&Progress {
-                            phase,
-                            done: n,
-                            total,
-                            reused,
-                            label: &job.label,
-                            diverged_at: entry.result.metrics.diverged_at,
-                            seconds: start.elapsed().as_secs_f64(),
-                        });
+                let id = ids[todo[k]];
+                let outcome = self.compute(&mut job, wants[&id]);
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                self.report(&Progress {
+                    phase,
+                    done: n,
+                    total,
+                    reused,
+                    label: &job.label,
+                    diverged_at: outcome.as_ref().ok().and_then(|e| e.result.metrics.diverged_at),
+                    seconds: start.elapsed().as_secs_f64(),
+                });
+                match outcome {
+                    Ok(_) => {}
+                    Err(e @ RunnerError::Run { .. }) if each => {
+                        if let Ok(mut f) = failures.lock() {
+                            f.insert(id, e);
+                        }
                     }
                     Err(e) => {
                         stop.store(true, Ordering::Relaxed);
-                        if let Ok(mut f) = first_error.lock() {
+                        if let Ok(mut f) = fatal.lock() {
                             f.get_or_insert(e);
                         }
                     }
@@ -336,15 +357,20 @@ impl<'p> Runner<'p> {
                 s.spawn(|_| work());
             }
         });
-        if let Some(e) = first_error.into_inner().ok().flatten() {
+        if let Some(e) = fatal.into_inner().ok().flatten() {
             return Err(e);
         }
-        ids.iter()
-            .map(|id| {
-                self.held(*id, false)
-                    .ok_or_else(|| RunnerError::Mismatch(format!("run {id} has no result")))
+        let mut failures = failures.into_inner().unwrap_or_default();
+        Ok(ids
+            .iter()
+            .map(|id| match self.held(*id, false) {
+                Some(entry) => Ok(entry),
+                None => Err(match failures.remove(id) {
+                    Some(e) => e,
+                    None => RunnerError::Mismatch(format!("run {id} has no result (an equal run failed)")),
+                }),
             })
-            .collect()
+            .collect())
     }
 
     /// `f` of every item on the pool (work that is not a run, such as a linearisation),

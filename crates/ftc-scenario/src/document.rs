@@ -62,6 +62,17 @@ impl Source {
         s
     }
 
+    /// The document read again with `more` overrides set after its own (a run's tuned
+    /// gains, say): the new value is read exactly as if it were written in the file.
+    ///
+    /// # Errors
+    /// As [`parse`].
+    pub fn parse_with(&self, more: &[Override]) -> Result<Document> {
+        let mut overrides = self.overrides.clone();
+        overrides.extend(more.iter().cloned());
+        parse(&self.text, self.format, &self.file, &overrides)
+    }
+
     /// The error `e` (about a key path, as [`Scenario::build`] reports it) located in this
     /// source: the file, the line of the value (for TOML) and the override that set it, if
     /// one did.

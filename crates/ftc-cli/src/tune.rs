@@ -1,0 +1,78 @@
+//! `ftc tune`: every tuning of the manifest on the executor, its gains written to the
+//! manifest's tuned-gains directory (committed; `ftc reproduce` reads them), or, with
+//! `--check`, each committed best point run again against its recorded cost.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use ftc_studies::experiment::{self, Gains};
+use ftc_studies::tuned::TunedGains;
+
+use crate::progress::Display;
+use crate::{CacheArgs, Outcome, stdout};
+
+/// Arguments of `ftc tune`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The experiments: a manifest of scenario files.
+    #[arg(long, default_value = "scenarios/paper/reproduce.toml")]
+    manifest: PathBuf,
+    /// Only the tuned runs of these experiments (comma-separated ids).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Run each committed best point and compare its cost with the recorded one (one run per
+    /// gains file) instead of tuning.
+    #[arg(long)]
+    check: bool,
+    /// Worker threads (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    #[command(flatten)]
+    cache: CacheArgs,
+}
+
+/// Relative change of a best point's cost that `--check` accepts.
+const CHECK_TOLERANCE: f64 = 1e-6;
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Outcome {
+    let gains = if args.check { Gains::Committed } else { Gains::Untuned };
+    let experiments = experiment::load(&args.manifest, &[], gains).map_err(|e| e.to_string())?;
+    let experiments = crate::reproduce::selected(experiments, &args.only)?;
+    let display = Display::new();
+    let show = |p: &ftc_runner::Progress<'_>| display.show(p);
+    let runner = args.cache.runner(args.threads, &show)?;
+    let mut out = stdout();
+    if args.check {
+        let moved = ftc_studies::tuning::check(&runner, &experiments, CHECK_TOLERANCE).map_err(|e| e.to_string())?;
+        display.finish();
+        if moved.is_empty() {
+            writeln!(out, "tuned gains: every committed best point gives its recorded cost")?;
+            out.flush()?;
+            return Ok(());
+        }
+        for (run, want, got) in &moved {
+            writeln!(out, "  {run}: cost {got:e} (recorded {want:e})")?;
+        }
+        out.flush()?;
+        return Err(format!("{} committed best points no longer give their recorded cost", moved.len()).into());
+    }
+    let found = ftc_studies::tuning::tune_all(&runner, &experiments).map_err(|e| e.to_string())?;
+    display.finish();
+    let set = experiment::read_set(&args.manifest).map_err(|e| e.to_string())?;
+    let dir = args.manifest.parent().unwrap_or(std::path::Path::new(".")).join(&set.tuned);
+    for g in &found {
+        let path = TunedGains::path(&dir, &g.experiment, &g.run);
+        g.write(&path).map_err(|e| e.to_string())?;
+        writeln!(
+            out,
+            "{}: cost {:.3e} (as given {:.3e}), {} evaluations",
+            path.display(),
+            g.cost,
+            g.initial_cost,
+            g.evaluations
+        )?;
+    }
+    out.flush()?;
+    Ok(())
+}

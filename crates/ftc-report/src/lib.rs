@@ -1,0 +1,22 @@
+//! # ftc-report — what a reader sees
+//!
+//! The outputs of the harness, from typed records (never from labels):
+//!
+//! * [`reproduce`]: the reproduction's `report.md` (setup, readings, divergences, claims,
+//!   comparisons, the analyses), `metrics.json`, `results.jsonl` and `figures/*.svg`, from
+//!   `ftc-studies`' records;
+//! * [`campaign`]: a campaign's summary — per grid cell and controller the failure rate and
+//!   the distribution of each [`Statistic`](campaign::Statistic) — as CSV, Markdown and
+//!   distribution figures, and the survival table of a fault campaign;
+//! * [`run`]: the figures of one run (`ftc run --out`);
+//! * [`plot`] and [`heatmap`]: SVG line figures and heat maps (plotters).
+#![cfg_attr(docsrs, feature(doc_cfg))]
+
+pub mod campaign;
+mod error;
+pub mod heatmap;
+pub mod plot;
+pub mod reproduce;
+pub mod run;
+
+pub use error::{ReportError, Result};

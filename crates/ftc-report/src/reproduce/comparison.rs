@@ -1,0 +1,351 @@
+//! The comparisons of the report: per comparison experiment the tuning table and the
+//! metrics side by side; the claims table; the digital redesign. Everything is read from the
+//! runs' typed tags (controller, setting, gains), tunings and scenarios.
+
+use std::fmt::Write;
+
+use super::markdown::{cell, e3, mean, of_kind};
+use ftc_studies::experiment::{ExperimentKind, GainsOrigin};
+use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
+
+/// What is known of a law's source, next to every baseline (REFERENCES.md).
+pub(crate) fn law_note(law: &str) -> &'static str {
+    match law {
+        "fonftsm_ftc" => "the paper's law (eqs. 14, 18–23, NOTES.md readings)",
+        "afontsm" => "reconstruction of [15] (REFERENCES.md §2.5): [15]'s body could not be read",
+        "nftsmc_ftc" => {
+            "assembled from standard blocks (REFERENCES.md §1.4): [19]'s body could not be read, its gains are not published"
+        }
+        "nftsm" => "integer-order NFTSM, the blocks of REFERENCES.md §1.4 without a fault estimate",
+        "smc_boundary_layer" => "classic SMC with a boundary layer (Slotine & Li)",
+        "computed_torque" => "classic computed-torque PD",
+        _ => "",
+    }
+}
+
+fn gains(r: &RunRecord) -> &'static str {
+    match r.gains {
+        Some(GainsOrigin::Paper) => "paper",
+        Some(GainsOrigin::Unpublished) => "ours (not published)",
+        Some(GainsOrigin::Tuned) => "tuned",
+        None => "as given",
+    }
+}
+
+fn name(r: &RunRecord) -> &str {
+    r.controller.as_deref().unwrap_or(&r.label)
+}
+
+fn setting(r: &RunRecord) -> &str {
+    r.setting.as_deref().unwrap_or("—")
+}
+
+/// The tuned gains of a run, as `key = value` (the keys' last segment).
+fn tuned_values(r: &RunRecord) -> String {
+    let Some(t) = &r.tuning else {
+        return "—".into();
+    };
+    if let Some((e, l)) = &r.gains_from {
+        return format!("those of `{e}/{l}`");
+    }
+    // In the order of the tuned parameters; one entry for the keys a parameter sets together.
+    let mut seen: Vec<String> = Vec::new();
+    for p in &t.parameters {
+        let Some((path, v)) = p.paths.first().and_then(|k| Some((k, t.set.get(k)?))) else {
+            continue;
+        };
+        let key = path.trim_start_matches("controller.");
+        let key = key.split('[').next().unwrap_or(key);
+        let entry = format!("{key} = {v:.4}");
+        if !seen.contains(&entry) {
+            seen.push(entry);
+        }
+    }
+    seen.join(", ")
+}
+
+fn max_of(v: &[f64]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
+
+fn settling(r: &RunRecord) -> String {
+    let s = &r.metrics().settling_time;
+    if s.is_empty() || s.iter().any(Option::is_none) {
+        "not settled".into()
+    } else {
+        format!("{:.3}", s.iter().flatten().copied().fold(0.0, f64::max))
+    }
+}
+
+fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
+    let _ = writeln!(
+        out,
+        "| controller | setting | gains | tuned values | diverged at (s) | RMSE mean (rad) | max\\|e\\| t≥2 s | max\\|e\\| after fault | settling, 1 mrad (s) | peak \\|τ\\| (N·m) | TV(τ)/T (N·m/s) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in &rec.runs {
+        let m = r.metrics();
+        let horizon = r.scenario().simulation.horizon;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            cell(name(r)),
+            cell(setting(r)),
+            gains(r),
+            tuned_values(r),
+            m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+            e3(mean(&m.rmse)),
+            m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max_of(v))),
+            m.max_abs_error_after_fault
+                .as_ref()
+                .map_or("—".into(), |v| e3(max_of(v))),
+            if m.diverged { "—".into() } else { settling(r) },
+            e3(max_of(&m.peak_torque)),
+            e3(max_of(&m.control_tv) / horizon),
+        );
+    }
+    out.push('\n');
+}
+
+fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
+    let tuned: Vec<&RunRecord> = rec
+        .runs
+        .iter()
+        .filter(|r| r.tuning.is_some() && r.gains_from.is_none())
+        .collect();
+    let Some(first) = tuned.first().and_then(|r| r.tuning.as_ref()) else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "Tuning: every controller by the same particle swarm (argmin) in log-gain space, {} cost evaluations \
+         each, minimising Σ_j RMSE_j plus 1 rad per 100 % over the limits on peak torque and control total \
+         variation (diverged runs cost 100–200), with the same seed; the tuned gains are the rows' `tuned \
+         values`.\n\n| controller | setting | cost with the gains as given | cost tuned | evaluations |\n|---|---|---|---|---|",
+        first.evaluations
+    );
+    for r in tuned {
+        let Some(t) = &r.tuning else { continue };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            cell(name(r)),
+            cell(setting(r)),
+            e3(t.initial_cost),
+            e3(t.cost),
+            t.evaluations
+        );
+    }
+    out.push('\n');
+}
+
+/// Per comparison experiment: the laws and their sources, the tuning table and the metrics.
+pub(crate) fn comparisons(out: &mut String, records: &[ExperimentRecord]) {
+    for rec in of_kind(records, ExperimentKind::Comparison) {
+        let _ = writeln!(
+            out,
+            "## Comparison `{}`: {}\n\nReproduces: {}.\n",
+            rec.experiment.id(),
+            rec.experiment.spec.title,
+            rec.experiment.spec.paper
+        );
+        let mut laws: Vec<(String, &str)> = Vec::new();
+        for r in &rec.runs {
+            let law = r.scenario().controller.law();
+            let entry = (name(r).to_owned(), law);
+            if !laws.contains(&entry) {
+                laws.push(entry);
+            }
+        }
+        for (n, law) in laws {
+            let _ = writeln!(out, "- **{n}** (`{law}`): {}.", law_note(law));
+        }
+        out.push('\n');
+        tuning_table(out, rec);
+        comparison_table(out, rec);
+    }
+}
+
+/// The runs of comparisons tuned for `controller` in each setting, paired with `other`'s.
+fn tuned_pairs<'a>(
+    records: &'a [ExperimentRecord],
+    controller: &str,
+    other: &str,
+) -> Vec<(&'a ExperimentRecord, &'a RunRecord, &'a RunRecord)> {
+    let mut pairs = Vec::new();
+    for rec in of_kind(records, ExperimentKind::Comparison) {
+        for a in rec
+            .runs
+            .iter()
+            .filter(|r| r.controller.as_deref() == Some(controller) && r.gains == Some(GainsOrigin::Tuned))
+        {
+            let b = rec.runs.iter().find(|r| {
+                r.controller.as_deref() == Some(other)
+                    && r.gains == Some(GainsOrigin::Tuned)
+                    && r.setting == a.setting
+                    && r.scenario().faults == a.scenario().faults
+            });
+            if let Some(b) = b {
+                pairs.push((rec, a, b));
+            }
+        }
+    }
+    pairs
+}
+
+/// `a` better than `b` by a metric (lower), with both values; a diverged run is worse than
+/// any bounded one.
+fn lower(a: &RunRecord, b: &RunRecord, f: impl Fn(&RunRecord) -> Option<f64>) -> (Option<bool>, String) {
+    match (a.metrics().diverged, b.metrics().diverged) {
+        (false, true) => return (Some(true), format!("{} bounded, {} diverges", name(a), name(b))),
+        (true, false) => return (Some(false), format!("{} diverges, {} bounded", name(a), name(b))),
+        (true, true) => return (None, "both diverge".into()),
+        _ => {}
+    }
+    let show = |x: f64| if x.is_finite() { e3(x) } else { "not settled".into() };
+    match (f(a), f(b)) {
+        (Some(x), Some(y)) if x == y => (Some(false), format!("{} vs {} (a tie)", show(x), show(y))),
+        (Some(x), Some(y)) => (Some(x < y), format!("{} vs {}", show(x), show(y))),
+        _ => (None, "not measured".into()),
+    }
+}
+
+fn verdict(v: Option<bool>) -> &'static str {
+    match v {
+        Some(true) => "reproduced",
+        Some(false) => "**not reproduced**",
+        None => "cannot be judged",
+    }
+}
+
+/// The claims of the paper, each reproduced or not, in which setting, with the numbers.
+pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<(String, Option<bool>, String)>) {
+    out.push_str(
+        "## The paper's claims\n\nEach claim in each setting where it can be checked; FONFTSM-FTC against the \
+         comparator with both tuned by the same search (the fair comparison). A diverged run is worse than any \
+         bounded one.\n\n| claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
+    );
+    for (setting, holds, evidence) in alpha {
+        let _ = writeln!(
+            out,
+            "| α = 0.1 is the best order (§6.2) | α sweeps, 1 kHz | {} | {} | {} |",
+            cell(&setting),
+            cell(&evidence),
+            verdict(holds)
+        );
+    }
+    let worst_settling = |r: &RunRecord| {
+        let s = &r.metrics().settling_time;
+        if s.iter().any(Option::is_none) {
+            Some(f64::INFINITY)
+        } else {
+            Some(s.iter().flatten().copied().fold(0.0, f64::max))
+        }
+    };
+    let late_error = |r: &RunRecord| r.metrics().max_abs_error_after_2s.as_ref().map(|v| max_of(v));
+    let fault_error = |r: &RunRecord| r.metrics().max_abs_error_after_fault.as_ref().map(|v| max_of(v));
+    let chatter = |r: &RunRecord| Some(max_of(&r.metrics().control_tv));
+    for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "AFONTSM") {
+        let (v1, e1) = lower(a, b, worst_settling);
+        let (v2, e2) = lower(a, b, late_error);
+        let both = match (v1, v2) {
+            (Some(x), Some(y)) => Some(x && y),
+            _ => None,
+        };
+        let _ = writeln!(
+            out,
+            "| converges faster and with smaller error than AFONTSM (§6.3) | `{}` | {} | settling (1 mrad, s): {}; max\\|e\\| t≥2 s: {} | {} |",
+            rec.experiment.id(),
+            cell(setting(a)),
+            e1,
+            e2,
+            verdict(both)
+        );
+        let (v, e) = lower(a, b, chatter);
+        let _ = writeln!(
+            out,
+            "| reduces chattering (control total variation) | `{}` | {} | TV(τ), worst joint (N·m): {} | {} |",
+            rec.experiment.id(),
+            cell(setting(a)),
+            e,
+            verdict(v)
+        );
+    }
+    for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "NFTSMC-FTC") {
+        let (v, e) = lower(a, b, fault_error);
+        let _ = writeln!(
+            out,
+            "| compensates the faults better than NFTSMC-FTC (§6.4) | `{}` | {}{} | max\\|e\\| after the first fault (rad): {} | {} |",
+            rec.experiment.id(),
+            cell(setting(a)),
+            if a.scenario()
+                .faults
+                .iter()
+                .any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }))
+            {
+                ", incipient fault"
+            } else {
+                ""
+            },
+            e,
+            verdict(v)
+        );
+        let (v, e) = lower(a, b, chatter);
+        let _ = writeln!(
+            out,
+            "| reduces chattering (control total variation) | `{}` | {} | TV(τ), worst joint (N·m): {} | {} |",
+            rec.experiment.id(),
+            cell(setting(a)),
+            e,
+            verdict(v)
+        );
+    }
+    out.push('\n');
+}
+
+/// The largest control period at which each redesign experiment's runs stay bounded.
+pub(crate) fn redesign(out: &mut String, records: &[ExperimentRecord]) {
+    for rec in of_kind(records, ExperimentKind::DigitalRedesign) {
+        let _ = writeln!(
+            out,
+            "## Digital redesign (experiment `{}`)\n\n{}.\n\n| run | setting | Ts (ms) | diverged at (s) | max\\|e\\| after fault (rad) | peak \\|τ\\| (N·m) |\n|---|---|---|---|---|---|",
+            rec.experiment.id(),
+            rec.experiment.spec.title
+        );
+        for r in &rec.runs {
+            let m = r.metrics();
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} |",
+                cell(&r.label),
+                cell(setting(r)),
+                r.scenario().simulation.ts * 1e3,
+                m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+                m.max_abs_error_after_fault
+                    .as_ref()
+                    .map_or("—".into(), |v| e3(max_of(v))),
+                e3(max_of(&m.peak_torque)),
+            );
+        }
+        let mut settings: Vec<Option<&str>> = Vec::new();
+        for r in &rec.runs {
+            if !settings.contains(&r.setting.as_deref()) {
+                settings.push(r.setting.as_deref());
+            }
+        }
+        for s in settings {
+            let bounded = rec
+                .runs
+                .iter()
+                .filter(|r| r.setting.as_deref() == s && !r.metrics().diverged)
+                .map(|r| r.scenario().simulation.ts)
+                .fold(None, |acc: Option<f64>, ts| Some(acc.map_or(ts, |a| a.max(ts))));
+            let _ = writeln!(
+                out,
+                "\nLargest control period that stays bounded through the §6.4 faults ({}): {}.",
+                s.unwrap_or("—"),
+                bounded.map_or("none of those tried".into(), |ts| format!("{} ms", ts * 1e3))
+            );
+        }
+        out.push('\n');
+    }
+}

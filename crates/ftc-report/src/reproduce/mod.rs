@@ -1,0 +1,77 @@
+//! The outputs of a reproduce run, from its records: `results.jsonl` (one [`RunResult`] per
+//! line), `metrics.json` (the same runs keyed by experiment and label, for the regression
+//! check), `report.md` and `figures/*.svg`.
+//!
+//! [`RunResult`]: crate::result::RunResult
+
+mod comparison;
+mod figures;
+mod json;
+mod markdown;
+mod stability;
+
+use std::path::Path;
+
+pub use figures::{FigureFile, write_figures};
+pub use json::metrics_document;
+pub use markdown::report_markdown;
+
+use crate::error::{ReportError, Result, io_error};
+use ftc_studies::halving::HalvingCheck;
+use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
+
+/// Summary of what [`write_all`] wrote.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// Runs in total.
+    pub runs: usize,
+    /// Runs that diverged.
+    pub diverged: usize,
+    /// Runs that got the step-halving check, and how many passed.
+    pub halving: (usize, usize),
+    /// Figures written.
+    pub figures: usize,
+}
+
+/// Checks that `out` can be written (creating it), before any run.
+///
+/// # Errors
+/// [`ReportError::Io`] naming the directory.
+pub fn check_output_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let probe = out.join(".ftc-write-check");
+    std::fs::write(&probe, b"").map_err(io_error(&probe))?;
+    std::fs::remove_file(&probe).map_err(io_error(&probe))
+}
+
+/// Writes `results.jsonl`, `metrics.json`, `report.md` and `figures/*.svg` into `out`.
+///
+/// # Errors
+/// An I/O or plotting failure, naming the path.
+pub fn write_all(records: &[ExperimentRecord], out: &Path) -> Result<Summary> {
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let figures = write_figures(records, out)?;
+    let path = out.join("results.jsonl");
+    let mut lines = Vec::new();
+    for run in records.iter().flat_map(|r| r.runs.iter()) {
+        run.result.write_json_line(&mut lines).map_err(io_error(&path))?;
+    }
+    std::fs::write(&path, lines).map_err(io_error(&path))?;
+    let doc = metrics_document(records);
+    let path = out.join("metrics.json");
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| ReportError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e),
+    })?;
+    std::fs::write(&path, text).map_err(io_error(&path))?;
+    let path = out.join("report.md");
+    std::fs::write(&path, report_markdown(records, &figures)).map_err(io_error(&path))?;
+    let runs: Vec<&RunRecord> = records.iter().flat_map(|r| r.runs.iter()).collect();
+    let checked: Vec<&HalvingCheck> = runs.iter().filter_map(|r| r.halving.as_ref()).collect();
+    Ok(Summary {
+        runs: runs.len(),
+        diverged: runs.iter().filter(|r| r.metrics().diverged).count(),
+        halving: (checked.len(), checked.iter().filter(|h| h.passed()).count()),
+        figures: figures.iter().map(|(_, f)| f.len()).sum(),
+    })
+}
