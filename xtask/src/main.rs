@@ -1,10 +1,15 @@
 //! Project automation, run as `cargo xtask <task>` (an alias in `.cargo/config.toml`).
 //!
 //! xtask stays light: it links nothing of the workspace and runs the heavy work as a release
-//! build of the harness (`bench-sims`'s `ftc` binary), as rust-analyzer's xtask does.
+//! build of the harness (`ftc-cli`'s `ftc` binary), as rust-analyzer's xtask does.
 //!
 //! * `cargo xtask reproduce [--out DIR] [ARGS…]`: every experiment of the paper's Section 6;
-//!   outputs in `target/reproduce/` by default. Extra arguments go to `ftc reproduce`.
+//!   outputs in `target/reproduce/` by default, results cached in `target/ftc-cache/` (keyed by
+//!   the build of `ftc`: a second run of the same build reads them back; `--fresh` computes
+//!   everything again, `--no-cache` uses no cache). Extra arguments go to `ftc reproduce`.
+//! * `cargo xtask tune [--only IDS] [--check]`: the tunings of the manifest, written to the
+//!   committed gains files `scenarios/paper/tuned/` that reproduce reads; `--check` runs each
+//!   committed best point against its recorded cost (`ftc tune`).
 //! * `cargo xtask bench [--json] [--filter S]`: the micro-benchmarks (`ftc bench`), ns per
 //!   operation measured in one run; `--json` prints one object per line.
 //! * `cargo xtask regress [ARGS…]`: the latest reproduce run's `metrics.json` against
@@ -32,7 +37,7 @@ mod tidy;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -41,7 +46,7 @@ fn workspace_root() -> PathBuf {
         .map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
 }
 
-/// `cargo run --release -p bench-sims --bin ftc -- <args>` from the workspace root.
+/// `cargo run --release -p ftc-cli --bin ftc -- <args>` from the workspace root.
 pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let status = Command::new(cargo)
@@ -66,20 +71,29 @@ pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
     }
 }
 
-fn reproduce(rest: &[String]) -> Result<(), String> {
-    let mut args = vec!["reproduce".to_owned()];
-    if !rest.iter().any(|a| a == "--out" || a.starts_with("--out=")) {
-        let out = workspace_root().join("target").join("reproduce");
-        args.extend(["--out".to_owned(), out.display().to_string()]);
+/// `ftc <task>` with the workspace's result cache (`target/ftc-cache`, keyed by the build
+/// of `ftc`) unless `--no-cache` is given, and `--out` defaulted where the task has one.
+fn cached(task: &str, out: Option<&str>, rest: &[String]) -> Result<(), String> {
+    let mut args = vec![task.to_owned()];
+    let given = |flag: &str| rest.iter().any(|a| a == flag || a.starts_with(&format!("{flag}=")));
+    if let Some(dir) = out
+        && !given("--out")
+    {
+        args.extend(["--out".to_owned(), workspace_root().join("target").join(dir).display().to_string()]);
     }
-    args.extend(rest.iter().cloned());
+    if !given("--cache") && !given("--no-cache") {
+        let cache = workspace_root().join("target").join("ftc-cache");
+        args.extend(["--cache".to_owned(), cache.display().to_string()]);
+    }
+    args.extend(rest.iter().filter(|a| *a != "--no-cache").cloned());
     run_ftc(&args)
 }
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("reproduce") => reproduce(&args[1..]),
+        Some("reproduce") => cached("reproduce", Some("reproduce"), &args[1..]),
+        Some("tune") => cached("tune", None, &args[1..]),
         Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
         Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
         Some("campaigns") => campaigns::campaigns(&workspace_root(), &args[1..]),

@@ -13,7 +13,20 @@ use std::path::Path;
 use std::process::Command;
 
 /// The crates that publish, in dependency order (xtask and tools/stress do not).
-const CRATES: [&str; 6] = ["faults", "fracal", "robodyn", "smc-ftc", "bench-sims", "smc-ftc-ffi"];
+const CRATES: [&str; 12] = [
+    "faults",
+    "fracal",
+    "robodyn",
+    "smc-ftc",
+    "ftc-engine",
+    "smc-ftc-ffi",
+    "ftc-scenario",
+    "ftc-runner",
+    "bench-sims",
+    "ftc-studies",
+    "ftc-report",
+    "ftc-cli",
+];
 
 pub(crate) fn run(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");

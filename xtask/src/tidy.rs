@@ -1,9 +1,10 @@
 //! Tidy checks, run by `cargo test` (as rust-analyzer's `xtask/src/tidy.rs`): rules that keep
 //! the architecture honest and that the compiler does not check.
 //!
-//! * **Layers only point down**: fracal, robodyn and faults depend on no project crate;
-//!   smc-ftc only on layer 0; bench-sims and smc-ftc-ffi on layers 0–1; xtask on none (normal, dev and build
-//!   dependencies alike).
+//! * **Layers only point down** (normal, dev and build dependencies alike): fracal, robodyn
+//!   and faults depend on no project crate; smc-ftc only on layer 0; the engine and the C ABI
+//!   on layers 0–1; then scenarios, the executor, the facade and the studies, the report, the
+//!   `ftc` binary; xtask on none.
 //! * **Every module has a `//!` doc**: every `.rs` file under `crates/*/src`, `crates/*/tests`
 //!   and `xtask/src` starts with one.
 //! * **The paper-to-code map is true**: every Rust path and every file the table of
@@ -23,15 +24,21 @@ fn read(path: &Path) -> String {
 }
 
 /// The layer of each project crate (a crate may depend only on lower layers).
-const LAYERS: [(&str, u32); 8] = [
+const LAYERS: [(&str, u32); 14] = [
     ("fracal", 0),
     ("robodyn", 0),
     ("faults", 0),
     ("smc-ftc", 1),
-    ("bench-sims", 2),
+    ("ftc-engine", 2),
     ("smc-ftc-ffi", 2),
-    ("xtask", 3),
-    ("stress", 3),
+    ("ftc-scenario", 3),
+    ("ftc-runner", 4),
+    ("bench-sims", 5),
+    ("ftc-studies", 5),
+    ("ftc-report", 6),
+    ("ftc-cli", 7),
+    ("xtask", 8),
+    ("stress", 8),
 ];
 
 /// The project crates a `Cargo.toml` depends on, per dependency section.
@@ -87,7 +94,7 @@ fn crate_dirs() -> Vec<(String, PathBuf)> {
 #[test]
 fn layers_only_point_down() {
     let dirs = crate_dirs();
-    assert!(dirs.len() >= 6, "found {} crates", dirs.len());
+    assert!(dirs.len() >= 12, "found {} crates", dirs.len());
     let layer = |name: &str| LAYERS.iter().find(|(c, _)| *c == name).map(|(_, l)| *l);
     let mut violations = Vec::new();
     for (name, dir) in &dirs {

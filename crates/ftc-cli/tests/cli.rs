@@ -588,3 +588,20 @@ fn sweep_shards_and_merge_through_the_binary() {
     assert!(err.contains("controller.alpha") && err.lines().count() == 1, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The shipped §6.4 scenario runs on its own, through the command line.
+#[test]
+fn the_shipped_fault_scenario_runs() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/faults.toml");
+    let o = ftc(
+        &["run", file.to_str().unwrap(), "--set", "simulation.horizon=0.1"],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let metrics: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        metrics["diverged"],
+        Value::Bool(true),
+        "the paper's setting diverges at 1 kHz"
+    );
+}

@@ -2,15 +2,18 @@
 
 use std::collections::BTreeMap;
 
-use bench_sims::experiment::{
+use ftc_report::reproduce::write_all;
+use ftc_runner::Runner;
+use ftc_runner::journal::read_lines;
+use ftc_scenario::Scenario;
+use ftc_scenario::paper::{LossReading, paper_faults, paper_q0};
+use ftc_scenario::result::RunResult;
+use ftc_scenario::spec::{TrajectorySpec, UncertaintySpec};
+use ftc_studies::experiment::{
     Experiment, ExperimentKind, ExperimentSpec, FigureSpec, GainsOrigin, PlannedRun, Quantity, Tuning,
 };
-use bench_sims::report::{check_output_dir, write_all};
-use bench_sims::reproduce::run_all;
-use bench_sims::result::RunResult;
-use bench_sims::scenario::{LossReading, Scenario, paper_faults, paper_q0};
-use bench_sims::scenario::{TrajectorySpec, UncertaintySpec};
-use bench_sims::tuning::{Limits, Parameter, Search, TuningSpec};
+use ftc_studies::reproduce::run_all;
+use ftc_studies::tuning::{Limits, Parameter, Search, TuningSpec};
 use serde_json::Value;
 use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
@@ -30,16 +33,7 @@ fn spec_of(id: &str, kind: ExperimentKind, figures: Vec<FigureSpec>) -> Experime
 }
 
 fn planned(label: &str, scenario: Scenario) -> PlannedRun {
-    PlannedRun {
-        label: label.into(),
-        scenario,
-        controller: None,
-        setting: None,
-        gains: None,
-        tuning: Tuning::AsGiven,
-        base: label.into(),
-        coordinates: Vec::new(),
-    }
+    PlannedRun::new(label, scenario).unwrap()
 }
 
 /// A small comparison: computed torque on the two-link arm as given and tuned (a tiny
@@ -89,8 +83,22 @@ fn comparison() -> Experiment {
         },
         runs: vec![
             tag("CTC,as-given", Tuning::AsGiven),
-            tag("CTC,tuned", Tuning::Tune(spec)),
-            tag("CTC,taken", Tuning::From("cmp".into(), "CTC,tuned".into())),
+            tag(
+                "CTC,tuned",
+                Tuning::Tune {
+                    name: "t".into(),
+                    spec,
+                    gains: None,
+                },
+            ),
+            tag(
+                "CTC,taken",
+                Tuning::From {
+                    experiment: "cmp".into(),
+                    label: "CTC,tuned".into(),
+                    gains: None,
+                },
+            ),
         ],
     }
 }
@@ -134,9 +142,13 @@ fn small_experiments() -> Vec<Experiment> {
 
 #[test]
 fn reproduce_outputs_have_the_documented_shape() {
-    let out = std::env::temp_dir().join(format!("bench-sims-outputs-{}", std::process::id()));
-    check_output_dir(&out).unwrap();
-    let records = run_all(small_experiments(), 2, &|_| {}).unwrap();
+    let out = std::env::temp_dir().join(format!("ftc-report-outputs-{}", std::process::id()));
+    let runner = Runner::new(2).unwrap();
+    let mut experiments = small_experiments();
+    // Tune first (as `cargo xtask tune`), then run with the gains (as reproduce).
+    let gains = ftc_studies::tuning::tune_all(&runner, &experiments).unwrap();
+    ftc_studies::tuned::apply(&mut experiments, &gains).unwrap();
+    let records = run_all(experiments, &runner).unwrap();
     let summary = write_all(&records, &out).unwrap();
     assert_eq!(summary.runs, 6);
     assert_eq!(summary.diverged, 1);
@@ -146,7 +158,7 @@ fn reproduce_outputs_have_the_documented_shape() {
     let tuned = cmp[1].tuning.as_ref().expect("tuned");
     assert_eq!(tuned.evaluations, 6);
     assert_eq!(cmp[2].tuning.as_ref(), Some(tuned));
-    let kp = |r: &bench_sims::reproduce::RunRecord| match &r.scenario().controller {
+    let kp = |r: &ftc_studies::reproduce::RunRecord| match &r.scenario().controller {
         ControllerSpec::ComputedTorque(c) => c.kp.clone(),
         _ => unreachable!(),
     };
@@ -201,7 +213,7 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(diverged["diagnostics"]["divergence"]["t"].as_f64(), Some(t));
 
     // One result per line, readable back, tagged with experiment and label.
-    let results = RunResult::read_json_lines(&out.join("results.jsonl")).unwrap();
+    let results: Vec<RunResult> = read_lines(&out.join("results.jsonl"), false).unwrap().lines;
     assert_eq!(results.len(), 6);
     assert!(
         results
@@ -240,7 +252,7 @@ fn reproduce_outputs_have_the_documented_shape() {
 
 #[test]
 fn regression_check_detects_changes() {
-    use bench_sims::regression::{check, reference_from};
+    use ftc_studies::regression::{check, reference_from};
     let metrics = serde_json::json!({"experiments": {"e": {"runs": {
         "stable": {"diverged": false, "diverged_at": null, "rmse": [1e-3, 2e-3], "max_abs_error_after_2s": [3e-3, 4e-3],
                    "peak_torque": [10.0, 20.0], "final_estimates": [1.5]},

@@ -289,6 +289,30 @@ pub struct PlannedRun {
     pub coordinates: Vec<(String, String)>,
 }
 
+impl PlannedRun {
+    /// A run of `scenario` called `label`, with its gains as given, no tags and no axes (its
+    /// source is the scenario's own document).
+    ///
+    /// # Errors
+    /// A scenario that cannot be written as a document.
+    pub fn new(label: impl Into<String>, scenario: Scenario) -> Result<Self> {
+        let label = label.into();
+        let doc = document::parse(&scenario.to_toml()?, document::Format::Toml, &format!("<{label}>"), &[])?;
+        Ok(Self {
+            base: label.clone(),
+            label,
+            scenario: doc.scenario.clone(),
+            source: doc.source,
+            untuned: doc.scenario,
+            controller: None,
+            setting: None,
+            gains: None,
+            tuning: Tuning::AsGiven,
+            coordinates: Vec::new(),
+        })
+    }
+}
+
 /// An experiment with its scenarios read.
 #[derive(Debug, Clone)]
 pub struct Experiment {

@@ -139,13 +139,13 @@ pub fn file_stem(label: &str) -> String {
         .collect()
 }
 
-/// Reads the committed gains of every tuned run (and of the runs that take another's) and
-/// reads those runs again with their gains.
+/// Reads the committed gains of every tuned run of `experiments` from `dir` (refusing a
+/// missing or stale file) and [`apply`]s them.
 ///
 /// # Errors
-/// [`StudyError::Stale`] for a missing or stale file; a run the gains do not fit.
+/// [`StudyError::Stale`] for a missing or stale file; gains that do not fit their run.
 pub(crate) fn apply_committed(experiments: &mut [Experiment], dir: &Path) -> Result<()> {
-    let mut found: BTreeMap<(String, String), TunedGains> = BTreeMap::new();
+    let mut found = Vec::new();
     for e in experiments.iter() {
         for r in &e.runs {
             if let Tuning::Tune { spec, .. } = &r.tuning {
@@ -164,28 +164,39 @@ pub(crate) fn apply_committed(experiments: &mut [Experiment], dir: &Path) -> Res
                         why: format!("{why} ({})", path.display()),
                     });
                 }
-                found.insert((e.id().to_owned(), r.label.clone()), g);
+                found.push(g);
             }
         }
     }
+    apply(experiments, &found)
+}
+
+/// Gives every tuned run of `experiments` its gains from `gains` (by experiment and run), and
+/// every run that takes another's gains those of that run: each such run is read again with
+/// the gains set on its document.
+///
+/// # Errors
+/// [`StudyError::Stale`] for a tuned run without gains in `gains`; gains that do not fit.
+pub fn apply(experiments: &mut [Experiment], gains: &[TunedGains]) -> Result<()> {
     for e in experiments.iter_mut() {
         let id = e.id().to_owned();
         for r in &mut e.runs {
-            let key = match &r.tuning {
+            let (exp, label) = match &r.tuning {
                 Tuning::AsGiven => continue,
                 Tuning::Tune { .. } => (id.clone(), r.label.clone()),
                 Tuning::From { experiment, label, .. } => (experiment.clone(), label.clone()),
             };
-            let g = found.get(&key).cloned().ok_or_else(|| StudyError::Stale {
-                run: format!("{id}/{}", r.label),
-                why: format!(
-                    "it takes the gains of `{}/{}`, which is not among the experiments read (select it too)",
-                    key.0, key.1
-                ),
-            })?;
+            let g = gains
+                .iter()
+                .find(|g| g.experiment == exp && g.run == label)
+                .cloned()
+                .ok_or_else(|| StudyError::Stale {
+                    run: format!("{id}/{}", r.label),
+                    why: format!("no tuned gains for `{exp}/{label}` (if it is another experiment's run, select it too)"),
+                })?;
             let doc = r.source.parse_with(&g.overrides()).map_err(|err| StudyError::Stale {
                 run: format!("{id}/{}", r.label),
-                why: format!("the committed gains do not fit the run: {err}"),
+                why: format!("the tuned gains do not fit the run: {err}"),
             })?;
             r.scenario = doc.scenario;
             r.source = doc.source;

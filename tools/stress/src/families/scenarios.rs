@@ -3,7 +3,9 @@
 //! missing and unexpected keys), with hostile `--set` overrides (the in-the-loop options
 //! too); parsed, checked and, when accepted, run for a few samples.
 
-use bench_sims::scenario::{Format, Override, Recording, parse};
+use bench_sims::build::Recording;
+use bench_sims::document::{Format, parse};
+use bench_sims::keypath::Override;
 use rand::Rng;
 use rand::rngs::StdRng;
 
@@ -90,7 +92,7 @@ pub fn execute(input: &Input) -> Outcome {
         }
     }
     let mut scenario = match parse(&input.text, Format::Toml, "stress.toml", &overrides) {
-        Ok(s) => s,
+        Ok(d) => d.scenario,
         Err(e) => return rejected("bench-sims", &e),
     };
     let ts = scenario.simulation.ts;
