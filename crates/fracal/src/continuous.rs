@@ -366,7 +366,8 @@ fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64
     let c_density = 1.0 / (gamma(-p) * gb);
     let density = move |s: f64| c_density * (-p * s).exp();
     let exact = move |m: f64| m.powf(p) / gb;
-    let modes = soe::fit(
+    let modes = soe::fit_remembered(
+        &alloc::format!("kernel {:016x}", beta.to_bits()),
         &Target {
             density: &density,
             exponent: p,

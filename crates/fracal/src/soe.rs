@@ -168,6 +168,42 @@ pub(crate) fn fit(target: &Target<'_>, n0: usize, horizon: u64, tol: f64) -> Res
     })
 }
 
+/// [`fit`], remembered: the same target (named by `key`), window, horizon, tolerance and
+/// node placement fit once per process (a campaign builds the same three operators in every
+/// run). Without `std`, [`fit`] itself.
+///
+/// # Errors
+/// As [`fit`].
+pub(crate) fn fit_remembered(key: &str, target: &Target<'_>, n0: usize, horizon: u64, tol: f64) -> Result<Modes> {
+    #[cfg(feature = "std")]
+    {
+        use std::collections::HashMap;
+        use std::sync::{Mutex, OnceLock};
+        type Key = (alloc::string::String, usize, u64, u64, bool);
+        /// Fits kept (each a few kB); beyond this the memory is cleared.
+        const MAX_KEPT: usize = 512;
+        static FITS: OnceLock<Mutex<HashMap<Key, Modes>>> = OnceLock::new();
+        let k: Key = (key.into(), n0, horizon, tol.to_bits(), target.graded);
+        let fits = FITS.get_or_init(|| Mutex::new(HashMap::new()));
+        if let Some(m) = fits.lock().ok().and_then(|f| f.get(&k).cloned()) {
+            return Ok(m);
+        }
+        let m = fit(target, n0, horizon, tol)?;
+        if let Ok(mut f) = fits.lock() {
+            if f.len() >= MAX_KEPT {
+                f.clear();
+            }
+            f.insert(k, m.clone());
+        }
+        Ok(m)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        let _ = key;
+        fit(target, n0, horizon, tol)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

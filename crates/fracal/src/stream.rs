@@ -258,7 +258,8 @@ impl FractionalStream {
                     return Err(unsupported("the SOE window must exceed the order"));
                 } else {
                     let density = move |s: f64| gl_soe_density(nu, s);
-                    Some(soe::fit(
+                    Some(soe::fit_remembered(
+                        &alloc::format!("gl {:016x}", nu.to_bits()),
                         &Target {
                             density: &density,
                             exponent: -(1.0 + nu),
@@ -279,7 +280,8 @@ impl FractionalStream {
                     ));
                 }
                 let density = move |s: f64| p.soe_density(s);
-                Some(soe::fit(
+                Some(soe::fit_remembered(
+                    &alloc::format!("product {p:?}"),
                     &Target {
                         density: &density,
                         exponent: p.kernel_exponent(),

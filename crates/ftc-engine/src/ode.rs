@@ -204,8 +204,8 @@ pub struct Adaptive {
 }
 
 // Dormand–Prince 5(4) tableau.
-const DP_C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
-const DP_A: [[f64; 6]; 7] = [
+pub(crate) const DP_C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+pub(crate) const DP_A: [[f64; 6]; 7] = [
     [0.0; 6],
     [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
@@ -236,7 +236,7 @@ const DP_A: [[f64; 6]; 7] = [
     ],
 ];
 /// `b − b̂` (fifth- minus fourth-order weights).
-const DP_E: [f64; 7] = [
+pub(crate) const DP_E: [f64; 7] = [
     35.0 / 384.0 - 5179.0 / 57600.0,
     0.0,
     500.0 / 1113.0 - 7571.0 / 16695.0,

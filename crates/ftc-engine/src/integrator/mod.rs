@@ -5,6 +5,12 @@
 use robodyn::Vector;
 use serde::{Deserialize, Serialize};
 
+mod dopri5;
+mod rk4;
+
+pub use dopri5::SampledDopri5;
+pub use rk4::Rk4;
+
 use crate::error::{Result, SimError};
 use crate::ode::{Adaptive, Method, OdeFailure, OdeSystem, Tolerances};
 use crate::plant::{Plant, State};
@@ -135,6 +141,11 @@ impl IntegratorSpec {
                     h: ts / f64::from(substeps),
                 }))
             }
+            IntegratorSpec::Dopri5(tol) => {
+                // Validated as the adaptive one would be.
+                self.build_adaptive(0)?;
+                Ok(PlantIntegrator::Dopri5(SampledDopri5::new(tol)))
+            }
             _ => Ok(PlantIntegrator::Adaptive(AdaptivePlant {
                 solver: self.build_adaptive(0)?,
                 x: Vec::new(),
@@ -151,7 +162,9 @@ impl IntegratorSpec {
 pub enum PlantIntegrator {
     /// Fixed-step RK4.
     Rk4(Rk4),
-    /// Dormand–Prince or ROS34PW2 with error control.
+    /// Dormand–Prince 5(4) with error control, on the plant's fixed-size state.
+    Dopri5(SampledDopri5),
+    /// ROS34PW2 with error control.
     Adaptive(AdaptivePlant),
 }
 
@@ -167,7 +180,7 @@ impl PlantIntegrator {
     pub fn step(&self) -> Option<f64> {
         match self {
             PlantIntegrator::Rk4(r) => Some(r.step()),
-            PlantIntegrator::Adaptive(_) => None,
+            PlantIntegrator::Dopri5(_) | PlantIntegrator::Adaptive(_) => None,
         }
     }
 }
@@ -211,6 +224,7 @@ impl<const N: usize> Integrator<N> for PlantIntegrator {
     ) -> core::result::Result<State<N>, Divergence> {
         match self {
             PlantIntegrator::Rk4(r) => r.advance(plant, interval, x0, tau, bounds),
+            PlantIntegrator::Dopri5(d) => d.advance(plant, interval, x0, tau, bounds),
             PlantIntegrator::Adaptive(AdaptivePlant { solver, x }) => {
                 if x.len() != 2 * N {
                     x.resize(2 * N, 0.0);
@@ -240,99 +254,3 @@ impl<const N: usize> Integrator<N> for PlantIntegrator {
     }
 }
 
-/// Fixed-step RK4: `substeps` steps of `h = Ts/substeps` per control period; a step ends at
-/// every breakpoint, and the last stage before a breakpoint is evaluated at its left limit
-/// so that an abrupt fault does not leak into the step before it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rk4 {
-    substeps: usize,
-    h: f64,
-}
-
-impl Rk4 {
-    /// The step `h` (s).
-    pub fn step(&self) -> f64 {
-        self.h
-    }
-}
-
-/// One classical RK4 step of length `h` from `(t, x)` with the torque held. With
-/// `left_limit`, the last stage is evaluated just before `t + h` (the largest float below
-/// it), so a jump of the dynamics at `t + h` (a fault onset) does not leak into the step.
-fn rk4_step<P: Plant<N> + ?Sized, const N: usize>(
-    plant: &P,
-    t: f64,
-    x: &State<N>,
-    tau: &Vector<N>,
-    h: f64,
-    left_limit: bool,
-) -> core::result::Result<State<N>, crate::error::PlantError> {
-    let t_end = if left_limit { (t + h).next_down() } else { t + h };
-    let k1 = plant.derivative(t, x, tau)?;
-    let k2 = plant.derivative(t + h / 2.0, &x.advanced(&k1, h / 2.0), tau)?;
-    let k3 = plant.derivative(t + h / 2.0, &x.advanced(&k2, h / 2.0), tau)?;
-    let k4 = plant.derivative(t_end, &x.advanced(&k3, h), tau)?;
-    Ok(State {
-        q: x.q + (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * (h / 6.0),
-        qd: x.qd + (k1.qd + k2.qd * 2.0 + k3.qd * 2.0 + k4.qd) * (h / 6.0),
-    })
-}
-
-/// The step ends in `(t0, t1]`: the grid `t0 + j h` with every breakpoint inside the interval
-/// added (a breakpoint within a millionth of a step of a grid point replaces it). Each end is
-/// flagged `true` if it is a breakpoint. `next(after)` gives the first breakpoint after
-/// `after`.
-fn step_ends<'a>(
-    next: impl Fn(f64) -> Option<f64> + 'a,
-    (t0, t1): (f64, f64),
-    n: usize,
-    h: f64,
-) -> impl Iterator<Item = (f64, bool)> + 'a {
-    let snap = 1e-6 * h;
-    let grid = (1..=n).map(move |j| if j == n { t1 } else { t0 + j as f64 * h });
-    let mut after = t0 + snap;
-    let mut inside = core::iter::from_fn(move || {
-        let b = next(after).filter(|&b| b <= t1 + snap)?;
-        after = b;
-        Some(b)
-    })
-    .peekable();
-    let mut pending: Option<f64> = None;
-    let mut grid = grid.peekable();
-    core::iter::from_fn(move || {
-        let g = pending.take().or_else(|| grid.next())?;
-        match inside.peek().copied() {
-            Some(b) if (b - g).abs() <= snap => {
-                inside.next();
-                Some((b, true))
-            }
-            Some(b) if b < g => {
-                inside.next();
-                pending = Some(g);
-                Some((b, true))
-            }
-            _ => Some((g, false)),
-        }
-    })
-}
-
-impl<const N: usize> Integrator<N> for Rk4 {
-    fn advance<P: Plant<N> + ?Sized>(
-        &mut self,
-        plant: &P,
-        interval: (f64, f64),
-        x0: State<N>,
-        tau: &Vector<N>,
-        bounds: &Bounds,
-    ) -> core::result::Result<State<N>, Divergence> {
-        let mut x = x0;
-        let mut t = interval.0;
-        for (end, at_breakpoint) in step_ends(|after| plant.next_breakpoint(after), interval, self.substeps, self.h) {
-            x = rk4_step(plant, t, &x, tau, end - t, at_breakpoint)
-                .map_err(|e| Divergence::at(t, &x, format!("plant: {e}")))?;
-            t = end;
-            bounds.check(t, &x)?;
-        }
-        Ok(x)
-    }
-}

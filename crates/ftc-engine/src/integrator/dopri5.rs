@@ -1,0 +1,172 @@
+//! Dormand–Prince 5(4) with error control on the plant's fixed-size state, for the sampled
+//! loop: its steps span the control period when the error allows (seven evaluations of the
+//! plant per sample: the torque changes at every sample, so the first stage cannot be the
+//! last one's), and shrink where the dynamics are fast. The method, its error norm and its
+//! step controller are those of [`crate::ode::Adaptive`]; this is the same integrator on
+//! `State<N>` instead of a slice, so that a stage costs no more than the plant.
+
+use robodyn::Vector;
+
+use super::Integrator;
+use crate::ode::{DP_A, DP_C, DP_E, Tolerances};
+use crate::plant::{Plant, State};
+use crate::settings::{Bounds, Divergence};
+
+/// The sampled plant's Dormand–Prince integrator (buffers on the stack; the step size is
+/// carried from one sample to the next).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampledDopri5 {
+    tol: Tolerances,
+    /// The next step to try (s); 0 before the first.
+    h: f64,
+}
+
+/// `x + h Σ_j a_j k_j`.
+fn stage<const N: usize>(x: &State<N>, k: &[State<N>], a: &[f64], h: f64) -> State<N> {
+    let mut q = Vector::<N>::zeros();
+    let mut qd = Vector::<N>::zeros();
+    for (kj, aj) in k.iter().zip(a) {
+        q += kj.q * *aj;
+        qd += kj.qd * *aj;
+    }
+    State {
+        q: x.q + q * h,
+        qd: x.qd + qd * h,
+    }
+}
+
+impl SampledDopri5 {
+    /// The integrator with tolerances `tol` (already validated).
+    pub fn new(tol: Tolerances) -> Self {
+        Self { tol, h: 0.0 }
+    }
+
+    /// The weighted RMS norm of the error `err` of a step from `x` to `new`.
+    fn error_norm<const N: usize>(&self, x: &State<N>, new: &State<N>, err: &State<N>) -> f64 {
+        let mut sum = 0.0;
+        for (a, (b, e)) in x
+            .q
+            .iter()
+            .chain(x.qd.iter())
+            .zip(new.q.iter().chain(new.qd.iter()).zip(err.q.iter().chain(err.qd.iter())))
+        {
+            let sc = self.tol.atol + self.tol.rtol * a.abs().max(b.abs());
+            sum += (e / sc) * (e / sc);
+        }
+        (sum / (2 * N).max(1) as f64).sqrt()
+    }
+
+    /// One step of length `h` from `(t, x)` whose derivative there is `first` (if known):
+    /// the new state, its error estimate and the derivative at its end (the last stage).
+    fn attempt<P: Plant<N> + ?Sized, const N: usize>(
+        plant: &P,
+        (t, x, first): (f64, &State<N>, Option<State<N>>),
+        tau: &Vector<N>,
+        h: f64,
+        left_limit: bool,
+    ) -> Result<[State<N>; 3], (f64, String)> {
+        let t_end = if left_limit { (t + h).next_down() } else { t + h };
+        let mut k = [State {
+            q: Vector::<N>::zeros(),
+            qd: Vector::<N>::zeros(),
+        }; 7];
+        let f = |tt: f64, y: &State<N>| plant.derivative(tt, y, tau).map_err(|e| (tt, format!("plant: {e}")));
+        k[0] = match first {
+            Some(d) => d,
+            None => f(t, x)?,
+        };
+        let mut y = *x;
+        for s in 1..7 {
+            y = stage(x, &k[..s], &DP_A[s][..s], h);
+            let ts = if DP_C[s] >= 1.0 { t_end } else { t + DP_C[s] * h };
+            k[s] = f(ts, &y)?;
+        }
+        // Stage 7 is at the new point: the fifth-order solution is the last stage's state.
+        let zero = State {
+            q: Vector::<N>::zeros(),
+            qd: Vector::<N>::zeros(),
+        };
+        let err = stage(&zero, &k, &DP_E, h);
+        Ok([y, err, k[6]])
+    }
+}
+
+impl<const N: usize> Integrator<N> for SampledDopri5 {
+    fn advance<P: Plant<N> + ?Sized>(
+        &mut self,
+        plant: &P,
+        (t0, t1): (f64, f64),
+        x0: State<N>,
+        tau: &Vector<N>,
+        bounds: &Bounds,
+    ) -> core::result::Result<State<N>, Divergence> {
+        let tol = self.tol;
+        if self.h <= 0.0 {
+            self.h = tol.h_max.min((t1 - t0).max(tol.h_min)).min(1e-6_f64.max(tol.h_min));
+        }
+        let (mut t, mut x) = (t0, x0);
+        let mut locating = false;
+        // FSAL: the derivative at the start of the next step, once a step ended off a
+        // breakpoint (the torque is held over the sample, so within it the last stage is the
+        // next first).
+        let mut first: Option<State<N>> = None;
+        while t < t1 {
+            let breakpoint = plant.next_breakpoint(t).filter(|&b| b <= t1);
+            let limit = breakpoint.unwrap_or(t1);
+            let mut h = self.h.min(tol.h_max);
+            let mut left_limit = false;
+            if t + h >= limit || (limit - t - h) < 1e-12 * limit.abs().max(1.0) {
+                h = limit - t;
+                left_limit = breakpoint.is_some_and(|b| (t + h - b).abs() <= 1e-12 * b.abs().max(1.0));
+            }
+            if h < tol.h_min && limit - t > tol.h_min {
+                return Err(Divergence::at(t, &x, format!("integrator: step {h:e} s below h_min")));
+            }
+            let [new, err, last] = Self::attempt(plant, (t, &x, first), tau, h, left_limit)
+                .map_err(|(tt, reason)| Divergence::at(tt, &x, reason))?;
+            let e = self.error_norm(&x, &new, &err);
+            if !e.is_finite() || e > 1.0 {
+                let shrink = if e.is_finite() {
+                    (0.9 * e.powf(-0.2)).clamp(0.1, 0.9)
+                } else {
+                    0.1
+                };
+                self.h = h * shrink;
+                first = Some(match first {
+                    Some(d) => d,
+                    None => plant
+                        .derivative(t, &x, tau)
+                        .map_err(|e| Divergence::at(t, &x, format!("plant: {e}")))?,
+                });
+                if self.h < tol.h_min {
+                    let why = if new.is_finite() {
+                        format!("integrator: step {:e} s below h_min", self.h)
+                    } else {
+                        "non-finite state".to_owned()
+                    };
+                    return Err(Divergence::at(t, &x, why));
+                }
+                continue;
+            }
+            let t_new = if h == limit - t { limit } else { t + h };
+            if let Err(d) = bounds.check(t_new, &new) {
+                // Located to within 1e-9 of the time (or h_min).
+                if h <= (1e-9 * t_new.abs().max(1e-3)).max(2.0 * tol.h_min) {
+                    return Err(d);
+                }
+                locating = true;
+                self.h = h / 2.0;
+                continue;
+            }
+            x = new;
+            t = t_new;
+            first = (!left_limit).then_some(last);
+            let grow = if e > 0.0 { (0.9 * e.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
+            if !(!left_limit && h < self.h * 0.999 && t >= limit) {
+                self.h = if locating { h } else { h * grow };
+            }
+            locating = false;
+        }
+        Ok(x)
+    }
+}
