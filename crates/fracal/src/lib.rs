@@ -56,6 +56,7 @@ extern crate alloc;
 mod continuous;
 mod error;
 mod fde;
+mod modes;
 mod operator;
 mod oustaloup;
 mod soe;

@@ -6,6 +6,7 @@ use alloc::vec::Vec;
 use num_traits::Float as _;
 
 use crate::error::{FracalError, Result, nonzero, positive};
+use crate::modes::ModeState;
 use crate::operator::{Operation, StreamingOperator, check_sample};
 use crate::soe::{self, Target};
 use crate::spec::{Backend, Method, OperatorSpec};
@@ -30,38 +31,6 @@ enum Post {
         alpha: f64,
         c: f64,
     },
-}
-
-/// Mode states below this magnitude are set to 0 (their contribution is below 1e-280 of a
-/// unit signal's), which keeps the recursion out of subnormal numbers.
-const FLUSH: f64 = 1e-280;
-
-/// The compressed history of the SOE backend.
-#[derive(Debug, Clone, PartialEq)]
-struct ModeState {
-    /// `1 − e^{−λ_i}`, kept directly so that slow modes do not drift.
-    decay: Vec<f64>,
-    /// Output coefficient of each mode, `c_i e^{−λ_i W}`.
-    coef: Vec<f64>,
-    /// Constant mode coefficient `c_0`.
-    constant: f64,
-    /// Mode states, channel-major, each channel's `k` values followed by their `k`
-    /// compensations (the rounding error of the value, carried as in Neumaier's summation:
-    /// a slow mode loses `d·y ≪ ulp(y)` each step, and plain rounding biases its decay by up
-    /// to 1e-7 relative, 1e-11 in the weights over 10⁷ steps). Double-buffered: a push writes
-    /// the new states into the inactive buffer and flips, so that
-    /// [`FractionalStream::undo`] is a flip back.
-    state: [Vec<f64>; 2],
-    /// Which buffer of `state` is current.
-    active: usize,
-    /// Running sum of the samples that left the window (the constant mode), per channel.
-    sum: Vec<f64>,
-}
-
-impl ModeState {
-    fn current(&self) -> &[f64] {
-        &self.state[self.active]
-    }
 }
 
 /// What the last push overwrote, so that it can be undone exactly.
@@ -313,17 +282,7 @@ impl FractionalStream {
                 (m.constant, decay, coef)
             }
         };
-        Ok(ModeState {
-            state: [
-                vec![0.0; 2 * decay.len() * channels],
-                vec![0.0; 2 * decay.len() * channels],
-            ],
-            active: 0,
-            sum: vec![0.0; channels],
-            decay,
-            coef,
-            constant,
-        })
+        Ok(ModeState::new(decay, coef, constant, channels))
     }
 
     /// The operation.
@@ -356,13 +315,13 @@ impl FractionalStream {
     /// Number of exponential modes of the SOE history (0 for other backends), constant mode
     /// excluded.
     pub fn modes(&self) -> usize {
-        self.modes.as_ref().map_or(0, |m| m.decay.len())
+        self.modes.as_ref().map_or(0, ModeState::len)
     }
 
     /// Memory held per channel, in bytes (window, history modes, first samples).
     pub fn bytes_per_channel(&self) -> usize {
         let ring = if self.mirrored { 2 * self.window } else { self.window };
-        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 4 * m.decay.len() + 1))
+        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 4 * m.len() + 1))
     }
 
     fn pos(&self, n: usize) -> usize {
@@ -416,36 +375,8 @@ impl FractionalStream {
             let x = if shift { raw - self.initial[c] } else { raw };
             let ring = &mut self.ring[c * len..(c + 1) * len];
             if let Some(modes) = self.modes.as_mut().filter(|_| advance_modes) {
-                let old = ring[pos];
-                let k = modes.decay.len();
-                let (a, b) = modes.state.split_at_mut(1);
-                let (cur, next) = if modes.active == 0 {
-                    (&a[0], &mut b[0])
-                } else {
-                    (&b[0], &mut a[0])
-                };
-                let (values, comps) = cur[2 * c * k..2 * (c + 1) * k].split_at(k);
-                let (next_values, next_comps) = next[2 * c * k..2 * (c + 1) * k].split_at_mut(k);
-                for ((((y_next, c_next), &y), &comp), d) in next_values
-                    .iter_mut()
-                    .zip(next_comps.iter_mut())
-                    .zip(values)
-                    .zip(comps)
-                    .zip(&modes.decay)
-                {
-                    // (y + comp)(1 − d) + old = y + delta, summed exactly (TwoSum).
-                    let delta = (old - d * y) + comp * (1.0 - d);
-                    let sum = y + delta;
-                    let back = sum - y;
-                    let err = (y - (sum - back)) + (delta - back);
-                    // A state that has decayed below FLUSH is 0: subnormal arithmetic costs
-                    // ~8× per step once a signal has stopped (an impulse response, a held 0).
-                    let live = sum.abs() >= FLUSH;
-                    *y_next = if live { sum } else { 0.0 };
-                    *c_next = if live && err.abs() >= FLUSH { err } else { 0.0 };
-                }
                 self.undo.sum[c] = modes.sum[c];
-                modes.sum[c] += old;
+                modes.advance(c, ring[pos], n);
             }
             self.undo.ring[c] = ring[pos];
             ring[pos] = x;
@@ -457,7 +388,7 @@ impl FractionalStream {
             }
         }
         if let Some(modes) = self.modes.as_mut().filter(|_| advance_modes) {
-            modes.active ^= 1;
+            modes.flip();
         }
         self.undo.flipped = advance_modes;
         self.undo.armed = true;
@@ -493,8 +424,7 @@ impl FractionalStream {
             }
         }
         if let Some(modes) = self.modes.as_mut().filter(|_| self.undo.flipped) {
-            modes.active ^= 1;
-            modes.sum.copy_from_slice(&self.undo.sum);
+            modes.unflip(&self.undo.sum);
         }
         Ok(())
     }
@@ -508,9 +438,7 @@ impl FractionalStream {
         let count = (n + 1).min(self.window);
         let mut acc = dot(&self.weights[..count], &ring[pos..pos + count]);
         if let Some(m) = &self.modes {
-            let k = m.decay.len();
-            let (values, comps) = m.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
-            acc += (dot(&m.coef, values) + dot(&m.coef, comps)) + m.constant * m.sum[c];
+            acc += m.output(c) + m.constant * m.sum[c];
         }
         for (j, cj) in corr.iter().enumerate().take(n.min(2) + 1) {
             acc += cj * self.first[j * self.channels + c];
@@ -568,13 +496,12 @@ impl FractionalStream {
                 let count = n1.min(self.window - 1);
                 acc += dot(&self.weights[1..=count], &ring[pos..pos + count]);
                 if let Some(m) = &self.modes {
-                    let k = m.decay.len();
                     let entering = if n1 >= self.window {
                         ring[pos + self.window - 1]
                     } else {
                         0.0
                     };
-                    let (values, comps) = m.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
+                    let (values, comps) = m.channel(c);
                     for (((y, comp), d), coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
                         let y = y + comp;
                         acc += coef * (y + entering - d * y);
@@ -625,9 +552,7 @@ impl StreamingOperator for FractionalStream {
         self.initial.fill(0.0);
         self.undo.armed = false;
         if let Some(m) = self.modes.as_mut() {
-            m.state.iter_mut().for_each(|s| s.fill(0.0));
-            m.active = 0;
-            m.sum.fill(0.0);
+            m.clear();
         }
     }
 
@@ -652,7 +577,7 @@ impl StreamingOperator for FractionalStream {
             let k = self.modes();
             let (modes, rest) = rest.split_at_mut(k);
             if let Some(ms) = &self.modes {
-                let (values, comps) = ms.current()[2 * c * k..2 * (c + 1) * k].split_at(k);
+                let (values, comps) = ms.channel(c);
                 for ((o, y), e) in modes.iter_mut().zip(values).zip(comps) {
                     *o = y + e;
                 }
@@ -690,8 +615,7 @@ impl StreamingOperator for FractionalStream {
             }
             let (modes, rest) = rest.split_at(k);
             if let Some(ms) = self.modes.as_mut() {
-                let active = ms.active;
-                let (values, comps) = ms.state[active][2 * c * k..2 * (c + 1) * k].split_at_mut(k);
+                let (values, comps) = ms.channel_mut(c);
                 values.copy_from_slice(modes);
                 comps.fill(0.0);
                 ms.sum[c] = rest[0];
