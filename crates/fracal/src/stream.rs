@@ -704,14 +704,19 @@ fn zeroed(len: usize) -> Result<Vec<f64>> {
 /// `Σ a_i b_i` with four independent accumulators (a fixed summation order, so the result is
 /// deterministic, and no loop-carried dependency on a single sum).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for i in 0..4 {
-            acc[i] += x[i] * y[i];
-        }
+    // Four partial sums, each the products of the lanes i ≡ 0, 1, 2, 3 (mod 4), added as
+    // (s0 + s2) + (s1 + s3) and then the tail: the same numbers whatever the vector width
+    // (the compiler keeps the pairs (s0, s1), (s2, s3) in vector registers).
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let full = n - n % 4;
+    let (mut s0, mut s1, mut s2, mut s3) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (x, y) in a[..full].chunks_exact(4).zip(b[..full].chunks_exact(4)) {
+        s0 += x[0] * y[0];
+        s1 += x[1] * y[1];
+        s2 += x[2] * y[2];
+        s3 += x[3] * y[3];
     }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let tail: f64 = a[full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+    (s0 + s2) + (s1 + s3) + tail
 }

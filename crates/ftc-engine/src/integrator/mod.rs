@@ -57,13 +57,24 @@ pub enum IntegratorSpec {
 }
 
 impl Default for IntegratorSpec {
-    /// RK4 with 10 steps per control period (h = Ts/10).
+    /// [`IntegratorSpec::SAMPLED_DEFAULT`].
     fn default() -> Self {
-        IntegratorSpec::Rk4 { substeps: 10 }
+        Self::SAMPLED_DEFAULT
     }
 }
 
 impl IntegratorSpec {
+    /// Dormand–Prince 5(4) at `rtol = 1e-12`, `atol = 1e-14` (rad, rad/s), its steps limited
+    /// only by the control period: the sampled loop's default. One step of seven plant
+    /// evaluations spans a 1 ms sample of the paper's runs, and its trajectory is as close to
+    /// a reference solution (RK4 with 100 steps a sample) as RK4 with 10 (40 evaluations).
+    pub const SAMPLED_DEFAULT: IntegratorSpec = IntegratorSpec::Dopri5(Tolerances {
+        rtol: 1e-12,
+        atol: 1e-14,
+        h_max: 1.0,
+        h_min: 1e-14,
+    });
+
     /// ROS34PW2 at `rtol = 1e-8`, `atol = 1e-10`, `h_max = 1 ms`: the continuous loop's
     /// default.
     pub const CONTINUOUS_DEFAULT: IntegratorSpec = IntegratorSpec::RosenbrockW(Tolerances {

@@ -9,7 +9,7 @@ use robodyn::{Manipulator, Vector};
 
 use super::adaptive::AdaptiveLaws;
 use super::config::{FonftsmConfig, Gains, SurfaceDerivative};
-use super::surface::{rate_terms, terminal_terms};
+use super::surface::{rate_terms, surface_powers, terminal_terms};
 use crate::controller::{ContinuousController, ContinuousOutput, state_length};
 use crate::error::{Result, finite_entries};
 use crate::reference::ReferenceSample;
@@ -149,14 +149,15 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         }
         let k12 = (&self.gains.k1, &self.gains.k2);
         let exps = (self.config.phi, self.config.r);
-        let s = d_alpha_e + terminal_terms(k12, exps, &e);
+        let powers = surface_powers(&e, exps);
+        let s = d_alpha_e + terminal_terms(k12, &powers, &e);
         finite_entries("S", &s, t)?;
         // Eqs. (19)–(20): the brackets, then their D^-α through the integral's states.
         let estimates = [x_est[0], x_est[1], x_est[2]];
         let m = self.model.mass_matrix(q);
         let q_norm = q.norm();
         let reach = self.config.reaching_law.term(&self.gains.k, self.config.mu, &s);
-        let u_nom = m * (reach + rate_terms(k12, exps, &e, &ed));
+        let u_nom = m * (reach + rate_terms(k12, exps, &powers, &ed));
         finite_entries("reaching-law bracket M[…] of eq. (19)", &u_nom, t)?;
         let u_f = m * s * AdaptiveLaws::compensation_gain_of(&estimates, q_norm);
         finite_entries("compensation bracket M[…] S of eq. (20)", &u_f, t)?;

@@ -118,9 +118,9 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
 
     /// The bracket of eq. (19) before multiplication by M: the reaching term plus the rate
     /// terms of the surface.
-    fn nominal_bracket(&self, s: &Vector<N>, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
+    fn nominal_bracket(&self, s: &Vector<N>, powers: &[Vector<N>; 2], ed: &Vector<N>) -> Vector<N> {
         let reach = self.config.reaching_law.term(&self.gains.k, self.config.mu, s);
-        reach + self.surface.rate_terms(e, ed)
+        reach + self.surface.rate_terms(powers, ed)
     }
 
     /// Everything after the surface: the two integrals, the torque and the new estimates.
@@ -130,11 +130,11 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
         t: f64,
         (q, qd): (&Vector<N>, &Vector<N>),
         r: &ReferenceSample<N>,
-        (s, e, ed): (&Vector<N>, &Vector<N>, &Vector<N>),
+        (s, powers, ed): (&Vector<N>, &[Vector<N>; 2], &Vector<N>),
     ) -> Result<(Vector<N>, [f64; 3])> {
         let m = self.model.mass_matrix(q);
         let q_norm = q.norm();
-        let nominal_input = m * self.nominal_bracket(s, e, ed);
+        let nominal_input = m * self.nominal_bracket(s, powers, ed);
         finite_entries("reaching-law bracket M[…] of eq. (19)", &nominal_input, t)?;
         let fault_input = m * s * self.adaptive.compensation_gain(q_norm);
         finite_entries("compensation bracket M[…] S of eq. (20)", &fault_input, t)?;
@@ -173,8 +173,9 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         let t = self.index.begin(k, self.ts, (q, qd), r)?;
         let e = q - r.q;
         let ed = qd - r.qd;
-        let s = self.surface.step(&e)?;
-        let rest = finite_entries("S", &s, t).and_then(|()| self.torque_and_estimates(t, (q, qd), r, (&s, &e, &ed)));
+        let (s, powers) = self.surface.step(&e)?;
+        let rest =
+            finite_entries("S", &s, t).and_then(|()| self.torque_and_estimates(t, (q, qd), r, (&s, &powers, &ed)));
         match rest {
             Ok((tau, estimates)) => {
                 self.adaptive.set(estimates);

@@ -18,4 +18,4 @@ pub use adaptive::AdaptiveLaws;
 pub use config::{AdaptiveModification, FonftsmConfig, ReachingLaw, SurfaceDerivative};
 pub use continuous::ContinuousFonftsm;
 pub use law::FonftsmFtc;
-pub use surface::{FractionalSurface, rate_terms, terminal_terms};
+pub use surface::{FractionalSurface, rate_terms, surface_powers, terminal_terms};

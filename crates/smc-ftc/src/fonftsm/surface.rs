@@ -5,27 +5,35 @@ use robodyn::Vector;
 
 use super::config::SurfaceDerivative;
 use crate::error::Result;
-use crate::sig::{abs_pow, sig_vec};
+use crate::sig::abs_pow;
 
-/// The rate terms of `Ṡ` (eq. 15), `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`: shared by the
-/// sampled and the continuous surface.
+/// `|e|^{φ−1}` and `|e|^{r−1}`, element-wise: the two powers the surface's terminal terms
+/// (`sig(e)^φ = e ∘ |e|^{φ−1}`) and the rate terms of its derivative share, so that a step
+/// takes two powers per joint instead of four.
+pub fn surface_powers<const N: usize>(e: &Vector<N>, (phi, r): (f64, f64)) -> [Vector<N>; 2] {
+    [abs_pow(e, phi - 1.0), abs_pow(e, r - 1.0)]
+}
+
+/// The rate terms of `Ṡ` (eq. 15), `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`, from the
+/// [`surface_powers`] of `e`: shared by the sampled and the continuous surface.
 pub fn rate_terms<const N: usize>(
     (k1, k2): (&Vector<N>, &Vector<N>),
     (phi, r): (f64, f64),
-    e: &Vector<N>,
+    [p_phi, p_r]: &[Vector<N>; 2],
     ed: &Vector<N>,
 ) -> Vector<N> {
-    let rate = (k1 * phi).component_mul(&abs_pow(e, phi - 1.0)) + (k2 * r).component_mul(&abs_pow(e, r - 1.0));
+    let rate = (k1 * phi).component_mul(p_phi) + (k2 * r).component_mul(p_r);
     rate.component_mul(ed)
 }
 
-/// The algebraic part of the surface (14), `k1 sig(e)^φ + k2 sig(e)^r`.
+/// The algebraic part of the surface (14), `k1 sig(e)^φ + k2 sig(e)^r`, from the
+/// [`surface_powers`] of `e` (`sig(e)^φ = e ∘ |e|^{φ−1}`).
 pub fn terminal_terms<const N: usize>(
     (k1, k2): (&Vector<N>, &Vector<N>),
-    (phi, r): (f64, f64),
+    [p_phi, p_r]: &[Vector<N>; 2],
     e: &Vector<N>,
 ) -> Vector<N> {
-    k1.component_mul(&sig_vec(e, phi)) + k2.component_mul(&sig_vec(e, r))
+    k1.component_mul(&e.component_mul(p_phi)) + k2.component_mul(&e.component_mul(p_r))
 }
 
 /// `S = D^α e + k1 sig(e)^φ + k2 sig(e)^r` (eq. 14), with `D^α` a streaming fractional
@@ -77,11 +85,12 @@ impl<const N: usize> FractionalSurface<N> {
     }
 
     /// Feeds the error sample `e = q − q_d` (finite; the caller checks) and returns `S` at
-    /// this sample. On an error nothing changed.
+    /// this sample, with the [`surface_powers`] of `e` (for [`rate_terms`](Self::rate_terms)).
+    /// On an error nothing changed.
     ///
     /// # Errors
     /// The fractional operator's (a full history).
-    pub fn step(&mut self, e: &Vector<N>) -> Result<Vector<N>> {
+    pub fn step(&mut self, e: &Vector<N>) -> Result<(Vector<N>, [Vector<N>; 2])> {
         let first = self.derivative.is_empty();
         let e0 = if first { *e } else { self.e0 };
         let input = match self.reading {
@@ -91,7 +100,8 @@ impl<const N: usize> FractionalSurface<N> {
         let mut d_alpha_e = Vector::<N>::zeros();
         self.derivative.step(input.as_slice(), d_alpha_e.as_mut_slice())?;
         self.e0 = e0;
-        Ok(d_alpha_e + terminal_terms((&self.k1, &self.k2), (self.phi, self.r), e))
+        let powers = surface_powers(e, (self.phi, self.r));
+        Ok((d_alpha_e + terminal_terms((&self.k1, &self.k2), &powers, e), powers))
     }
 
     /// Reverts the last [`step`](Self::step) exactly.
@@ -107,9 +117,10 @@ impl<const N: usize> FractionalSurface<N> {
         Ok(())
     }
 
-    /// The rate terms of `Ṡ` (eq. 15): `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`.
-    pub fn rate_terms(&self, e: &Vector<N>, ed: &Vector<N>) -> Vector<N> {
-        rate_terms((&self.k1, &self.k2), (self.phi, self.r), e, ed)
+    /// The rate terms of `Ṡ` (eq. 15): `k1 φ |e|^{φ−1} ∘ ė + k2 r |e|^{r−1} ∘ ė`, from the
+    /// powers [`step`](Self::step) returned with `S`.
+    pub fn rate_terms(&self, powers: &[Vector<N>; 2], ed: &Vector<N>) -> Vector<N> {
+        rate_terms((&self.k1, &self.k2), (self.phi, self.r), powers, ed)
     }
 
     /// Length of the surface's memory: its `D^α` operator's state and `e(0)`.
