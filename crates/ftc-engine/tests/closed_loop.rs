@@ -124,7 +124,7 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
 fn divergence_stops_the_run_and_names_time_and_state() {
     let mut plant = Mass { onset: 0.0, bias: 0.0 };
     let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
-    let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
+    let mut rk4 = IntegratorSpec::Rk4 { substeps: 10 }.build(1e-3).unwrap();
     let mut metrics = MetricsAccumulator::<1>::new(1e-3, None);
     let out = simulate(
         &mut plant,
@@ -149,6 +149,21 @@ fn divergence_stops_the_run_and_names_time_and_state() {
     let (m, _) = metrics.finish(&out);
     assert!(m.diverged && m.rmse_after_2s.is_none() && m.max_abs_error_after_2s.is_none());
     assert_eq!(m.diverged_at, Some(d.t));
+    // The error-controlled default locates the crossing itself, to within 1e-9 of its time.
+    let mut dp5 = IntegratorSpec::default().build(1e-3).unwrap();
+    let out = simulate(
+        &mut plant,
+        &mut Constant { tau: 1e6, ts: 1e-3 },
+        &SetPoint(Vector::<1>::zeros()),
+        &mut dp5,
+        rest(Vector::zeros()),
+        settings(1e-3, 1.0),
+        &mut [],
+    )
+    .unwrap();
+    let d = out.divergence.expect("diverges");
+    assert!((d.t - 1e-3).abs() < 1e-9 * 1e-3 + 1e-12, "t = {}", d.t);
+    assert!(d.qd[0] > 1e3 && d.qd[0] < 1e3 * (1.0 + 1e-6), "{d}");
 }
 
 /// Computed torque on the exact model: the error obeys ë + 2ω ė + ω² e = 0, so from

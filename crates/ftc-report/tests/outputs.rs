@@ -189,7 +189,8 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(settings["controller"]["alpha"], 0.1);
     assert_eq!(settings["controller"]["backend"]["kind"], "soe");
     assert_eq!(settings["simulation"]["ts"], 1e-3);
-    assert_eq!(settings["simulation"]["integrator"]["substeps"], 10);
+    assert_eq!(settings["simulation"]["integrator"]["kind"], "dopri5");
+    assert_eq!(settings["simulation"]["integrator"]["rtol"], 1e-12);
     assert_eq!(settings["model"]["name"], "puma560-akb-explicit");
     assert!(
         settings.get("fractional").is_none(),

@@ -444,6 +444,16 @@ impl Scenario {
                         format!("a full history of {capacity} samples cannot hold the run's {samples} samples"),
                     ));
                 }
+                if let Some(fracal::Backend::Soe { horizon, .. }) = self.controller.backend()
+                    && horizon < samples
+                {
+                    return Err(scenario_issue(
+                        "controller.backend.horizon",
+                        format!(
+                            "the sum-of-exponentials history meets its tolerance up to lag {horizon}, the run has {samples} samples: raise the horizon (2^30 = 12 days at 1 kHz)"
+                        ),
+                    ));
+                }
                 LoopParts::Sampled {
                     integrator: self
                         .simulation

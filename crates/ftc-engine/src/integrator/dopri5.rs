@@ -4,13 +4,22 @@
 //! last one's), and shrink where the dynamics are fast. The method, its error norm and its
 //! step controller are those of [`crate::ode::Adaptive`]; this is the same integrator on
 //! `State<N>` instead of a slice, so that a stage costs no more than the plant.
+//!
+//! A plant whose dynamics jump inside a sample (Coulomb friction when a joint reverses or
+//! sticks, a stuck actuator) defeats error control: every step across the jump is rejected
+//! and the steps shrink without end. A sample that takes more than [`MAX_ATTEMPTS`] step
+//! attempts is finished by RK4 with 10 equal steps (the integrator this one replaced), and the
+//! next sample starts again from a step of the whole period.
 
 use robodyn::Vector;
 
-use super::Integrator;
+use super::{Integrator, Rk4};
 use crate::ode::{DP_A, DP_C, DP_E, Tolerances};
 use crate::plant::{Plant, State};
 use crate::settings::{Bounds, Divergence};
+
+/// Step attempts (accepted or rejected) a sample may take before RK4 finishes it.
+pub const MAX_ATTEMPTS: u32 = 8;
 
 /// The sampled plant's Dormand–Prince integrator (buffers on the stack; the step size is
 /// carried from one sample to the next).
@@ -110,7 +119,14 @@ impl<const N: usize> Integrator<N> for SampledDopri5 {
         // breakpoint (the torque is held over the sample, so within it the last stage is the
         // next first).
         let mut first: Option<State<N>> = None;
+        let mut attempts = 0u32;
         while t < t1 {
+            attempts += 1;
+            if attempts > MAX_ATTEMPTS {
+                // Error control cannot pass this sample (a jump of the dynamics inside it).
+                self.h = t1 - t0;
+                return Rk4::over(t1 - t, 10).advance(plant, (t, t1), x, tau, bounds);
+            }
             let breakpoint = plant.next_breakpoint(t).filter(|&b| b <= t1);
             let limit = breakpoint.unwrap_or(t1);
             let mut h = self.h.min(tol.h_max);
