@@ -4,29 +4,28 @@ use approx::assert_abs_diff_eq;
 use faults::{ActuatorFault, Basis, FaultEffect, FaultError, FaultSet, JointFault, Term, TimeProfile, Variable};
 use proptest::prelude::*;
 
+/// The §6.4 fault vector, written out here independently of the scenario crate's copy.
 fn paper_fault_vector(loss: f64) -> FaultSet {
-    FaultSet::new(
-        3,
-        vec![
-            JointFault {
-                joint: 1,
-                profile: TimeProfile::Abrupt { onset: 10.0 },
-                effect: FaultEffect::Additive {
-                    terms: vec![
-                        Term::new(20.0, Variable::Position(1), Basis::Power(2)),
-                        Term::new(15.0, Variable::Velocity(1), Basis::Power(2)),
-                        Term::new(25.0, Variable::Position(1), Basis::Cos),
-                    ],
-                },
-            },
-            JointFault {
-                joint: 2,
-                profile: TimeProfile::Abrupt { onset: 20.0 },
-                effect: FaultEffect::LossOfEffectiveness { loss },
-            },
-        ],
-    )
-    .unwrap()
+    let (q2, qd2) = (Variable::Position(1), Variable::Velocity(1));
+    let terms = vec![
+        Term::new(20.0, q2, Basis::Power(2)),
+        Term::new(15.0, qd2, Basis::Power(2)),
+        Term::new(25.0, q2, Basis::Cos),
+    ];
+    let abrupt = |onset| TimeProfile::Abrupt { onset };
+    let faults = vec![
+        JointFault {
+            joint: 1,
+            profile: abrupt(10.0),
+            effect: FaultEffect::Additive { terms },
+        },
+        JointFault {
+            joint: 2,
+            profile: abrupt(20.0),
+            effect: FaultEffect::LossOfEffectiveness { loss },
+        },
+    ];
+    FaultSet::new(3, faults).unwrap()
 }
 
 #[test]

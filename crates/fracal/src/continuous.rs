@@ -408,31 +408,8 @@ fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64
 }
 
 fn oustaloup(operation: Operation, low: f64, high: f64, order: usize) -> Result<Form> {
-    positive("low", low)?;
-    if !(high.is_finite() && high > low) {
-        return Err(FracalError::InvalidParameter {
-            name: "high",
-            value: high,
-            reason: "must be finite and above low",
-        });
-    }
-    if order == 0 || order > crate::Backend::MAX_OUSTALOUP_ORDER {
-        return Err(FracalError::InvalidSize {
-            name: "order",
-            value: order,
-            reason: "the Oustaloup order must be in 1 ..= 64",
-        });
-    }
     let g = operation.signed_order();
-    let n = order as f64;
-    let ratio = high / low;
-    let sections = (-(order as i64)..=order as i64)
-        .map(|k| {
-            let k = k as f64;
-            let zero = low * ratio.powf((k + n + (1.0 - g) / 2.0) / (2.0 * n + 1.0));
-            let pole = low * ratio.powf((k + n + (1.0 + g) / 2.0) / (2.0 * n + 1.0));
-            (zero, pole)
-        })
+    let sections = crate::oustaloup::zeros_and_poles(g, (low, high), order)?
         .collect();
     Ok(Form::Oustaloup {
         gain: high.powf(g),

@@ -39,6 +39,41 @@ pub struct Oustaloup {
     n: usize,
 }
 
+/// The zeros and poles (rad/s) of Oustaloup's approximation of `s^γ` on the band
+/// `(low, high)` with `2 order + 1` sections: `ω_z,k = low (high/low)^((k + n + (1 − γ)/2)/(2n + 1))`,
+/// `ω_p,k` likewise with `1 + γ`, for `k = −n … n`.
+///
+/// # Errors
+/// A band that is not `0 < low < high < ∞`, or an order outside `1 ..= MAX_OUSTALOUP_ORDER`.
+pub(crate) fn zeros_and_poles(
+    gamma: f64,
+    (low, high): (f64, f64),
+    order: usize,
+) -> Result<impl Iterator<Item = (f64, f64)>> {
+    positive("low", low)?;
+    if !(high.is_finite() && high > low) {
+        return Err(FracalError::InvalidParameter {
+            name: "high",
+            value: high,
+            reason: "must be finite and above low",
+        });
+    }
+    if order == 0 || order > crate::Backend::MAX_OUSTALOUP_ORDER {
+        return Err(FracalError::InvalidSize {
+            name: "order",
+            value: order,
+            reason: "the Oustaloup order must be in 1 ..= 64",
+        });
+    }
+    let (n, ratio) = (order as f64, high / low);
+    Ok((-(order as i64)..=order as i64).map(move |k| {
+        let k = k as f64;
+        let zero = low * ratio.powf((k + n + (1.0 - gamma) / 2.0) / (2.0 * n + 1.0));
+        let pole = low * ratio.powf((k + n + (1.0 + gamma) / 2.0) / (2.0 * n + 1.0));
+        (zero, pole)
+    }))
+}
+
 impl Oustaloup {
     /// The filter for `operation` on the band `(low, high)` rad/s with `2 order + 1` sections.
     ///
@@ -56,14 +91,8 @@ impl Oustaloup {
         }
         let h = positive("h", h)?;
         let channels = nonzero("channels", channels)?;
-        let order = nonzero("order", order)?;
-        if order > crate::Backend::MAX_OUSTALOUP_ORDER {
-            return Err(FracalError::InvalidSize {
-                name: "order",
-                value: order,
-                reason: "the Oustaloup order must be at most 64",
-            });
-        }
+        let gamma = operation.signed_order();
+        let zeros_and_poles = zeros_and_poles(gamma, (low, high), order)?;
         if channels > crate::Backend::MAX_SHORT_ELEMENTS {
             return Err(FracalError::InvalidSize {
                 name: "channels",
@@ -71,23 +100,16 @@ impl Oustaloup {
                 reason: "at most 2^24 channels",
             });
         }
-        positive("low", low)?;
-        if !(high > low && high < core::f64::consts::PI / h) {
+        if high >= core::f64::consts::PI / h {
             return Err(FracalError::InvalidParameter {
                 name: "high",
                 value: high,
                 reason: "must satisfy low < high < π/h",
             });
         }
-        let gamma = operation.signed_order();
-        let n = order as f64;
-        let ratio = high / low;
         let two = 2.0 / h;
-        let sections: Vec<(f64, f64, f64)> = (-(order as i64)..=order as i64)
-            .map(|k| {
-                let k = k as f64;
-                let zero = low * ratio.powf((k + n + (1.0 - gamma) / 2.0) / (2.0 * n + 1.0));
-                let pole = low * ratio.powf((k + n + (1.0 + gamma) / 2.0) / (2.0 * n + 1.0));
+        let sections: Vec<(f64, f64, f64)> = zeros_and_poles
+            .map(|(zero, pole)| {
                 // (s + zero)/(s + pole) with s = (2/h)(z − 1)/(z + 1).
                 let den = two + pole;
                 ((two + zero) / den, (zero - two) / den, (pole - two) / den)

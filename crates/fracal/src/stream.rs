@@ -213,7 +213,11 @@ impl FractionalStream {
                 reason: "the SOE horizon must be at least the window and at most 2^53 samples",
             });
         }
-        let fit = match rule {
+        let gl_density;
+        let product_density;
+        // The kernel to fit: its key (for the per-process memory), density and exponent; none
+        // for an integer-order derivative, whose weights vanish beyond lag ν.
+        let kernel: Option<(alloc::string::String, &dyn Fn(f64) -> f64, f64)> = match rule {
             Rule::Gl { nu } => {
                 if nu <= -1.0 {
                     return Err(unsupported(
@@ -221,25 +225,12 @@ impl FractionalStream {
                     ));
                 }
                 if nu >= 0.0 && nu.fract().abs() <= 0.0 {
-                    // Integer-order derivative: the weights vanish beyond lag ν.
                     None
                 } else if window as f64 <= nu + 1.0 {
                     return Err(unsupported("the SOE window must exceed the order"));
                 } else {
-                    let density = move |s: f64| gl_soe_density(nu, s);
-                    Some(soe::fit_remembered(
-                        &alloc::format!("gl {:016x}", nu.to_bits()),
-                        &Target {
-                            density: &density,
-                            exponent: -(1.0 + nu),
-                            exact: &|m| weight(m as usize),
-                            continuous: false,
-                            graded,
-                        },
-                        window,
-                        horizon,
-                        tolerance,
-                    )?)
+                    gl_density = move |s: f64| gl_soe_density(nu, s);
+                    Some((alloc::format!("gl {:016x}", nu.to_bits()), &gl_density, -(1.0 + nu)))
                 }
             }
             Rule::Product(p) => {
@@ -248,20 +239,21 @@ impl FractionalStream {
                         "SOE product-rule integrals need alpha < 1 (the kernel must decay)",
                     ));
                 }
-                let density = move |s: f64| p.soe_density(s);
-                Some(soe::fit_remembered(
-                    &alloc::format!("product {p:?}"),
-                    &Target {
-                        density: &density,
-                        exponent: p.kernel_exponent(),
-                        exact: &|m| weight(m as usize),
-                        continuous: false,
-                        graded,
-                    },
-                    window,
-                    horizon,
-                    tolerance,
-                )?)
+                product_density = move |s: f64| p.soe_density(s);
+                Some((alloc::format!("product {p:?}"), &product_density, p.kernel_exponent()))
+            }
+        };
+        let fit = match kernel {
+            None => None,
+            Some((key, density, exponent)) => {
+                let target = Target {
+                    density,
+                    exponent,
+                    exact: &|m| weight(m as usize),
+                    continuous: false,
+                    graded,
+                };
+                Some(soe::fit_remembered(&key, &target, window, horizon, tolerance)?)
             }
         };
         let (constant, decay, coef) = match fit {

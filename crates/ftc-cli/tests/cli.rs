@@ -25,29 +25,22 @@ fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()
 }
 
+/// `ftc` with the words of `command_line` (split at spaces) and no input, which must
+/// succeed; its standard output as JSON.
+fn ftc_json(command_line: &str) -> Value {
+    let o = ftc(&command_line.split(' ').collect::<Vec<_>>(), "");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(stdout(&o).trim()).unwrap()
+}
+
 #[test]
 fn dynamics_list_and_json() {
     let o = ftc(&["dynamics", "--list"], "");
     assert!(o.status.success());
     assert!(stdout(&o).lines().any(|l| l == "puma560-akb-explicit"));
 
-    let o = ftc(
-        &[
-            "dynamics",
-            "--model",
-            "puma560-akb-explicit",
-            "--q",
-            "0.3,-0.7,1.1",
-            "--qd",
-            "0.5,-0.4,0.9",
-            "--qdd",
-            "-1,2,0.5",
-            "--json",
-        ],
-        "",
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let doc =
+        ftc_json("dynamics --model puma560-akb-explicit --q 0.3,-0.7,1.1 --qd 0.5,-0.4,0.9 --qdd -1,2,0.5 --json");
     let arm = Puma560AkbExplicit::new();
     let (q, qd, qdd) = (
         Vector::<3>::new(0.3, -0.7, 1.1),
@@ -223,23 +216,10 @@ fn dynamics_reaches_every_model_and_urdf_files() {
         <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link></robot>"#,
     )
     .unwrap();
-    let o = ftc(
-        &[
-            "dynamics",
-            "--urdf",
-            path.to_str().unwrap(),
-            "--q",
-            "0",
-            "--qd",
-            "0",
-            "--qdd",
-            "1",
-            "--json",
-        ],
-        "",
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let doc = ftc_json(&format!(
+        "dynamics --urdf {} --q 0 --qd 0 --qdd 1 --json",
+        path.display()
+    ));
     // A 2 kg point mass 1 m from the axis: M = 2, hanging straight down: no gravity torque.
     assert!((doc["M"][0][0].as_f64().unwrap() - 2.0).abs() < 1e-12);
     assert!(doc["G"][0].as_f64().unwrap().abs() < 1e-12);
@@ -486,21 +466,22 @@ fn regress_refuses_an_empty_reference() {
     )
     .unwrap();
     let reference = dir.join("r.json");
+    let regress = || {
+        let args = [
+            "regress",
+            "--metrics",
+            metrics.to_str().unwrap(),
+            "--reference",
+            reference.to_str().unwrap(),
+        ];
+        ftc(&args, "")
+    };
     for doc in [
         r#"{"tolerance_rel": 1e-6, "experiments": {}}"#,
         r#"{"tolerance_rel": 1e300, "experiments": {"e": {"r": {"diverged": true}}}}"#,
     ] {
         std::fs::write(&reference, doc).unwrap();
-        let o = ftc(
-            &[
-                "regress",
-                "--metrics",
-                metrics.to_str().unwrap(),
-                "--reference",
-                reference.to_str().unwrap(),
-            ],
-            "",
-        );
+        let o = regress();
         assert_eq!(o.status.code(), Some(1), "{doc}");
     }
     std::fs::write(
@@ -508,16 +489,7 @@ fn regress_refuses_an_empty_reference() {
         r#"{"tolerance_rel": 1e-6, "experiments": {"e": {"r": {"diverged": true}}}}"#,
     )
     .unwrap();
-    let o = ftc(
-        &[
-            "regress",
-            "--metrics",
-            metrics.to_str().unwrap(),
-            "--reference",
-            reference.to_str().unwrap(),
-        ],
-        "",
-    );
+    let o = regress();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -593,10 +565,7 @@ fn sweep_shards_and_merge_through_the_binary() {
 #[test]
 fn the_shipped_fault_scenario_runs() {
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/faults.toml");
-    let o = ftc(
-        &["run", file.to_str().unwrap(), "--set", "simulation.horizon=0.1"],
-        "",
-    );
+    let o = ftc(&["run", file.to_str().unwrap(), "--set", "simulation.horizon=0.1"], "");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let metrics: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(

@@ -124,18 +124,17 @@ impl MetricId {
         MetricId::FinalEstimates,
     ];
 
-    /// The per-joint error and effort metrics that tables and convergence checks compare.
-    pub const COMPARED: [MetricId; 9] = [
-        MetricId::Rmse,
-        MetricId::RmseAfter2s,
-        MetricId::MaxAbsErrorAfter2s,
-        MetricId::RmseAfterFault,
-        MetricId::MaxAbsErrorAfterFault,
-        MetricId::Iae,
-        MetricId::Itae,
-        MetricId::PeakTorque,
-        MetricId::ControlTv,
-    ];
+    /// The per-joint error and effort metrics that tables and convergence checks compare:
+    /// [`ALL`](Self::ALL) but the final values.
+    pub const COMPARED: [MetricId; 9] = {
+        let mut compared = [MetricId::Rmse; 9];
+        let mut i = 0;
+        while i < compared.len() {
+            compared[i] = Self::ALL[i];
+            i += 1;
+        }
+        compared
+    };
 
     /// Its key (`rmse`, `max_abs_error_after_2s`, …).
     pub fn name(self) -> &'static str {

@@ -91,25 +91,28 @@ fn rest<const N: usize>(q: Vector<N>) -> State<N> {
     State { q, qd: Vector::zeros() }
 }
 
+/// The unit mass driven by a constant torque `tau` from rest at 0, held every `ts` for
+/// `horizon` seconds, integrated by `integrator`.
+fn push_mass(
+    plant: &mut Mass,
+    (tau, ts, horizon): (f64, f64, f64),
+    integrator: IntegratorSpec,
+    observers: &mut [&mut dyn Observer<1>],
+) -> Outcome {
+    let mut ctrl = Constant { tau, ts };
+    let mut integrator = integrator.build(ts).unwrap();
+    let (set_point, x0) = (SetPoint(Vector::<1>::zeros()), rest(Vector::zeros()));
+    simulate(plant, &mut ctrl, &set_point, &mut integrator, x0, settings(ts, horizon), observers).unwrap()
+}
+
 #[test]
 fn breakpoints_inside_a_step_are_integrated_exactly() {
     // q(t) = ½ τ t² + ½ b (t − T_f)² for t ≥ T_f: piecewise quadratic, which RK4 integrates
     // exactly when a step ends at T_f: inside a step, on a step end, on a control sample.
     for onset in [0.123_45, 0.207, 0.31] {
         let mut plant = Mass { onset, bias: 2.0 };
-        let mut ctrl = Constant { tau: 1.0, ts: 1e-2 };
-        let mut rk4 = IntegratorSpec::Rk4 { substeps: 10 }.build(1e-2).unwrap();
         let mut last = Last::default();
-        let out = simulate(
-            &mut plant,
-            &mut ctrl,
-            &SetPoint(Vector::<1>::zeros()),
-            &mut rk4,
-            rest(Vector::zeros()),
-            settings(1e-2, 0.5),
-            &mut [&mut last],
-        )
-        .unwrap();
+        let out = push_mass(&mut plant, (1.0, 1e-2, 0.5), IntegratorSpec::Rk4 { substeps: 10 }, &mut [&mut last]);
         assert_eq!(out.samples, 51);
         assert_eq!(last.count, 51);
         let t = last.t;
@@ -123,19 +126,9 @@ fn breakpoints_inside_a_step_are_integrated_exactly() {
 #[test]
 fn divergence_stops_the_run_and_names_time_and_state() {
     let mut plant = Mass { onset: 0.0, bias: 0.0 };
-    let mut ctrl = Constant { tau: 1e6, ts: 1e-3 };
-    let mut rk4 = IntegratorSpec::Rk4 { substeps: 10 }.build(1e-3).unwrap();
     let mut metrics = MetricsAccumulator::<1>::new(1e-3, None);
-    let out = simulate(
-        &mut plant,
-        &mut ctrl,
-        &SetPoint(Vector::<1>::zeros()),
-        &mut rk4,
-        rest(Vector::zeros()),
-        settings(1e-3, 1.0),
-        &mut [&mut metrics],
-    )
-    .unwrap();
+    let rk4 = IntegratorSpec::Rk4 { substeps: 10 };
+    let out = push_mass(&mut plant, (1e6, 1e-3, 1.0), rk4, &mut [&mut metrics]);
     let d = out.divergence.clone().expect("diverges");
     // |q̇| = 1e6 t passes 1000 rad/s at t = 1 ms, detected at the end of the first RK4 step beyond it.
     assert!(d.t > 1e-3 - 1e-12 && d.t < 1.2e-3, "t = {}", d.t);
@@ -150,17 +143,7 @@ fn divergence_stops_the_run_and_names_time_and_state() {
     assert!(m.diverged && m.rmse_after_2s.is_none() && m.max_abs_error_after_2s.is_none());
     assert_eq!(m.diverged_at, Some(d.t));
     // The error-controlled default locates the crossing itself, to within 1e-9 of its time.
-    let mut dp5 = IntegratorSpec::default().build(1e-3).unwrap();
-    let out = simulate(
-        &mut plant,
-        &mut Constant { tau: 1e6, ts: 1e-3 },
-        &SetPoint(Vector::<1>::zeros()),
-        &mut dp5,
-        rest(Vector::zeros()),
-        settings(1e-3, 1.0),
-        &mut [],
-    )
-    .unwrap();
+    let out = push_mass(&mut plant, (1e6, 1e-3, 1.0), IntegratorSpec::default(), &mut []);
     let d = out.divergence.expect("diverges");
     assert!((d.t - 1e-3).abs() < 1e-9 * 1e-3 + 1e-12, "t = {}", d.t);
     assert!(d.qd[0] > 1e3 && d.qd[0] < 1e3 * (1.0 + 1e-6), "{d}");

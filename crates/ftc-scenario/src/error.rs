@@ -44,18 +44,10 @@ pub enum ScenarioError {
         /// Why the limit is there, and how to pass it where that is possible.
         reason: &'static str,
     },
-    /// The engine refused a setting.
+    /// The engine refused a setting, or a part (controller, model, fault) could not be built:
+    /// [`SimError`](ftc_engine::SimError) carries the typed error of the part's crate.
     #[error("{0}")]
     Sim(#[from] ftc_engine::SimError),
-    /// Building the controller failed.
-    #[error("controller: {0}")]
-    Control(#[from] smc_ftc::ControlError),
-    /// A model error (an unknown model name, a URDF file that cannot be read as a chain).
-    #[error("model: {0}")]
-    Model(#[from] robodyn::RobodynError),
-    /// A fault description is invalid.
-    #[error("fault: {0}")]
-    Fault(#[from] faults::FaultError),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -65,6 +57,17 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
 }
+
+macro_rules! through_engine {
+    ($($error:ty),*) => {$(
+        impl From<$error> for ScenarioError {
+            fn from(e: $error) -> Self {
+                ScenarioError::Sim(e.into())
+            }
+        }
+    )*};
+}
+through_engine!(smc_ftc::ControlError, robodyn::RobodynError, faults::FaultError);
 
 /// Shorthand for results of this crate.
 pub type Result<T> = core::result::Result<T, ScenarioError>;

@@ -331,10 +331,22 @@ impl Scenario {
     /// loop the control period divided by `factor` (RK4 keeps its steps per period, so its
     /// step is divided too); in the continuous loop, which has no control period, the
     /// integrator's tolerances divided by `10^{log2 factor}` (tenfold per halving).
+    ///
+    /// A fractional history sized in samples for the run keeps covering it: a full history's
+    /// capacity and the SOE fit's horizon grow by `factor` (so that the refined run differs
+    /// only in its period). A short-memory window, a part of the method, keeps its samples.
     pub fn refined(&self, factor: f64) -> Self {
         let mut s = self.clone();
         match s.simulation.control_loop {
-            ControlLoop::Sampled => s.simulation.ts /= factor,
+            ControlLoop::Sampled => {
+                s.simulation.ts /= factor;
+                let grown = |n: f64| (n * factor).ceil().min((1u64 << 53) as f64);
+                match s.controller.backend_mut() {
+                    Some(fracal::Backend::Full { capacity }) => *capacity = grown(*capacity as f64) as usize,
+                    Some(fracal::Backend::Soe { horizon, .. }) => *horizon = grown(*horizon as f64) as u64,
+                    _ => {}
+                }
+            }
             ControlLoop::Continuous => {
                 s.simulation.integrator = s
                     .simulation

@@ -166,24 +166,49 @@ fn build(m: AnyModel, spec: &ControllerSpec, ts: f64) -> Result<Inner, FtcStatus
     })
 }
 
-/// Writes a new controller to `*out` (a null `*out` on failure).
+/// The controller behind a handle: null and poisoned handles are errors.
+///
+/// # Safety
+/// `c` is null or a live controller not used elsewhere for the returned borrow.
+unsafe fn live<'a>(c: *mut FtcController) -> Result<&'a mut FtcController, FtcStatus> {
+    if c.is_null() {
+        return Err(fail(FtcStatus::NullPointer, format_args!("`controller` is null")));
+    }
+    // SAFETY: non-null and live by contract.
+    let c = unsafe { &mut *c };
+    if c.poisoned {
+        return Err(fail(
+            FtcStatus::Poisoned,
+            format_args!("the controller panicked earlier: free it"),
+        ));
+    }
+    Ok(c)
+}
+
+/// Builds a controller with `build` and writes it to `*out` (a null `*out` on failure), with
+/// the panic guard and the null check of `out` every constructor needs.
 ///
 /// # Safety
 /// `out` is null or valid for a write.
-unsafe fn publish(out: *mut *mut FtcController, built: Result<Inner, FtcStatus>) -> FtcStatus {
-    match built {
-        Ok(inner) => {
-            let handle = Box::into_raw(Box::new(FtcController { inner, poisoned: false }));
-            // SAFETY: checked non-null by the callers; valid for a write by contract.
-            unsafe { *out = handle };
-            FtcStatus::Ok
+unsafe fn publish(out: *mut *mut FtcController, build: impl FnOnce() -> Result<Inner, FtcStatus>) -> FtcStatus {
+    guard(|| {
+        if out.is_null() {
+            return fail(FtcStatus::NullPointer, format_args!("`out` is null"));
         }
-        Err(status) => {
-            // SAFETY: as above.
-            unsafe { *out = core::ptr::null_mut() };
-            status
+        match build() {
+            Ok(inner) => {
+                let handle = Box::into_raw(Box::new(FtcController { inner, poisoned: false }));
+                // SAFETY: checked non-null above; valid for a write by contract.
+                unsafe { *out = handle };
+                FtcStatus::Ok
+            }
+            Err(status) => {
+                // SAFETY: as above.
+                unsafe { *out = core::ptr::null_mut() };
+                status
+            }
         }
-    }
+    })
 }
 
 /// Fills `*out` with the paper's §6.2 FONFTSM-FTC configuration for order `alpha` (gains
@@ -217,30 +242,25 @@ pub unsafe extern "C" fn ftc_controller_new_fonftsm(
     ts: f64,
     out: *mut *mut FtcController,
 ) -> FtcStatus {
-    guard(|| {
-        if out.is_null() {
-            return fail(FtcStatus::NullPointer, format_args!("`out` is null"));
+    let make = || {
+        if config.is_null() {
+            return Err(fail(FtcStatus::NullPointer, format_args!("`config` is null")));
         }
-        let built = (|| {
-            if config.is_null() {
-                return Err(fail(FtcStatus::NullPointer, format_args!("`config` is null")));
-            }
-            // SAFETY: non-null, points to a config by contract (plain old data: any bits are valid).
-            let config = unsafe { *config };
-            // SAFETY: by contract.
-            let name = unsafe { text(model, "model") }?;
-            let m = self::model(name)?;
-            let config = config.to_config(m.dof()).map_err(|b| {
-                fail(
-                    FtcStatus::InvalidArgument,
-                    format_args!("`{}` = {}: unknown code", b.field, b.value),
-                )
-            })?;
-            build(m, &ControllerSpec::FonftsmFtc(config), ts)
-        })();
-        // SAFETY: `out` checked non-null above.
-        unsafe { publish(out, built) }
-    })
+        // SAFETY: non-null, points to a config by contract (plain old data: any bits are valid).
+        let config = unsafe { *config };
+        // SAFETY: by contract.
+        let name = unsafe { text(model, "model") }?;
+        let m = self::model(name)?;
+        let config = config.to_config(m.dof()).map_err(|b| {
+            fail(
+                FtcStatus::InvalidArgument,
+                format_args!("`{}` = {}: unknown code", b.field, b.value),
+            )
+        })?;
+        build(m, &ControllerSpec::FonftsmFtc(config), ts)
+    };
+    // SAFETY: `out` is null or valid for a write by contract.
+    unsafe { publish(out, make) }
 }
 
 /// A TOML document: a scenario file (its `[controller]` table) or the table's contents.
@@ -273,20 +293,15 @@ pub unsafe extern "C" fn ftc_controller_new_toml(
     ts: f64,
     out: *mut *mut FtcController,
 ) -> FtcStatus {
-    guard(|| {
-        if out.is_null() {
-            return fail(FtcStatus::NullPointer, format_args!("`out` is null"));
-        }
-        let built = (|| {
-            // SAFETY: by contract.
-            let spec = parse_spec(unsafe { text(toml, "toml") }?)?;
-            // SAFETY: by contract.
-            let m = self::model(unsafe { text(model, "model") }?)?;
-            build(m, &spec, ts)
-        })();
-        // SAFETY: `out` checked non-null above.
-        unsafe { publish(out, built) }
-    })
+    let make = || {
+        // SAFETY: by contract.
+        let spec = parse_spec(unsafe { text(toml, "toml") }?)?;
+        // SAFETY: by contract.
+        let m = self::model(unsafe { text(model, "model") }?)?;
+        build(m, &spec, ts)
+    };
+    // SAFETY: `out` is null or valid for a write by contract.
+    unsafe { publish(out, make) }
 }
 
 /// One control step of an `N`-joint controller.
@@ -343,17 +358,11 @@ pub unsafe extern "C" fn ftc_controller_step(
     qdd_ref: *const f64,
     tau: *mut f64,
 ) -> FtcStatus {
-    if c.is_null() {
-        return fail(FtcStatus::NullPointer, format_args!("`controller` is null"));
-    }
-    // SAFETY: non-null and live by contract; used from one thread at a time.
-    let c = unsafe { &mut *c };
-    if c.poisoned {
-        return fail(
-            FtcStatus::Poisoned,
-            format_args!("the controller panicked earlier: free it"),
-        );
-    }
+    // SAFETY: null or live by contract; used from one thread at a time.
+    let c = match unsafe { live(c) } {
+        Ok(c) => c,
+        Err(status) => return status,
+    };
     let inputs = [q, qd, q_ref, qd_ref, qdd_ref];
     if inputs.iter().any(|p| p.is_null()) || tau.is_null() {
         return fail(
@@ -387,17 +396,11 @@ pub unsafe extern "C" fn ftc_controller_step(
 /// `c` is null or a live controller.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn ftc_controller_reset(c: *mut FtcController) -> FtcStatus {
-    if c.is_null() {
-        return fail(FtcStatus::NullPointer, format_args!("`controller` is null"));
-    }
-    // SAFETY: non-null and live by contract.
-    let c = unsafe { &mut *c };
-    if c.poisoned {
-        return fail(
-            FtcStatus::Poisoned,
-            format_args!("the controller panicked earlier: free it"),
-        );
-    }
+    // SAFETY: null or live by contract; used from one thread at a time.
+    let c = match unsafe { live(c) } {
+        Ok(c) => c,
+        Err(status) => return status,
+    };
     let status = guard(|| {
         match &mut c.inner {
             Inner::Dof2(x) => x.reset(),

@@ -94,20 +94,23 @@ fn measured(t: f64) -> ([f64; 3], [f64; 3], smc_ftc::reference::ReferenceSample<
     ([q[0], q[1], q[2]], [qd[0], qd[1], qd[2]], r)
 }
 
-fn step(
+/// A step with arrays of 3 that tells the library they have `n` entries.
+fn step_n(
+    n: usize,
     c: *mut FtcController,
     k: u64,
     q: &[f64],
     qd: &[f64],
     r: &smc_ftc::reference::ReferenceSample<3>,
 ) -> Result<[f64; 3], FtcStatus> {
+    assert!(q.len() >= 3 && qd.len() >= 3 && n <= 3);
     let mut tau = [f64::NAN; 3];
-    // SAFETY: arrays of 3.
+    // SAFETY: arrays of 3, at least n entries.
     let s = unsafe {
         ftc_controller_step(
             c,
             k,
-            3,
+            n,
             q.as_ptr(),
             qd.as_ptr(),
             r.q.as_ptr(),
@@ -154,9 +157,9 @@ fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
             .unwrap();
         let before = allocations();
         let got = [
-            step(by_struct, k, &q, &qd, &r).unwrap(),
-            step(by_toml, k, &q, &qd, &r).unwrap(),
-            step(by_scenario, k, &q, &qd, &r).unwrap(),
+            step_n(3, by_struct, k, &q, &qd, &r).unwrap(),
+            step_n(3, by_toml, k, &q, &qd, &r).unwrap(),
+            step_n(3, by_scenario, k, &q, &qd, &r).unwrap(),
         ];
         counted += allocations() - before;
         for g in got {
@@ -266,23 +269,10 @@ fn misuse_is_a_status_with_a_message() {
     let c = from_config(&cfg, PUMA, 1e-3).unwrap();
     let twin = from_config(&cfg, PUMA, 1e-3).unwrap();
     let (q, qd, r) = measured(0.0);
-    let mut tau = [0.0; 3];
-    // SAFETY: arrays of 3; n is wrong on purpose.
-    let s = unsafe {
-        ftc_controller_step(
-            c,
-            0,
-            2,
-            q.as_ptr(),
-            qd.as_ptr(),
-            r.q.as_ptr(),
-            r.qd.as_ptr(),
-            r.qdd.as_ptr(),
-            tau.as_mut_ptr(),
-        )
-    };
-    assert_eq!(s, FtcStatus::InvalidArgument);
+    assert_eq!(step_n(2, c, 0, &q, &qd, &r), Err(FtcStatus::InvalidArgument));
     assert!(last_error().contains("3 joints"), "{}", last_error());
+    let mut tau = [0.0; 3];
+    // SAFETY: arrays of 3 but a null q, on purpose.
     let s = unsafe {
         ftc_controller_step(
             c,
@@ -297,17 +287,17 @@ fn misuse_is_a_status_with_a_message() {
         )
     };
     assert_eq!(s, FtcStatus::NullPointer);
-    assert_eq!(step(c, 5, &q, &qd, &r), Err(FtcStatus::SampleOutOfOrder));
-    assert_eq!(step(c, 0, &[f64::NAN, 0.0, 0.0], &qd, &r), Err(FtcStatus::Diverged));
+    assert_eq!(step_n(3, c, 5, &q, &qd, &r), Err(FtcStatus::SampleOutOfOrder));
+    assert_eq!(step_n(3, c, 0, &[f64::NAN, 0.0, 0.0], &qd, &r), Err(FtcStatus::Diverged));
     assert!(last_error().contains("non-finite"), "{}", last_error());
     assert_eq!(
-        step(c, 0, &[1e300, 0.0, 0.0], &[1e300; 3], &r),
+        step_n(3, c, 0, &[1e300, 0.0, 0.0], &[1e300; 3], &r),
         Err(FtcStatus::Diverged)
     );
     for k in 0..50u64 {
         let (q, qd, r) = measured(k as f64 * 1e-3);
-        let a = step(c, k, &q, &qd, &r).unwrap();
-        let b = step(twin, k, &q, &qd, &r).unwrap();
+        let a = step_n(3, c, k, &q, &qd, &r).unwrap();
+        let b = step_n(3, twin, k, &q, &qd, &r).unwrap();
         assert_eq!(
             a.map(f64::to_bits),
             b.map(f64::to_bits),
@@ -319,8 +309,8 @@ fn misuse_is_a_status_with_a_message() {
     assert_eq!(unsafe { ftc_controller_reset(c) }, FtcStatus::Ok);
     assert_eq!(unsafe { ftc_controller_reset(twin) }, FtcStatus::Ok);
     assert_eq!(
-        step(c, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits)),
-        step(twin, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits))
+        step_n(3, c, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits)),
+        step_n(3, twin, 0, &q, &qd, &r).map(|t| t.map(f64::to_bits))
     );
     // SAFETY: live handles, freed once; null is ignored.
     unsafe {

@@ -2,10 +2,10 @@
 
 use robodyn::{Manipulator, Vector};
 
-use crate::controller::{ContinuousController, ContinuousOutput, Controller, SampleIndex, state_length};
-use crate::error::{Result, finite_entries, positive, positive_entries};
+use crate::error::{Result, finite_entries, positive_entries};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
+use crate::stateless::{Sampled, StatelessLaw};
 
 /// The gains of [`ComputedTorque`]: `Kp` (1/s²) and `Kd` (1/s), diagonal.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,33 +60,13 @@ impl<M: Manipulator<N>, const N: usize> ComputedTorqueLaw<M, N> {
     }
 }
 
-impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ComputedTorqueLaw<M, N> {
-    fn name(&self) -> &str {
-        "computed-torque PD (continuous)"
-    }
-    fn state_len(&self) -> usize {
-        0
-    }
-    fn initial_state(&self, _: &Vector<N>, _: &Vector<N>, _: &ReferenceSample<N>, x: &mut [f64]) -> Result<()> {
-        state_length(0, x.len())
-    }
-    fn evaluate(
-        &self,
-        t: f64,
-        (q, qd): (&Vector<N>, &Vector<N>),
-        r: &ReferenceSample<N>,
-        x: &[f64],
-        dx: &mut [f64],
-    ) -> Result<ContinuousOutput<N>> {
-        state_length(0, x.len())?;
-        state_length(0, dx.len())?;
-        Ok(ContinuousOutput {
-            tau: self.torque(t, q, qd, r)?,
-            surface: None,
-        })
-    }
-    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
-        crate::controller::state_length(0, out.len())
+impl<M: Manipulator<N>, const N: usize> StatelessLaw<N> for ComputedTorqueLaw<M, N> {
+    const NAME: &'static str = "computed-torque PD";
+    const CONTINUOUS_NAME: &'static str = "computed-torque PD (continuous)";
+    const HAS_SURFACE: bool = false;
+
+    fn law(&self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<(Vector<N>, Vector<N>)> {
+        Ok((self.torque(t, q, qd, r)?, Vector::zeros()))
     }
 }
 
@@ -97,11 +77,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ComputedTorq
 /// ```
 ///
 /// With an exact model and no disturbance the error obeys `ë + Kd ė + Kp e = 0`.
-pub struct ComputedTorque<M, const N: usize> {
-    law: ComputedTorqueLaw<M, N>,
-    ts: f64,
-    index: SampleIndex,
-}
+pub type ComputedTorque<M, const N: usize> = Sampled<ComputedTorqueLaw<M, N>, N>;
 
 impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
     /// The controller with `config`'s gains for control period `ts` (s).
@@ -110,41 +86,6 @@ impl<M: Manipulator<N>, const N: usize> ComputedTorque<M, N> {
     /// A gain or `ts` that is not finite and positive, or a per-joint gain of the wrong
     /// length.
     pub fn new(config: &ComputedTorqueConfig, model: M, ts: f64) -> Result<Self> {
-        let law = ComputedTorqueLaw::new(config, model)?;
-        positive("ts", ts)?;
-        Ok(Self {
-            law,
-            ts,
-            index: SampleIndex::default(),
-        })
-    }
-}
-
-impl<M: Manipulator<N>, const N: usize> Controller<N> for ComputedTorque<M, N> {
-    fn name(&self) -> &str {
-        "computed-torque PD"
-    }
-
-    fn sample_period(&self) -> f64 {
-        self.ts
-    }
-
-    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
-        let t = self.index.begin(k, self.ts, (q, qd), r)?;
-        let tau = self.law.torque(t, q, qd, r)?;
-        self.index.advance();
-        Ok(tau)
-    }
-
-    fn reset(&mut self) {
-        self.index.reset();
-    }
-    fn memory_len(&self) -> Option<usize> {
-        Some(0)
-    }
-    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
-        crate::controller::state_length(0, x.len())?;
-        self.index.set(k);
-        Ok(())
+        Sampled::with_period(ComputedTorqueLaw::new(config, model)?, ts)
     }
 }

@@ -68,6 +68,7 @@ pub mod reference;
 pub mod sig;
 mod smc;
 mod spec;
+mod stateless;
 
 pub use computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueLaw};
 pub use controller::{ContinuousController, ContinuousOutput, Controller};
@@ -76,6 +77,7 @@ pub use gain::Gain;
 pub use nftsm::{Nftsm, NftsmConfig};
 pub use smc::{SmcBoundaryLayer, SmcConfig, SmcLaw};
 pub use spec::{AnyContinuousController, AnyController, ControllerSpec};
+pub use stateless::{Sampled, StatelessLaw};
 
 pub use fracal;
 pub use fracal::{Backend as FractionalBackend, Method as FractionalMethod};

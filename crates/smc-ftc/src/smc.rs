@@ -2,10 +2,10 @@
 
 use robodyn::{Manipulator, Vector};
 
-use crate::controller::{ContinuousController, ContinuousOutput, Controller, SampleIndex, state_length};
 use crate::error::{Result, finite_entries, positive, positive_entries};
 use crate::gain::Gain;
 use crate::reference::ReferenceSample;
+use crate::stateless::{Sampled, StatelessLaw};
 
 /// Parameters of [`SmcBoundaryLayer`].
 #[derive(Debug, Clone, PartialEq)]
@@ -63,31 +63,13 @@ impl<M: Manipulator<N>, const N: usize> SmcLaw<M, N> {
     }
 }
 
-impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for SmcLaw<M, N> {
-    fn name(&self) -> &str {
-        "SMC with boundary layer (continuous)"
-    }
-    fn state_len(&self) -> usize {
-        0
-    }
-    fn initial_state(&self, _: &Vector<N>, _: &Vector<N>, _: &ReferenceSample<N>, x: &mut [f64]) -> Result<()> {
-        state_length(0, x.len())
-    }
-    fn evaluate(
-        &self,
-        t: f64,
-        (q, qd): (&Vector<N>, &Vector<N>),
-        r: &ReferenceSample<N>,
-        x: &[f64],
-        dx: &mut [f64],
-    ) -> Result<ContinuousOutput<N>> {
-        state_length(0, x.len())?;
-        state_length(0, dx.len())?;
-        let (tau, s) = self.torque(t, q, qd, r)?;
-        Ok(ContinuousOutput { tau, surface: Some(s) })
-    }
-    fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
-        crate::controller::state_length(0, out.len())
+impl<M: Manipulator<N>, const N: usize> StatelessLaw<N> for SmcLaw<M, N> {
+    const NAME: &'static str = "SMC with boundary layer";
+    const CONTINUOUS_NAME: &'static str = "SMC with boundary layer (continuous)";
+    const HAS_SURFACE: bool = true;
+
+    fn law(&self, t: f64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<(Vector<N>, Vector<N>)> {
+        self.torque(t, q, qd, r)
     }
 }
 
@@ -99,12 +81,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for SmcLaw<M, N>
 ///
 /// With an exact model and no disturbance `ṡ = −K sat(s/φ)`: `s` reaches the layer in finite
 /// time and decays exponentially inside it.
-pub struct SmcBoundaryLayer<M, const N: usize> {
-    law: SmcLaw<M, N>,
-    ts: f64,
-    index: SampleIndex,
-    surface: Vector<N>,
-}
+pub type SmcBoundaryLayer<M, const N: usize> = Sampled<SmcLaw<M, N>, N>;
 
 impl<M: Manipulator<N>, const N: usize> SmcBoundaryLayer<M, N> {
     /// The law for control period `ts` (s).
@@ -113,48 +90,6 @@ impl<M: Manipulator<N>, const N: usize> SmcBoundaryLayer<M, N> {
     /// A gain, the boundary or `ts` that is not finite and positive; a per-joint gain of the
     /// wrong length.
     pub fn new(config: &SmcConfig, model: M, ts: f64) -> Result<Self> {
-        let law = SmcLaw::new(config, model)?;
-        positive("ts", ts)?;
-        Ok(Self {
-            law,
-            ts,
-            index: SampleIndex::default(),
-            surface: Vector::zeros(),
-        })
-    }
-}
-
-impl<M: Manipulator<N>, const N: usize> Controller<N> for SmcBoundaryLayer<M, N> {
-    fn name(&self) -> &str {
-        "SMC with boundary layer"
-    }
-
-    fn sample_period(&self) -> f64 {
-        self.ts
-    }
-
-    fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
-        let t = self.index.begin(k, self.ts, (q, qd), r)?;
-        let (tau, s) = self.law.torque(t, q, qd, r)?;
-        self.surface = s;
-        self.index.advance();
-        Ok(tau)
-    }
-
-    fn reset(&mut self) {
-        self.index.reset();
-        self.surface = Vector::zeros();
-    }
-
-    fn surface(&self) -> Option<Vector<N>> {
-        Some(self.surface)
-    }
-    fn memory_len(&self) -> Option<usize> {
-        Some(0)
-    }
-    fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
-        crate::controller::state_length(0, x.len())?;
-        self.index.set(k);
-        Ok(())
+        Sampled::with_period(SmcLaw::new(config, model)?, ts)
     }
 }

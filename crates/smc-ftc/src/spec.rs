@@ -56,6 +56,15 @@ impl ControllerSpec {
         }
     }
 
+    /// The history backend to change, for laws that have one.
+    pub fn backend_mut(&mut self) -> Option<&mut fracal::Backend> {
+        match self {
+            ControllerSpec::FonftsmFtc(c) => Some(&mut c.backend),
+            ControllerSpec::Afontsm(c) => Some(&mut c.backend),
+            _ => None,
+        }
+    }
+
     /// Builds the controller for an `N`-joint arm with nominal model `model` and control
     /// period `ts` (s), the one place the period is given.
     ///

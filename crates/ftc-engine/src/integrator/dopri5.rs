@@ -18,7 +18,9 @@ use crate::ode::{DP_A, DP_C, DP_E, Tolerances};
 use crate::plant::{Plant, State};
 use crate::settings::{Bounds, Divergence};
 
-/// Step attempts (accepted or rejected) a sample may take before RK4 finishes it.
+/// Step attempts (accepted or rejected by error control) a sample may take before RK4
+/// finishes it. The halvings that locate a bound crossing do not count: they end when the
+/// crossing is located to 1e-9 of its time.
 pub const MAX_ATTEMPTS: u32 = 8;
 
 /// The sampled plant's Dormand–Prince integrator (buffers on the stack; the step size is
@@ -172,6 +174,7 @@ impl<const N: usize> Integrator<N> for SampledDopri5 {
                 }
                 locating = true;
                 self.h = h / 2.0;
+                attempts -= 1;
                 continue;
             }
             x = new;

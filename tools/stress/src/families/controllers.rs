@@ -11,71 +11,8 @@ use smc_ftc::{ContinuousController, Controller, ControllerSpec, Manipulator, Vec
 use crate::hostile::{f64_in, floats, mutate};
 use crate::{Outcome, finite, rejected};
 
-/// One specification per law, every option spelled out.
-const LAWS: &[&str] = &[
-    r#"law = "fonftsm_ftc"
-alpha = 0.1
-k1 = 1800.0
-k2 = 200.0
-phi = 1.5
-r = 1.05
-k = 10.0
-mu = 0.9
-gamma = [5.0, 5.0, 5.0]
-beta_init = [1.0, 1.0, 1.0]
-surface = "riemann_liouville"
-reaching_law = "paper"
-adaptation = { kind = "sigma", sigma = 0.1 }
-method = "grunwald_letnikov"
-backend = { kind = "soe", tolerance = 1e-12, window = 64, horizon = 1048576 }"#,
-    r#"law = "fonftsm_ftc"
-alpha = 0.5
-k1 = [10.0, 20.0, 30.0]
-k2 = 2.0
-phi = 1.5
-r = 1.05
-k = 10.0
-mu = 0.5
-gamma = [1.0, 1.0, 1.0]
-beta_init = [0.0, 0.0, 0.0]
-surface = "caputo"
-reaching_law = "standard"
-adaptation = { kind = "dead_zone", width = 0.01 }
-method = "trapezoid"
-backend = { kind = "full", capacity = 100 }"#,
-    r#"law = "afontsm"
-alpha = 0.3
-k1 = 100.0
-k2 = 20.0
-phi = 1.5
-r = 1.05
-k = 10.0
-mu = 0.9
-gamma = [5.0, 5.0]
-beta_init = [1.0, 1.0]
-backend = { kind = "short_memory", window = 50 }"#,
-    r#"law = "nftsmc_ftc"
-k1 = 1.0
-k2 = 0.05
-gamma1 = 2.0
-gamma2 = 1.6666666666666667
-ka = 20.0
-kb = 50.0"#,
-    r#"law = "nftsm"
-k1 = 1.0
-k2 = 0.05
-gamma1 = 2.0
-gamma2 = 1.6666666666666667
-ka = 20.0
-kb = 50.0"#,
-    r#"law = "smc_boundary_layer"
-lambda = 20.0
-k = 50.0
-boundary = 0.05"#,
-    r#"law = "computed_torque"
-kp = 400.0
-kd = 40.0"#,
-];
+/// One specification per law, every option spelled out (`[[law]]` tables).
+const LAWS: &str = include_str!("laws.toml");
 
 const NAMES: [&str; 3] = ["twolink-feng2002", "puma560-akb-explicit", "puma560-rtb-6dof"];
 
@@ -95,8 +32,16 @@ pub struct Input {
 }
 
 pub fn generate(rng: &mut StdRng) -> Input {
-    let mut spec: toml::Value =
-        toml::from_str(LAWS[rng.random_range(0..LAWS.len())]).unwrap_or(toml::Value::Table(toml::Table::new()));
+    let laws = toml::from_str::<toml::Table>(LAWS)
+        .ok()
+        .and_then(|mut t| t.remove("law"))
+        .and_then(|l| l.as_array().cloned())
+        .unwrap_or_default();
+    let mut spec = if laws.is_empty() {
+        toml::Value::Table(toml::Table::new())
+    } else {
+        laws[rng.random_range(0..laws.len())].clone()
+    };
     if rng.random_bool(0.8) {
         mutate(rng, &mut spec, 0.05);
     }
@@ -222,5 +167,21 @@ pub fn execute(input: &Input) -> Outcome {
             input,
         ),
         Err(e) => rejected("robodyn", &e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_seed_law_is_a_valid_specification() {
+        let table: toml::Table = toml::from_str(LAWS).expect("laws.toml parses");
+        let laws = table["law"].as_array().expect("[[law]] tables");
+        assert_eq!(laws.len(), 7);
+        for law in laws {
+            let spec: Result<ControllerSpec, _> = law.clone().try_into();
+            assert!(spec.is_ok(), "{law}: {spec:?}");
+        }
     }
 }
