@@ -28,10 +28,7 @@ pub fn campaigns(root: &Path, args: &[String]) -> Result<(), String> {
          Each section is the summary of one `ftc sweep`; its runs are in `<name>/results.jsonl`.\n",
     );
     for file in &files {
-        let name = file
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         if only.as_ref().is_some_and(|o| !o.contains(&name)) {
             continue;
         }
@@ -40,12 +37,7 @@ pub fn campaigns(root: &Path, args: &[String]) -> Result<(), String> {
             std::fs::remove_dir_all(&target).map_err(|e| format!("{}: {e}", target.display()))?;
         }
         eprintln!("xtask: campaign {name}");
-        run_ftc(&[
-            "sweep".to_owned(),
-            file.display().to_string(),
-            "--out".to_owned(),
-            target.display().to_string(),
-        ])?;
+        run_ftc(&["sweep".to_owned(), file.display().to_string(), "--out".to_owned(), target.display().to_string()])?;
         let summary = target.join("summary.md");
         let text = std::fs::read_to_string(&summary).map_err(|e| format!("{}: {e}", summary.display()))?;
         report.push('\n');

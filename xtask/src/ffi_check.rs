@@ -22,9 +22,7 @@ pub fn ffi_check(root: &Path, args: &[String]) -> Result<(), String> {
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     println!("== the library (release)");
-    run(Command::new(&cargo)
-        .current_dir(root)
-        .args(["build", "--release", "--locked", "--package", "smc-ftc-ffi"]))?;
+    run(Command::new(&cargo).current_dir(root).args(["build", "--release", "--locked", "--package", "smc-ftc-ffi"]))?;
     let out = root.join("target").join("ffi-check");
     let trace_dir = out.join("run");
     println!("== the Rust run: 1 s of {SCENARIO}");
@@ -50,8 +48,5 @@ pub fn ffi_check(root: &Path, args: &[String]) -> Result<(), String> {
         // The system libraries Rust's standard library needs (`--print native-static-libs`).
         .args(["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc", "-o"])
         .arg(&exe))?;
-    run(Command::new(&exe)
-        .arg(root.join(SCENARIO))
-        .arg(trace_dir.join("trace.csv"))
-        .args([MODEL, TS]))
+    run(Command::new(&exe).arg(root.join(SCENARIO)).arg(trace_dir.join("trace.csv")).args([MODEL, TS]))
 }

@@ -41,9 +41,7 @@ const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--o
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest
-        .parent()
-        .map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
+    manifest.parent().map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
 }
 
 /// `cargo run --release -p ftc-cli --bin ftc -- <args>` from the workspace root.
@@ -51,24 +49,11 @@ pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let status = Command::new(cargo)
         .current_dir(workspace_root())
-        .args([
-            "run",
-            "--quiet",
-            "--release",
-            "--package",
-            "ftc-cli",
-            "--bin",
-            "ftc",
-            "--",
-        ])
+        .args(["run", "--quiet", "--release", "--package", "ftc-cli", "--bin", "ftc", "--"])
         .args(args)
         .status()
         .map_err(|e| format!("could not start cargo: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("`ftc {}` failed ({status})", args.join(" ")))
-    }
+    if status.success() { Ok(()) } else { Err(format!("`ftc {}` failed ({status})", args.join(" "))) }
 }
 
 /// `ftc <task>` with the workspace's result cache (`target/ftc-cache`, keyed by the build

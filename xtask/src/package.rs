@@ -31,11 +31,7 @@ const CRATES: [&str; 12] = [
 pub(crate) fn run(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     let status = cmd.status().map_err(|e| format!("could not start {shown}: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{shown} failed ({status})"))
-    }
+    if status.success() { Ok(()) } else { Err(format!("{shown} failed ({status})")) }
 }
 
 /// The workspace manifest of the unpacked crates.
@@ -76,9 +72,7 @@ fn workspace_version(root: &Path) -> Result<String, String> {
 pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     let allow_dirty = args.iter().any(|a| a == "--allow-dirty");
     if let Some(other) = args.iter().find(|a| *a != "--allow-dirty") {
-        return Err(format!(
-            "unknown argument `{other}` (usage: cargo xtask package [--allow-dirty])"
-        ));
+        return Err(format!("unknown argument `{other}` (usage: cargo xtask package [--allow-dirty])"));
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let version = workspace_version(root)?;
@@ -87,15 +81,7 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo package --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args([
-            "package",
-            "--workspace",
-            "--exclude",
-            "xtask",
-            "--exclude",
-            "stress",
-            "--locked",
-        ])
+        .args(["package", "--workspace", "--exclude", "xtask", "--exclude", "stress", "--locked"])
         .args(dirty))?;
 
     let packaged = root.join("target").join("packaged");
@@ -111,10 +97,7 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", packaged.display()))?;
     std::fs::copy(root.join("Cargo.lock"), packaged.join("Cargo.lock")).map_err(|e| format!("Cargo.lock: {e}"))?;
 
-    println!(
-        "== cargo test --workspace in {} (the unpacked archives)",
-        packaged.display()
-    );
+    println!("== cargo test --workspace in {} (the unpacked archives)", packaged.display());
     // The repository's target directory: the dependencies are not built twice.
     run(Command::new(&cargo)
         .current_dir(&packaged)
@@ -124,16 +107,7 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo publish --dry-run --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args([
-            "publish",
-            "--dry-run",
-            "--workspace",
-            "--exclude",
-            "xtask",
-            "--exclude",
-            "stress",
-            "--locked",
-        ])
+        .args(["publish", "--dry-run", "--workspace", "--exclude", "xtask", "--exclude", "stress", "--locked"])
         .args(dirty))?;
     println!("package: every crate packaged, its tests passed from the archive, publish dry run clean");
     Ok(())
@@ -156,9 +130,6 @@ mod tests {
     fn the_workspace_version_is_read_from_the_root_manifest() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let v = workspace_version(root).unwrap();
-        assert!(
-            v.split('.').count() == 3 && v.split('.').all(|p| p.parse::<u32>().is_ok()),
-            "{v}"
-        );
+        assert!(v.split('.').count() == 3 && v.split('.').all(|p| p.parse::<u32>().is_ok()), "{v}");
     }
 }

@@ -21,15 +21,6 @@ pub fn stress(root: &Path, args: &[String]) -> Result<(), String> {
     }
     run(Command::new(cargo)
         .current_dir(root)
-        .args([
-            "run",
-            "--quiet",
-            "--locked",
-            "--profile",
-            "test",
-            "--package",
-            "stress",
-            "--",
-        ])
+        .args(["run", "--quiet", "--locked", "--profile", "test", "--package", "stress", "--"])
         .args(&extra))
 }

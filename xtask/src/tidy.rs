@@ -14,9 +14,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
 fn read(path: &Path) -> String {
@@ -55,12 +53,7 @@ fn project_dependencies(manifest: &str) -> Vec<(String, String)> {
         if !is_deps || line.starts_with('#') {
             continue;
         }
-        let name = line
-            .split(['=', '.', ' '])
-            .next()
-            .unwrap_or("")
-            .trim()
-            .trim_matches('"');
+        let name = line.split(['=', '.', ' ']).next().unwrap_or("").trim().trim_matches('"');
         if LAYERS.iter().any(|(c, _)| *c == name) {
             out.push((section.clone(), name.to_owned()));
         }
@@ -74,14 +67,7 @@ fn crate_dirs() -> Vec<(String, PathBuf)> {
             it.filter_map(|e| e.ok())
                 .map(|e| e.path())
                 .filter(|p| p.join("Cargo.toml").exists())
-                .map(|p| {
-                    (
-                        p.file_name()
-                            .map(|n| n.to_string_lossy().into_owned())
-                            .unwrap_or_default(),
-                        p,
-                    )
-                })
+                .map(|p| (p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), p))
                 .collect()
         })
         .unwrap_or_default();
@@ -106,11 +92,7 @@ fn layers_only_point_down() {
             }
         }
     }
-    assert!(
-        violations.is_empty(),
-        "dependencies that do not point down:\n{}",
-        violations.join("\n")
-    );
+    assert!(violations.is_empty(), "dependencies that do not point down:\n{}", violations.join("\n"));
 }
 
 #[test]
@@ -154,11 +136,7 @@ fn every_module_has_a_doc_comment() {
         })
         .map(|f| f.display().to_string())
         .collect();
-    assert!(
-        missing.is_empty(),
-        "modules without a `//!` doc:\n{}",
-        missing.join("\n")
-    );
+    assert!(missing.is_empty(), "modules without a `//!` doc:\n{}", missing.join("\n"));
 }
 
 /// The Rust sources of a crate (by its path name, `smc_ftc` for smc-ftc), or of the whole
@@ -175,29 +153,14 @@ fn sources(krate: Option<&str>) -> Vec<(PathBuf, String)> {
 
 /// Whether `text` defines `name` (a type, trait, function, constant, module or enum variant).
 fn defines(text: &str, name: &str) -> bool {
-    let words = [
-        "struct",
-        "enum",
-        "trait",
-        "fn",
-        "type",
-        "const",
-        "static",
-        "mod",
-        "macro_rules!",
-    ];
+    let words = ["struct", "enum", "trait", "fn", "type", "const", "static", "mod", "macro_rules!"];
     text.lines().any(|line| {
         let l = line.trim_start();
-        let l = l
-            .strip_prefix("pub(crate) ")
-            .or_else(|| l.strip_prefix("pub "))
-            .unwrap_or(l);
+        let l = l.strip_prefix("pub(crate) ").or_else(|| l.strip_prefix("pub ")).unwrap_or(l);
         words.iter().any(|w| {
-            l.strip_prefix(w)
-                .and_then(|rest| rest.strip_prefix(' '))
-                .is_some_and(|rest| {
-                    rest.starts_with(name) && !rest[name.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
-                })
+            l.strip_prefix(w).and_then(|rest| rest.strip_prefix(' ')).is_some_and(|rest| {
+                rest.starts_with(name) && !rest[name.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
+            })
         })
     })
 }
@@ -206,8 +169,7 @@ fn defines(text: &str, name: &str) -> bool {
 fn has_variant(text: &str, name: &str) -> bool {
     text.lines().any(|line| {
         let l = line.trim();
-        l.strip_prefix(name)
-            .is_some_and(|rest| rest.is_empty() || rest.starts_with([',', ' ', '{', '(']))
+        l.strip_prefix(name).is_some_and(|rest| rest.is_empty() || rest.starts_with([',', ' ', '{', '(']))
     })
 }
 
@@ -237,10 +199,7 @@ fn resolve(path: &str) -> Result<(), String> {
     };
     let defined: Vec<&(PathBuf, String)> = files.iter().filter(|(_, t)| defines(t, item)).collect();
     if defined.is_empty() {
-        return Err(format!(
-            "`{path}`: `{item}` is not defined in {}",
-            krate.unwrap_or("the workspace")
-        ));
+        return Err(format!("`{path}`: `{item}` is not defined in {}", krate.unwrap_or("the workspace")));
     }
     for member in members {
         let found = files
@@ -255,16 +214,9 @@ fn resolve(path: &str) -> Result<(), String> {
 
 /// The Rust paths and repository files in the code column of the paper-to-code map.
 fn map_references(doc: &str) -> (Vec<String>, Vec<String>) {
-    let table = doc
-        .split("## Paper-to-code map")
-        .nth(1)
-        .and_then(|s| s.split("\n## ").next())
-        .unwrap_or("");
+    let table = doc.split("## Paper-to-code map").nth(1).and_then(|s| s.split("\n## ").next()).unwrap_or("");
     let (mut paths, mut files) = (Vec::new(), Vec::new());
-    for row in table
-        .lines()
-        .filter(|l| l.starts_with("| ") && !l.starts_with("| paper"))
-    {
+    for row in table.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| paper")) {
         let code = row.rsplit(" | ").next().unwrap_or("");
         for span in code.split('`').skip(1).step_by(2) {
             if span.ends_with(".toml") || span.ends_with(".md") {
@@ -312,11 +264,7 @@ fn every_item_of_the_paper_map_exists() {
             errors.push(format!("`{f}` does not exist"));
         }
     }
-    assert!(
-        errors.is_empty(),
-        "docs/architecture.md maps equations to what does not exist:\n{}",
-        errors.join("\n")
-    );
+    assert!(errors.is_empty(), "docs/architecture.md maps equations to what does not exist:\n{}", errors.join("\n"));
     assert!(counts.len() >= 5, "the map names items of every crate: {counts:?}");
 }
 
@@ -328,10 +276,7 @@ fn the_map_rule_sees_a_missing_item() {
     assert!(resolve("smc_ftc::fonftsm::FonftsmFtc::no_such_method").is_err());
     assert!(resolve("robodyn::Manipulator::forward_dynamics").is_ok());
     assert!(resolve("smc_ftc::fonftsm::ReachingLaw::Sideways").is_err());
-    assert!(
-        resolve("bench_sims::plant::PaperUncertainty3").is_err(),
-        "a removed type"
-    );
+    assert!(resolve("bench_sims::plant::PaperUncertainty3").is_err(), "a removed type");
     assert!(resolve("faults::TimeProfile::eta").is_ok());
     let (paths, _) =
         map_references("## Paper-to-code map\n| paper | what | code |\n| (1) | x | `a::B::{C, D}` and `e::F` |\n");

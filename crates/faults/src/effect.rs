@@ -48,11 +48,7 @@ pub struct Term {
 impl Term {
     /// `coefficient · basis(variable)`.
     pub fn new(coefficient: f64, variable: Variable, basis: Basis) -> Self {
-        Self {
-            coefficient,
-            variable,
-            basis,
-        }
+        Self { coefficient, variable, basis }
     }
 
     fn value(&self, q: &[f64], qd: &[f64]) -> f64 {
@@ -93,10 +89,7 @@ impl Term {
 /// the joint receives `τ_i + η(t − T_f) g_i`.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
-)]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 pub enum FaultEffect {
     /// A state-dependent additive torque `Σ terms` (N·m), e.g. `20 q2² + 15 q̇2² + 25 cos q2`.
     Additive {
@@ -174,11 +167,7 @@ impl FaultEffect {
                 if (0.0..=1.0).contains(loss) {
                     Ok(())
                 } else {
-                    Err(FaultError::InvalidParameter {
-                        name: "loss",
-                        value: *loss,
-                        reason: "must be in [0, 1]",
-                    })
+                    Err(FaultError::InvalidParameter { name: "loss", value: *loss, reason: "must be in [0, 1]" })
                 }
             }
             FaultEffect::Proportional { gain } => finite("gain", *gain),

@@ -58,25 +58,13 @@ pub enum FaultError {
 pub type Result<T> = core::result::Result<T, FaultError>;
 
 pub(crate) fn finite(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(FaultError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite",
-        })
-    }
+    if value.is_finite() { Ok(()) } else { Err(FaultError::InvalidParameter { name, value, reason: "must be finite" }) }
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(FaultError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and > 0",
-        })
+        Err(FaultError::InvalidParameter { name, value, reason: "must be finite and > 0" })
     }
 }

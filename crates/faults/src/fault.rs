@@ -79,12 +79,7 @@ impl FaultSet {
             f.profile.validate()?;
             f.effect.validate(dof)?;
         }
-        Ok(Self {
-            dof,
-            delivered: vec![0.0; faults.len()],
-            faults,
-            last_latch: None,
-        })
+        Ok(Self { dof, delivered: vec![0.0; faults.len()], faults, last_latch: None })
     }
 
     /// A fault-free arm.
@@ -111,11 +106,7 @@ impl ActuatorFault for FaultSet {
     fn fault_torque(&self, t: f64, q: &[f64], qd: &[f64], tau: &[f64], out: &mut [f64]) -> Result<()> {
         for (what, got) in [("q", q.len()), ("qd", qd.len()), ("tau", tau.len()), ("out", out.len())] {
             if got != self.dof {
-                return Err(FaultError::DimensionMismatch {
-                    what,
-                    dof: self.dof,
-                    got,
-                });
+                return Err(FaultError::DimensionMismatch { what, dof: self.dof, got });
             }
         }
         out.fill(0.0);
@@ -127,28 +118,17 @@ impl ActuatorFault for FaultSet {
             }
         }
         match out.iter().position(|g| !g.is_finite()) {
-            Some(joint) => Err(FaultError::NonFiniteTorque {
-                joint,
-                value: out[joint],
-                t,
-            }),
+            Some(joint) => Err(FaultError::NonFiniteTorque { joint, value: out[joint], t }),
             None => Ok(()),
         }
     }
 
     fn latch(&mut self, t: f64, tau: &[f64]) -> Result<()> {
         if tau.len() != self.dof {
-            return Err(FaultError::DimensionMismatch {
-                what: "tau",
-                dof: self.dof,
-                got: tau.len(),
-            });
+            return Err(FaultError::DimensionMismatch { what: "tau", dof: self.dof, got: tau.len() });
         }
         if !t.is_finite() || self.last_latch.is_some_and(|last| t < last) {
-            return Err(FaultError::TimeOrder {
-                t,
-                last: self.last_latch.unwrap_or(f64::NAN),
-            });
+            return Err(FaultError::TimeOrder { t, last: self.last_latch.unwrap_or(f64::NAN) });
         }
         let dt = self.last_latch.map_or(0.0, |last| t - last);
         for (f, u) in self.faults.iter().zip(self.delivered.iter_mut()) {
@@ -168,9 +148,6 @@ impl ActuatorFault for FaultSet {
     }
 
     fn next_breakpoint(&self, after: f64) -> Option<f64> {
-        self.faults
-            .iter()
-            .filter_map(|f| f.profile.next_breakpoint(after))
-            .min_by(f64::total_cmp)
+        self.faults.iter().filter_map(|f| f.profile.next_breakpoint(after)).min_by(f64::total_cmp)
     }
 }

@@ -15,10 +15,7 @@ use crate::error::{FaultError, Result, finite, positive};
 /// A small evolution rate ς is an *incipient* fault; ς → ∞ is an *abrupt* fault (a step).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
-)]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 pub enum TimeProfile {
     /// A step at `onset` (s): η = 1 for t ≥ T_f.
     Abrupt {
@@ -110,11 +107,7 @@ impl TimeProfile {
         let onset = self.onset();
         finite("onset", onset)?;
         if onset < 0.0 {
-            return Err(FaultError::InvalidParameter {
-                name: "onset",
-                value: onset,
-                reason: "must be >= 0",
-            });
+            return Err(FaultError::InvalidParameter { name: "onset", value: onset, reason: "must be >= 0" });
         }
         match *self {
             TimeProfile::Abrupt { .. } => Ok(()),

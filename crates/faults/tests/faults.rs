@@ -14,16 +14,8 @@ fn paper_fault_vector(loss: f64) -> FaultSet {
     ];
     let abrupt = |onset| TimeProfile::Abrupt { onset };
     let faults = vec![
-        JointFault {
-            joint: 1,
-            profile: abrupt(10.0),
-            effect: FaultEffect::Additive { terms },
-        },
-        JointFault {
-            joint: 2,
-            profile: abrupt(20.0),
-            effect: FaultEffect::LossOfEffectiveness { loss },
-        },
+        JointFault { joint: 1, profile: abrupt(10.0), effect: FaultEffect::Additive { terms } },
+        JointFault { joint: 2, profile: abrupt(20.0), effect: FaultEffect::LossOfEffectiveness { loss } },
     ];
     FaultSet::new(3, faults).unwrap()
 }
@@ -64,11 +56,7 @@ fn every_effect_matches_its_definition() {
     for (effect, tau, expected) in cases {
         let set = FaultSet::new(
             2,
-            vec![JointFault {
-                joint: 0,
-                profile: TimeProfile::Abrupt { onset: 0.0 },
-                effect: effect.clone(),
-            }],
+            vec![JointFault { joint: 0, profile: TimeProfile::Abrupt { onset: 0.0 }, effect: effect.clone() }],
         )
         .unwrap();
         let mut g = [0.0; 2];
@@ -84,16 +72,8 @@ fn faults_on_one_joint_compose_additively() {
     let set = FaultSet::new(
         1,
         vec![
-            JointFault {
-                joint: 0,
-                profile,
-                effect: FaultEffect::Bias { bias: 2.0 },
-            },
-            JointFault {
-                joint: 0,
-                profile,
-                effect: FaultEffect::LossOfEffectiveness { loss: 0.5 },
-            },
+            JointFault { joint: 0, profile, effect: FaultEffect::Bias { bias: 2.0 } },
+            JointFault { joint: 0, profile, effect: FaultEffect::LossOfEffectiveness { loss: 0.5 } },
         ],
     )
     .unwrap();
@@ -106,11 +86,7 @@ fn faults_on_one_joint_compose_additively() {
 /// switch.
 #[test]
 fn intermittent_profile_by_hand() {
-    let p = TimeProfile::Intermittent {
-        onset: 10.0,
-        on: 2.0,
-        off: 3.0,
-    };
+    let p = TimeProfile::Intermittent { onset: 10.0, on: 2.0, off: 3.0 };
     for (t, eta) in [
         (9.99, 0.0),
         (10.0, 1.0),
@@ -135,15 +111,8 @@ fn intermittent_profile_by_hand() {
     assert_eq!(TimeProfile::Abrupt { onset: 3.0 }.next_breakpoint(3.0), None);
     // A drift from an intermittent onset: the bias grows with the time since the onset, and is
     // present only in the on periods.
-    let set = FaultSet::new(
-        1,
-        vec![JointFault {
-            joint: 0,
-            profile: p,
-            effect: FaultEffect::Drift { rate: 2.0 },
-        }],
-    )
-    .unwrap();
+    let set =
+        FaultSet::new(1, vec![JointFault { joint: 0, profile: p, effect: FaultEffect::Drift { rate: 2.0 } }]).unwrap();
     let mut g = [0.0];
     set.fault_torque(15.5, &[0.0], &[0.0], &[1.0], &mut g).unwrap();
     assert_abs_diff_eq!(g[0], 2.0 * 5.5, epsilon = 1e-12);
@@ -171,8 +140,7 @@ fn rate_limit_by_hand() {
         let t = k as f64 * 0.1;
         set.latch(t, &[7.0, c]).unwrap();
         // Anywhere in the sample's interval the joint gets the latched torque.
-        set.fault_torque(t + 0.05, &[0.0; 2], &[0.0; 2], &[7.0, c], &mut g)
-            .unwrap();
+        set.fault_torque(t + 0.05, &[0.0; 2], &[0.0; 2], &[7.0, c], &mut g).unwrap();
         assert_abs_diff_eq!(c + g[1], u, epsilon = 1e-12);
         assert_eq!(g[0], 0.0, "joint 1 has no fault");
     }
@@ -190,11 +158,7 @@ fn rate_limit_by_hand() {
         1,
         vec![JointFault {
             joint: 0,
-            profile: TimeProfile::Intermittent {
-                onset: 0.0,
-                on: 1.0,
-                off: f64::NAN,
-            },
+            profile: TimeProfile::Intermittent { onset: 0.0, on: 1.0, off: f64::NAN },
             effect: FaultEffect::Float,
         }],
     );
@@ -224,19 +188,11 @@ fn invalid_faults_are_rejected() {
     let abrupt = TimeProfile::Abrupt { onset: 1.0 };
     let bad = |faults| FaultSet::new(3, faults).unwrap_err();
     assert_eq!(
-        bad(vec![JointFault {
-            joint: 3,
-            profile: abrupt,
-            effect: FaultEffect::Bias { bias: 1.0 }
-        }]),
+        bad(vec![JointFault { joint: 3, profile: abrupt, effect: FaultEffect::Bias { bias: 1.0 } }]),
         FaultError::JointOutOfRange { joint: 3, dof: 3 }
     );
     assert!(matches!(
-        bad(vec![JointFault {
-            joint: 0,
-            profile: abrupt,
-            effect: FaultEffect::LossOfEffectiveness { loss: 1.5 }
-        }]),
+        bad(vec![JointFault { joint: 0, profile: abrupt, effect: FaultEffect::LossOfEffectiveness { loss: 1.5 } }]),
         FaultError::InvalidParameter { name: "loss", .. }
     ));
     assert!(matches!(
@@ -259,9 +215,7 @@ fn invalid_faults_are_rejected() {
         bad(vec![JointFault {
             joint: 0,
             profile: abrupt,
-            effect: FaultEffect::Additive {
-                terms: vec![Term::new(1.0, Variable::Velocity(7), Basis::Sin)]
-            }
+            effect: FaultEffect::Additive { terms: vec![Term::new(1.0, Variable::Velocity(7), Basis::Sin)] }
         }]),
         FaultError::JointOutOfRange { joint: 7, dof: 3 }
     );
@@ -269,11 +223,7 @@ fn invalid_faults_are_rejected() {
     let mut g = [0.0; 2];
     assert!(matches!(
         set.fault_torque(0.0, &[0.0; 3], &[0.0; 3], &[0.0; 3], &mut g),
-        Err(FaultError::DimensionMismatch {
-            what: "out",
-            dof: 3,
-            got: 2
-        })
+        Err(FaultError::DimensionMismatch { what: "out", dof: 3, got: 2 })
     ));
 }
 
@@ -284,10 +234,7 @@ fn invalid_faults_are_rejected() {
 fn serde_round_trip() {
     let set = paper_fault_vector(0.75);
     let text = serde_json::to_string(set.faults()).unwrap();
-    assert!(
-        text.contains("loss_of_effectiveness") && text.contains("additive"),
-        "{text}"
-    );
+    assert!(text.contains("loss_of_effectiveness") && text.contains("additive"), "{text}");
     let back: Vec<JointFault> = serde_json::from_str(&text).unwrap();
     assert_eq!(back, set.faults());
     let incipient = JointFault {
@@ -299,11 +246,7 @@ fn serde_round_trip() {
     assert_eq!(serde_json::from_str::<JointFault>(&text).unwrap(), incipient);
     let intermittent = JointFault {
         joint: 1,
-        profile: TimeProfile::Intermittent {
-            onset: 1.0,
-            on: 0.5,
-            off: 0.25,
-        },
+        profile: TimeProfile::Intermittent { onset: 1.0, on: 0.5, off: 0.25 },
         effect: FaultEffect::RateLimit { rate: 3.0 },
     };
     let text = serde_json::to_string(&intermittent).unwrap();

@@ -24,15 +24,12 @@ fn a_fault_torque_that_overflows_is_an_error_not_inf() {
     let fault = JointFault {
         joint: 1,
         profile: TimeProfile::Abrupt { onset: 0.0 },
-        effect: FaultEffect::Additive {
-            terms: vec![Term::new(20.0, Variable::Position(1), Basis::Power(2))],
-        },
+        effect: FaultEffect::Additive { terms: vec![Term::new(20.0, Variable::Position(1), Basis::Power(2))] },
     };
     let set = FaultSet::new(2, vec![fault]).unwrap();
     let mut out = [0.0; 2];
     let r = set.fault_torque(1.0, &[0.0, 1e300], &[0.0, 0.0], &[0.0, 0.0], &mut out);
     assert!(matches!(r, Err(FaultError::NonFiniteTorque { joint: 1, .. })), "{r:?}");
-    set.fault_torque(1.0, &[0.0, 2.0], &[0.0, 0.0], &[0.0, 0.0], &mut out)
-        .unwrap();
+    set.fault_torque(1.0, &[0.0, 2.0], &[0.0, 0.0], &[0.0, 0.0], &mut out).unwrap();
     assert!((out[1] - 80.0).abs() < 1e-12);
 }

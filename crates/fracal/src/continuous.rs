@@ -58,10 +58,7 @@ use crate::special::gamma;
 /// How a fractional operator becomes a finite linear ODE.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
-)]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 #[non_exhaustive]
 pub enum Representation {
     /// Exponential modes of the kernel fitted on `[resolution, horizon]` to relative
@@ -88,11 +85,8 @@ pub enum Representation {
 
 impl Representation {
     /// Diffusive modes at tolerance 1e-9, resolution 1 µs, horizon 10⁶ s (11.6 days).
-    pub const DIFFUSIVE_DEFAULT: Representation = Representation::Diffusive {
-        tolerance: 1e-9,
-        resolution: 1e-6,
-        horizon: 1e6,
-    };
+    pub const DIFFUSIVE_DEFAULT: Representation =
+        Representation::Diffusive { tolerance: 1e-9, resolution: 1e-6, horizon: 1e6 };
 }
 
 impl Default for Representation {
@@ -116,11 +110,7 @@ enum Form {
     },
     /// Cascade of sections `(zero, pole)` after the gain `K`; with `caputo`, one more state
     /// holds `u(0)`.
-    Oustaloup {
-        gain: f64,
-        sections: Vec<(f64, f64)>,
-        caputo: bool,
-    },
+    Oustaloup { gain: f64, sections: Vec<(f64, f64)>, caputo: bool },
 }
 
 /// A fractional operator as a linear ODE, per channel: `states()` states `w` with
@@ -151,18 +141,12 @@ impl ContinuousOperator {
             });
         }
         let form = match representation {
-            Representation::Diffusive {
-                tolerance,
-                resolution,
-                horizon,
-            } => diffusive(operation, tolerance, resolution, horizon)?,
+            Representation::Diffusive { tolerance, resolution, horizon } => {
+                diffusive(operation, tolerance, resolution, horizon)?
+            }
             Representation::Oustaloup { low, high, order } => oustaloup(operation, low, high, order)?,
         };
-        Ok(Self {
-            operation,
-            representation,
-            form,
-        })
+        Ok(Self { operation, representation, form })
     }
 
     /// The operation.
@@ -206,11 +190,7 @@ impl ContinuousOperator {
 
     fn check_len(&self, got: usize) -> Result<()> {
         let expected = self.states();
-        if got == expected {
-            Ok(())
-        } else {
-            Err(crate::FracalError::ChannelMismatch { expected, got })
-        }
+        if got == expected { Ok(()) } else { Err(crate::FracalError::ChannelMismatch { expected, got }) }
     }
 
     /// Whether the operator uses the input's rate `u̇` (the diffusive derivatives are driven
@@ -290,12 +270,9 @@ impl ContinuousOperator {
     pub fn output(&self, w: &[f64], u: f64, u_rate: f64) -> Result<f64> {
         self.check_len(w.len())?;
         Ok(match &self.form {
-            Form::Diffusive {
-                derivative,
-                weights,
-                near,
-                ..
-            } => near * if *derivative { u_rate } else { u } + crate::stream::dot(weights, w),
+            Form::Diffusive { derivative, weights, near, .. } => {
+                near * if *derivative { u_rate } else { u } + crate::stream::dot(weights, w)
+            }
             Form::Oustaloup { gain, sections, caputo } => {
                 let (w, u) = self.oustaloup_input(w, u, *caputo);
                 let mut v = gain * u;
@@ -318,12 +295,7 @@ impl ContinuousOperator {
         };
         let mul = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * c - b * d, a * d + b * c);
         match &self.form {
-            Form::Diffusive {
-                derivative,
-                rates,
-                weights,
-                near,
-            } => {
+            Form::Diffusive { derivative, rates, weights, near } => {
                 let mut h = (*near, 0.0);
                 for (&r, &c) in rates.iter().zip(weights) {
                     let term = div((c, 0.0), (r, omega));
@@ -331,9 +303,9 @@ impl ContinuousOperator {
                 }
                 if *derivative { mul((0.0, omega), h) } else { h }
             }
-            Form::Oustaloup { gain, sections, .. } => sections.iter().fold((*gain, 0.0), |h, &(zero, pole)| {
-                mul(h, div((zero, omega), (pole, omega)))
-            }),
+            Form::Oustaloup { gain, sections, .. } => {
+                sections.iter().fold((*gain, 0.0), |h, &(zero, pole)| mul(h, div((zero, omega), (pole, omega))))
+            }
         }
     }
 }
@@ -368,13 +340,7 @@ fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64
     let exact = move |m: f64| m.powf(p) / gb;
     let modes = soe::fit_remembered(
         &alloc::format!("kernel {:016x}", beta.to_bits()),
-        &Target {
-            density: &density,
-            exponent: p,
-            exact: &exact,
-            continuous: true,
-            graded: true,
-        },
+        &Target { density: &density, exponent: p, exact: &exact, continuous: true, graded: true },
         1,
         lags.ceil() as u64,
         tolerance,
@@ -391,29 +357,13 @@ fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64
     let modes_mass: f64 = rates
         .iter()
         .zip(&weights)
-        .map(|(&r, &c)| {
-            if r == 0.0 {
-                c * tau
-            } else {
-                c * (-(-r * tau).exp_m1()) / r
-            }
-        })
+        .map(|(&r, &c)| if r == 0.0 { c * tau } else { c * (-(-r * tau).exp_m1()) / r })
         .sum();
-    Ok(Form::Diffusive {
-        derivative,
-        rates,
-        weights,
-        near: exact_mass - modes_mass,
-    })
+    Ok(Form::Diffusive { derivative, rates, weights, near: exact_mass - modes_mass })
 }
 
 fn oustaloup(operation: Operation, low: f64, high: f64, order: usize) -> Result<Form> {
     let g = operation.signed_order();
-    let sections = crate::oustaloup::zeros_and_poles(g, (low, high), order)?
-        .collect();
-    Ok(Form::Oustaloup {
-        gain: high.powf(g),
-        sections,
-        caputo: matches!(operation, Operation::CaputoDerivative(_)),
-    })
+    let sections = crate::oustaloup::zeros_and_poles(g, (low, high), order)?.collect();
+    Ok(Form::Oustaloup { gain: high.powf(g), sections, caputo: matches!(operation, Operation::CaputoDerivative(_)) })
 }

@@ -88,11 +88,7 @@ pub enum FracalError {
 /// The first non-finite entry of a step's output, as an error.
 pub(crate) fn check_output(output: &[f64], sample: usize) -> Result<()> {
     match output.iter().position(|x| !x.is_finite()) {
-        Some(channel) => Err(FracalError::NonFiniteOutput {
-            sample,
-            channel,
-            value: output[channel],
-        }),
+        Some(channel) => Err(FracalError::NonFiniteOutput { sample, channel, value: output[channel] }),
         None => Ok(()),
     }
 }
@@ -105,23 +101,11 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(FracalError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and > 0",
-        })
+        Err(FracalError::InvalidParameter { name, value, reason: "must be finite and > 0" })
     }
 }
 
 /// Checks that a count is at least one.
 pub(crate) fn nonzero(name: &'static str, value: usize) -> Result<usize> {
-    if value == 0 {
-        Err(FracalError::InvalidSize {
-            name,
-            value,
-            reason: "must be at least 1",
-        })
-    } else {
-        Ok(value)
-    }
+    if value == 0 { Err(FracalError::InvalidSize { name, value, reason: "must be at least 1" }) } else { Ok(value) }
 }

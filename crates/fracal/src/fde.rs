@@ -115,11 +115,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
     /// # Errors
     /// A Newton tolerance that is not finite and positive, or zero iterations.
     pub fn with_corrector(mut self, method: Corrector) -> Result<Self> {
-        if let Corrector::Newton {
-            tolerance,
-            max_iterations,
-        } = method
-        {
+        if let Corrector::Newton { tolerance, max_iterations } = method {
             positive("tolerance", tolerance)?;
             nonzero("max_iterations", max_iterations)?;
         }
@@ -161,9 +157,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
                 return Ok(());
             }
         }
-        Err(FracalError::NotComputable {
-            what: "Newton corrector (no convergence)",
-        })
+        Err(FracalError::NotComputable { what: "Newton corrector (no convergence)" })
     }
 
     /// Advances one step and returns `y(t_{n+1})`.
@@ -200,10 +194,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
                     *y = y0 + hst + w0 * f;
                 }
             }
-            Corrector::Newton {
-                tolerance,
-                max_iterations,
-            } => {
+            Corrector::Newton { tolerance, max_iterations } => {
                 for (h, y0) in self.history.iter_mut().zip(&self.y0) {
                     *h += y0; // the constant part of the equation
                 }
@@ -214,11 +205,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
         crate::error::check_output(&self.y, self.n + 1)?;
         (self.rhs)(t, &self.y, &mut self.f);
         if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
-            return Err(FracalError::NonFiniteInput {
-                sample: self.n + 1,
-                channel: i,
-                value: self.f[i],
-            });
+            return Err(FracalError::NonFiniteInput { sample: self.n + 1, channel: i, value: self.f[i] });
         }
         self.predictor.push(&self.f)?;
         self.corrector.push(&self.f)?;
@@ -240,13 +227,9 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
 /// Solves `A x = b` in place (`b` becomes `x`) by Gaussian elimination with partial pivoting.
 fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> Result<()> {
     for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))
-            .unwrap_or(col);
+        let pivot = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs())).unwrap_or(col);
         if a[pivot * n + col].abs() < 1e-300 || !a[pivot * n + col].is_finite() {
-            return Err(FracalError::NotComputable {
-                what: "Newton corrector (singular Jacobian)",
-            });
+            return Err(FracalError::NotComputable { what: "Newton corrector (singular Jacobian)" });
         }
         if pivot != col {
             for k in 0..n {

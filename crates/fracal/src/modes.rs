@@ -101,20 +101,10 @@ impl ModeState {
     pub fn advance(&mut self, c: usize, old: f64, n: usize) {
         let k = self.len();
         let (a, b) = self.state.split_at_mut(1);
-        let (cur, next) = if self.active == 0 {
-            (&a[0], &mut b[0])
-        } else {
-            (&b[0], &mut a[0])
-        };
+        let (cur, next) = if self.active == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
         let (values, comps) = cur[2 * c * k..2 * (c + 1) * k].split_at(k);
         let (next_values, next_comps) = next[2 * c * k..2 * (c + 1) * k].split_at_mut(k);
-        let rows = Rows {
-            decay: &self.decay,
-            keep: &self.keep,
-            coef: &self.coef,
-            values,
-            comps,
-        };
+        let rows = Rows { decay: &self.decay, keep: &self.keep, coef: &self.coef, values, comps };
         self.dots[c] = if n % FLUSH_EVERY == 0 {
             rows.advance::<true>(old, next_values, next_comps)
         } else {
@@ -164,10 +154,7 @@ fn mode<const FLUSHING: bool>((y, comp): (f64, f64), (decay, keep): (f64, f64), 
     let err = (y - (sum - back)) + (delta - back);
     if FLUSHING {
         let live = sum.abs() >= FLUSH;
-        (
-            if live { sum } else { 0.0 },
-            if live && err.abs() >= FLUSH { err } else { 0.0 },
-        )
+        (if live { sum } else { 0.0 }, if live && err.abs() >= FLUSH { err } else { 0.0 })
     } else {
         (sum, err)
     }
@@ -186,9 +173,6 @@ impl Rows<'_> {
         {
             (*nv, *nc) = mode::<FLUSHING>((y, cp), (d, kp), old);
         }
-        [
-            crate::stream::dot(self.coef, next_values),
-            crate::stream::dot(self.coef, next_comps),
-        ]
+        [crate::stream::dot(self.coef, next_values), crate::stream::dot(self.coef, next_comps)]
     }
 }

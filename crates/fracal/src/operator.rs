@@ -99,10 +99,7 @@ pub trait StreamingOperator {
 pub(crate) fn check_sample(input: &[f64], output: &[f64], channels: usize, sample: usize) -> Result<()> {
     for got in [input.len(), output.len()] {
         if got != channels {
-            return Err(crate::FracalError::ChannelMismatch {
-                expected: channels,
-                got,
-            });
+            return Err(crate::FracalError::ChannelMismatch { expected: channels, got });
         }
     }
     if let Some((channel, &value)) = input.iter().enumerate().find(|(_, v)| !v.is_finite()) {

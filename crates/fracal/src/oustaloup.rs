@@ -120,10 +120,7 @@ impl Oustaloup {
             channels,
             caputo: matches!(operation, Operation::CaputoDerivative(_)),
             gain: high.powf(gamma),
-            state: [
-                vec![(0.0, 0.0); sections.len() * channels],
-                vec![(0.0, 0.0); sections.len() * channels],
-            ],
+            state: [vec![(0.0, 0.0); sections.len() * channels], vec![(0.0, 0.0); sections.len() * channels]],
             active: 0,
             sections,
             initial: vec![0.0; channels],
@@ -164,11 +161,7 @@ impl StreamingOperator for Oustaloup {
         }
         let k = self.sections.len();
         let (a, b) = self.state.split_at_mut(1);
-        let (cur, next) = if self.active == 0 {
-            (&a[0], &mut b[0])
-        } else {
-            (&b[0], &mut a[0])
-        };
+        let (cur, next) = if self.active == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
         for (c, (&raw, out)) in input.iter().zip(output.iter_mut()).enumerate() {
             let mut x = if self.caputo { raw - self.initial[c] } else { raw };
             let range = c * k..(c + 1) * k;
@@ -231,10 +224,7 @@ impl StreamingOperator for Oustaloup {
 
     fn write_state(&mut self, x: &[f64]) -> Result<()> {
         if x.len() != self.state_len() {
-            return Err(FracalError::ChannelMismatch {
-                expected: self.state_len(),
-                got: x.len(),
-            });
+            return Err(FracalError::ChannelMismatch { expected: self.state_len(), got: x.len() });
         }
         let k = self.sections.len();
         for (c, block) in x.chunks_exact(2 * k + 1).enumerate() {

@@ -51,13 +51,7 @@ pub(crate) struct Modes {
 impl Modes {
     /// `c_0 + Σ c_i e^{−λ_i m}`.
     pub(crate) fn eval(&self, m: f64) -> f64 {
-        self.constant
-            + self
-                .lambda
-                .iter()
-                .zip(&self.coef)
-                .map(|(l, c)| c * (-l * m).exp())
-                .sum::<f64>()
+        self.constant + self.lambda.iter().zip(&self.coef).map(|(l, c)| c * (-l * m).exp()).sum::<f64>()
     }
 }
 
@@ -83,10 +77,7 @@ fn test_lags(n0: usize, horizon: u64, continuous: bool) -> Vec<f64> {
     let horizon = horizon as f64;
     let first = n0 as f64;
     let step = if continuous { 0.5 } else { 1.0 };
-    let mut lags: Vec<f64> = (0..128)
-        .map(|i| first + step * f64::from(i))
-        .filter(|&m| m <= horizon)
-        .collect();
+    let mut lags: Vec<f64> = (0..128).map(|i| first + step * f64::from(i)).filter(|&m| m <= horizon).collect();
     if horizon > first {
         let (a, b) = (first.ln(), horizon.ln());
         for i in 0..=300 {
@@ -130,12 +121,7 @@ fn build(target: &Target<'_>, n0: usize, horizon: u64, tol: f64, du: f64) -> Mod
             }
         }
     }
-    Modes {
-        constant,
-        lambda,
-        coef,
-        achieved: f64::INFINITY,
-    }
+    Modes { constant, lambda, coef, achieved: f64::INFINITY }
 }
 
 /// Fits the kernel on lags `n0 ..= horizon` to relative tolerance `tol`.
@@ -162,10 +148,7 @@ pub(crate) fn fit(target: &Target<'_>, n0: usize, horizon: u64, tol: f64) -> Res
         }
         du *= 0.94;
     }
-    Err(FracalError::SoeTolerance {
-        tolerance: tol,
-        achieved: best,
-    })
+    Err(FracalError::SoeTolerance { tolerance: tol, achieved: best })
 }
 
 /// [`fit`], remembered: the same target (named by `key`), window, horizon, tolerance and
@@ -217,13 +200,8 @@ mod tests {
         for nu in [-0.9, -0.5, -0.1, 0.1, 0.5, 0.9] {
             let density = move |s: f64| gl_soe_density(nu, s);
             let exact = move |m: f64| gl_weight_unchecked(nu, m as usize);
-            let target = Target {
-                density: &density,
-                exponent: -(1.0 + nu),
-                exact: &exact,
-                continuous: false,
-                graded: true,
-            };
+            let target =
+                Target { density: &density, exponent: -(1.0 + nu), exact: &exact, continuous: false, graded: true };
             let modes = fit(&target, n0, horizon, tol).unwrap();
             let (a, b) = ((n0 as f64).ln(), (horizon as f64).ln());
             let worst = (0..=3000)

@@ -49,10 +49,7 @@ pub enum Method {
 /// every other backend accepts any number of samples at a constant cost per step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
-)]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 #[non_exhaustive]
 pub enum Backend {
     /// Every sample kept, exact direct sum: `O(n)` per step, memory for `capacity` samples
@@ -103,11 +100,7 @@ impl Backend {
 
     /// The SOE backend at tolerance 1e-12 with a 64-sample exact window, accurate to
     /// [`Backend::SOE_HORIZON`] lags.
-    pub const SOE_DEFAULT: Backend = Backend::Soe {
-        tolerance: 1e-12,
-        window: 64,
-        horizon: Self::SOE_HORIZON,
-    };
+    pub const SOE_DEFAULT: Backend = Backend::Soe { tolerance: 1e-12, window: 64, horizon: Self::SOE_HORIZON };
 
     /// Largest `capacity × channels` of a full history (2²⁷ samples, 1 GiB).
     pub const MAX_FULL_ELEMENTS: usize = 1 << 27;
@@ -216,13 +209,9 @@ impl OperatorSpec {
     /// combination, or an SOE tolerance that cannot be reached.
     pub fn build(&self) -> Result<Operator> {
         match self.backend {
-            Backend::Oustaloup { low, high, order } => Ok(Operator::Oustaloup(Oustaloup::new(
-                self.operation,
-                self.h,
-                self.channels,
-                (low, high),
-                order,
-            )?)),
+            Backend::Oustaloup { low, high, order } => {
+                Ok(Operator::Oustaloup(Oustaloup::new(self.operation, self.h, self.channels, (low, high), order)?))
+            }
             _ => Ok(Operator::Stream(FractionalStream::new(self)?)),
         }
     }

@@ -102,27 +102,16 @@ impl FractionalStream {
             }
             (Method::GrunwaldLetnikov, op) => (
                 Rule::Gl { nu: op.signed_order() },
-                if matches!(op, Operation::CaputoDerivative(_)) {
-                    Post::SubtractInitial
-                } else {
-                    Post::None
-                },
+                if matches!(op, Operation::CaputoDerivative(_)) { Post::SubtractInitial } else { Post::None },
             ),
-            (Method::Rectangle, Operation::Integral(_)) => (
-                Rule::Product(ProductRule::integral(Interp::Rectangle, alpha)),
-                Post::None,
-            ),
+            (Method::Rectangle, Operation::Integral(_)) => {
+                (Rule::Product(ProductRule::integral(Interp::Rectangle, alpha)), Post::None)
+            }
             (Method::Rectangle, _) => {
-                return Err(unsupported(
-                    "the rectangle rule has no derivative (a piecewise-constant signal)",
-                ));
+                return Err(unsupported("the rectangle rule has no derivative (a piecewise-constant signal)"));
             }
             (Method::Trapezoid | Method::Quadratic, op) => {
-                let interp = if spec.method == Method::Trapezoid {
-                    Interp::Linear
-                } else {
-                    Interp::Quadratic
-                };
+                let interp = if spec.method == Method::Trapezoid { Interp::Linear } else { Interp::Quadratic };
                 match op {
                     Operation::Integral(_) => (Rule::Product(ProductRule::integral(interp, alpha)), Post::None),
                     _ if !below_one => {
@@ -131,10 +120,7 @@ impl FractionalStream {
                     Operation::CaputoDerivative(_) => (Rule::Product(ProductRule::caputo(interp, alpha)), Post::None),
                     Operation::Derivative(_) => (
                         Rule::Product(ProductRule::caputo(interp, alpha)),
-                        Post::AddSingularTerm {
-                            alpha,
-                            c: 1.0 / gamma(1.0 - alpha),
-                        },
+                        Post::AddSingularTerm { alpha, c: 1.0 / gamma(1.0 - alpha) },
                     ),
                 }
             }
@@ -149,11 +135,7 @@ impl FractionalStream {
             Rule::Product(_) => weights.iter_mut().enumerate().for_each(|(m, w)| *w = weight(m)),
         }
         let modes = match spec.backend {
-            Backend::Soe {
-                tolerance,
-                window,
-                horizon,
-            } => Some(Self::fit_modes(
+            Backend::Soe { tolerance, window, horizon } => Some(Self::fit_modes(
                 rule,
                 alpha,
                 (tolerance, window, horizon),
@@ -181,12 +163,7 @@ impl FractionalStream {
             first: vec![0.0; 3 * channels],
             initial: vec![0.0; channels],
             modes,
-            undo: UndoRecord {
-                armed: false,
-                ring: vec![0.0; channels],
-                sum: vec![0.0; channels],
-                flipped: false,
-            },
+            undo: UndoRecord { armed: false, ring: vec![0.0; channels], sum: vec![0.0; channels], flipped: false },
             n: 0,
         })
     }
@@ -220,9 +197,7 @@ impl FractionalStream {
         let kernel: Option<(alloc::string::String, &dyn Fn(f64) -> f64, f64)> = match rule {
             Rule::Gl { nu } => {
                 if nu <= -1.0 {
-                    return Err(unsupported(
-                        "SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)",
-                    ));
+                    return Err(unsupported("SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)"));
                 }
                 if nu >= 0.0 && nu.fract().abs() <= 0.0 {
                     None
@@ -235,9 +210,7 @@ impl FractionalStream {
             }
             Rule::Product(p) => {
                 if alpha >= 1.0 {
-                    return Err(unsupported(
-                        "SOE product-rule integrals need alpha < 1 (the kernel must decay)",
-                    ));
+                    return Err(unsupported("SOE product-rule integrals need alpha < 1 (the kernel must decay)"));
                 }
                 product_density = move |s: f64| p.soe_density(s);
                 Some((alloc::format!("product {p:?}"), &product_density, p.kernel_exponent()))
@@ -246,13 +219,7 @@ impl FractionalStream {
         let fit = match kernel {
             None => None,
             Some((key, density, exponent)) => {
-                let target = Target {
-                    density,
-                    exponent,
-                    exact: &|m| weight(m as usize),
-                    continuous: false,
-                    graded,
-                };
+                let target = Target { density, exponent, exact: &|m| weight(m as usize), continuous: false, graded };
                 Some(soe::fit_remembered(&key, &target, window, horizon, tolerance)?)
             }
         };
@@ -471,10 +438,7 @@ impl FractionalStream {
             return Err(unsupported("predict is for integrals"));
         }
         if history.len() != self.channels {
-            return Err(FracalError::ChannelMismatch {
-                expected: self.channels,
-                got: history.len(),
-            });
+            return Err(FracalError::ChannelMismatch { expected: self.channels, got: history.len() });
         }
         let n1 = self.n; // the next time index
         let corr = self.start_corrections(n1);
@@ -488,11 +452,7 @@ impl FractionalStream {
                 let count = n1.min(self.window - 1);
                 acc += dot(&self.weights[1..=count], &ring[pos..pos + count]);
                 if let Some(m) = &self.modes {
-                    let entering = if n1 >= self.window {
-                        ring[pos + self.window - 1]
-                    } else {
-                        0.0
-                    };
+                    let entering = if n1 >= self.window { ring[pos + self.window - 1] } else { 0.0 };
                     let (values, comps) = m.channel(c);
                     for (((y, comp), d), coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
                         let y = y + comp;
@@ -586,10 +546,7 @@ impl StreamingOperator for FractionalStream {
 
     fn write_state(&mut self, x: &[f64]) -> Result<()> {
         if x.len() != self.state_len() {
-            return Err(FracalError::ChannelMismatch {
-                expected: self.state_len(),
-                got: x.len(),
-            });
+            return Err(FracalError::ChannelMismatch { expected: self.state_len(), got: x.len() });
         }
         let per = self.state_per_channel();
         let (w, len, mirrored, ch) = (self.window, self.ring_len(), self.mirrored, self.channels);
@@ -640,11 +597,7 @@ impl FractionalStream {
 fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
     let limit = |name: &'static str, count: usize, max: usize, reason: &'static str| match count.checked_mul(channels) {
         Some(total) if total <= max => Ok(count),
-        _ => Err(FracalError::InvalidSize {
-            name,
-            value: count,
-            reason,
-        }),
+        _ => Err(FracalError::InvalidSize { name, value: count, reason }),
     };
     match backend {
         Backend::Full { capacity } => {
@@ -659,12 +612,8 @@ fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
         }
         Backend::ShortMemory { window } => {
             let window = nonzero("window", window)?;
-            let w = limit(
-                "window",
-                window,
-                Backend::MAX_SHORT_ELEMENTS,
-                "window × channels must be at most 2^24 samples",
-            )?;
+            let w =
+                limit("window", window, Backend::MAX_SHORT_ELEMENTS, "window × channels must be at most 2^24 samples")?;
             Ok((w, true))
         }
         Backend::Soe { window, .. } => {
@@ -675,12 +624,8 @@ fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
                     reason: "the SOE window must be in 16 ..= 65536",
                 });
             }
-            let w = limit(
-                "window",
-                window,
-                Backend::MAX_SHORT_ELEMENTS,
-                "window × channels must be at most 2^24 samples",
-            )?;
+            let w =
+                limit("window", window, Backend::MAX_SHORT_ELEMENTS, "window × channels must be at most 2^24 samples")?;
             Ok((w, true))
         }
         Backend::Oustaloup { .. } => Err(unsupported("build the Oustaloup backend with OperatorSpec::build")),

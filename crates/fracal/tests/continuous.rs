@@ -8,15 +8,7 @@ const TAU: f64 = 1e-6;
 const TOL: f64 = 1e-9;
 
 fn diffusive(op: Operation) -> ContinuousOperator {
-    ContinuousOperator::new(
-        op,
-        Representation::Diffusive {
-            tolerance: TOL,
-            resolution: TAU,
-            horizon: 1e3,
-        },
-    )
-    .unwrap()
+    ContinuousOperator::new(op, Representation::Diffusive { tolerance: TOL, resolution: TAU, horizon: 1e3 }).unwrap()
 }
 
 fn rates(op: &ContinuousOperator) -> Vec<f64> {
@@ -28,10 +20,7 @@ fn rates(op: &ContinuousOperator) -> Vec<f64> {
 /// States driven by `u = 1` from rest: `z = (1 − e^{−ωt})/ω` (`t` for ω = 0); also the
 /// derivative's states `y` (driven by `u̇`) for `u = t`.
 fn step_states(rates: &[f64], t: f64) -> Vec<f64> {
-    rates
-        .iter()
-        .map(|&w| if w == 0.0 { t } else { -(-w * t).exp_m1() / w })
-        .collect()
+    rates.iter().map(|&w| if w == 0.0 { t } else { -(-w * t).exp_m1() / w }).collect()
 }
 
 /// States driven by `u = t` from rest: `z = (ωt − 1 + e^{−ωt})/ω²` (`t²/2` for ω = 0).
@@ -40,11 +29,7 @@ fn ramp_states(rates: &[f64], t: f64) -> Vec<f64> {
         .iter()
         .map(|&w| {
             let x = w * t;
-            if x < 1e-3 {
-                t * t / 2.0 * (1.0 - x / 3.0 + x * x / 12.0)
-            } else {
-                (x + (-x).exp_m1()) / (w * w)
-            }
+            if x < 1e-3 { t * t / 2.0 * (1.0 - x / 3.0 + x * x / 12.0) } else { (x + (-x).exp_m1()) / (w * w) }
         })
         .collect()
 }
@@ -64,10 +49,7 @@ fn integral_step_and_ramp_meet_the_stated_bound() {
             // u = 1: exact t^β/Γ(1+β); L = 0, so the error is the fit's.
             let exact = t.powf(beta) / gamma(1.0 + beta);
             let got = op.output(&step_states(&r, t), 1.0, 0.0).unwrap();
-            assert!(
-                (got - exact).abs() <= 2.0 * TOL * exact,
-                "β {beta} t {t}: {got} vs {exact}"
-            );
+            assert!((got - exact).abs() <= 2.0 * TOL * exact, "β {beta} t {t}: {got} vs {exact}");
             // u = t: exact t^{1+β}/Γ(2+β); bound ε I^β|u| + 2 L τ^{1+β}/Γ(1+β), L = 1.
             let exact = t.powf(1.0 + beta) / gamma(2.0 + beta);
             let got = op.output(&ramp_states(&r, t), t, 1.0).unwrap();
@@ -91,17 +73,11 @@ fn rl_derivative_of_constant_and_ramp() {
             assert!(y0.iter().all(|&y| (y - 1.0).abs() < 1e-15), "RL: y(0) = u(0)");
             let exact = t.powf(-alpha) / gamma(1.0 - alpha);
             let got = op.output(&decayed, 1.0, 0.0).unwrap();
-            assert!(
-                (got - exact).abs() <= 2.0 * TOL * exact,
-                "α {alpha} t {t}: {got} vs {exact}"
-            );
+            assert!((got - exact).abs() <= 2.0 * TOL * exact, "α {alpha} t {t}: {got} vs {exact}");
             // D^α t = t^{1−α}/Γ(2−α) = I^{1−α} 1, with the near part from u̇ = 1.
             let exact = t.powf(1.0 - alpha) / gamma(2.0 - alpha);
             let got = op.output(&step_states(&r, t), t, 1.0).unwrap();
-            assert!(
-                (got - exact).abs() <= 2.0 * TOL * exact,
-                "α {alpha} t {t}: {got} vs {exact}"
-            );
+            assert!((got - exact).abs() <= 2.0 * TOL * exact, "α {alpha} t {t}: {got} vs {exact}");
         }
     }
 }
@@ -124,11 +100,7 @@ fn frequency_responses_match_the_fractional_power() {
         let derivative = diffusive(Operation::Derivative(alpha));
         let oustaloup = ContinuousOperator::new(
             Operation::Derivative(alpha),
-            Representation::Oustaloup {
-                low: 1e-2,
-                high: 1e4,
-                order: 6,
-            },
+            Representation::Oustaloup { low: 1e-2, high: 1e4, order: 6 },
         )
         .unwrap();
         for k in 0..=40 {
@@ -155,11 +127,7 @@ fn frequency_responses_match_the_fractional_power() {
 fn oustaloup_cascade_realises_its_transfer_function() {
     let op = ContinuousOperator::new(
         Operation::Integral(0.5),
-        Representation::Oustaloup {
-            low: 0.1,
-            high: 100.0,
-            order: 3,
-        },
+        Representation::Oustaloup { low: 0.1, high: 100.0, order: 3 },
     )
     .unwrap();
     // Steady state for u = e^{iωt}: each state is a complex phasor X with
@@ -209,11 +177,7 @@ fn invalid_parameters_are_typed_errors() {
             Err(FracalError::InvalidParameter { .. }) | Err(FracalError::InvalidSize { .. })
         )
     };
-    let d = |tolerance, resolution, horizon| Representation::Diffusive {
-        tolerance,
-        resolution,
-        horizon,
-    };
+    let d = |tolerance, resolution, horizon| Representation::Diffusive { tolerance, resolution, horizon };
     assert!(bad(Operation::Integral(1.5), Representation::DIFFUSIVE_DEFAULT));
     assert!(bad(Operation::Integral(0.5), d(0.0, 1e-6, 1.0)));
     assert!(bad(Operation::Integral(0.5), d(1e-9, -1.0, 1.0)));
@@ -228,11 +192,7 @@ fn invalid_parameters_are_typed_errors() {
 /// The default representation (1e-9, 1 µs, 10⁶ s) stays small: twelve decades of time.
 #[test]
 fn default_representation_size() {
-    for op in [
-        Operation::Integral(0.1),
-        Operation::Integral(0.9),
-        Operation::Derivative(0.5),
-    ] {
+    for op in [Operation::Integral(0.1), Operation::Integral(0.9), Operation::Derivative(0.5)] {
         let c = ContinuousOperator::new(op, Representation::DIFFUSIVE_DEFAULT).unwrap();
         assert!((20..=110).contains(&c.states()), "{op:?}: {} states", c.states());
     }
@@ -244,11 +204,7 @@ fn default_representation_size() {
 fn oustaloup_caputo_ignores_the_initial_value() {
     let op = ContinuousOperator::new(
         Operation::CaputoDerivative(0.5),
-        Representation::Oustaloup {
-            low: 0.1,
-            high: 100.0,
-            order: 3,
-        },
+        Representation::Oustaloup { low: 0.1, high: 100.0, order: 3 },
     )
     .unwrap();
     let mut w = vec![0.0; op.states()];

@@ -9,15 +9,9 @@ use fracal::{
 #[test]
 fn weights_that_overflow_are_an_error_not_inf() {
     // Case fracal/147 of seed 2018: w_0 … w_1000 of order −44105 overflow f64.
-    assert!(matches!(
-        fracal::gl_weight(-44105.38, 1000),
-        Err(FracalError::NotComputable { .. })
-    ));
+    assert!(matches!(fracal::gl_weight(-44105.38, 1000), Err(FracalError::NotComputable { .. })));
     let mut w = vec![0.0; 800];
-    assert!(matches!(
-        fracal::gl_weights(-2491.48, &mut w),
-        Err(FracalError::NotComputable { .. })
-    ));
+    assert!(matches!(fracal::gl_weights(-2491.48, &mut w), Err(FracalError::NotComputable { .. })));
     // Ordinary orders are unaffected.
     assert!(fracal::gl_weight(-0.5, 1000).unwrap().is_finite());
 }
@@ -36,9 +30,7 @@ fn an_output_that_overflows_reverts_the_step() {
     op.read_state(&mut before);
     // Finite but extreme: the sum overflows.
     match op.step(&[f64::MAX], &mut y) {
-        Err(FracalError::NonFiniteOutput {
-            sample: 1, channel: 0, ..
-        }) => {}
+        Err(FracalError::NonFiniteOutput { sample: 1, channel: 0, .. }) => {}
         other => panic!("expected an overflow error, got {other:?}"),
     }
     op.read_state(&mut after);

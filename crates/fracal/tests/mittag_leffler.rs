@@ -9,10 +9,7 @@ const TOL: f64 = 1e-14;
 
 fn ring(r: f64, n: u32) -> impl Iterator<Item = Complex64> {
     (0..n).map(move |k| {
-        Complex64::from_polar(
-            r,
-            -std::f64::consts::PI + f64::from(k) * 2.0 * std::f64::consts::PI / f64::from(n),
-        )
+        Complex64::from_polar(r, -std::f64::consts::PI + f64::from(k) * 2.0 * std::f64::consts::PI / f64::from(n))
     })
 }
 
@@ -23,11 +20,7 @@ fn err(a: Complex64, b: Complex64) -> f64 {
 /// The power series in the test itself, where its cancellation is harmless.
 fn series_ref(alpha: f64, beta: f64, z: Complex64) -> Option<Complex64> {
     let rg = |x: f64| {
-        if x <= 0.0 && x.fract().abs() <= 0.0 {
-            0.0
-        } else {
-            1.0 / fracal::gamma(x)
-        }
+        if x <= 0.0 && x.fract().abs() <= 0.0 { 0.0 } else { 1.0 / fracal::gamma(x) }
     };
     let mut sum = Complex64::new(0.0, 0.0);
     let mut biggest = 0.0f64;
@@ -59,11 +52,7 @@ fn agrees_with_the_series() {
                     let Some(s) = series_ref(alpha, beta, z) else { continue };
                     checked += 1;
                     let o = mittag_leffler(alpha, beta, z).unwrap();
-                    assert!(
-                        err(o, s) < TOL,
-                        "α {alpha} β {beta} z {z}: {o} vs {s} ({:e})",
-                        err(o, s)
-                    );
+                    assert!(err(o, s) < TOL, "α {alpha} β {beta} z {z}: {o} vs {s} ({:e})", err(o, s));
                 }
             }
         }
@@ -83,11 +72,7 @@ fn recurrence_in_beta() {
                     else {
                         continue; // overflow, a typed error
                     };
-                    let g = if beta <= 0.0 && beta.fract().abs() <= 0.0 {
-                        0.0
-                    } else {
-                        1.0 / fracal::gamma(beta)
-                    };
+                    let g = if beta <= 0.0 && beta.fract().abs() <= 0.0 { 0.0 } else { 1.0 / fracal::gamma(beta) };
                     let zb = z * b;
                     // Each value within TOL (1 + |E|): the residual within that of a plus |z| times that of b.
                     let res = (a - g - zb).norm() / ((1.0 + a.norm()) + z.norm() * (1.0 + b.norm()));
@@ -199,8 +184,5 @@ fn extreme_parameters_are_bounded_and_typed() {
     assert!(bad(0.5, 1.0, Complex64::new(f64::NAN, 0.0)));
     assert!(bad(0.5, 1.0, Complex64::new(0.0, f64::INFINITY)));
     // e^{z^{1/α}} beyond the f64 range is an error, not an infinity.
-    assert!(matches!(
-        mittag_leffler(0.5, 1.0, Complex64::new(1e3, 0.0)),
-        Err(FracalError::NotComputable { .. })
-    ));
+    assert!(matches!(mittag_leffler(0.5, 1.0, Complex64::new(1e3, 0.0)), Err(FracalError::NotComputable { .. })));
 }

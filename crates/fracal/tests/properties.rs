@@ -8,9 +8,7 @@ use fracal::{Backend, FracalError, Method, Operation, OperatorSpec, StreamingOpe
 use proptest::prelude::*;
 
 fn spec(op: Operation, method: Method, h: f64, channels: usize, n: usize) -> OperatorSpec {
-    OperatorSpec::new(op, h, channels)
-        .with_backend(Backend::full(n))
-        .with_method(method)
+    OperatorSpec::new(op, h, channels).with_backend(Backend::full(n)).with_method(method)
 }
 
 fn signal_strategy() -> impl Strategy<Value = Vec<Vec<f64>>> {
@@ -138,13 +136,11 @@ proptest! {
 #[test]
 fn soe_equals_full_pointwise_over_1e5_samples() {
     let n = 100_000;
-    let signal: Vec<Vec<f64>> = (0..n)
-        .map(|k| vec![1.5 + (k as f64 * 1e-3).sin() + 0.3 * ((k * 7919) % 1000) as f64 / 1000.0])
-        .collect();
-    for (op, method) in [
-        (Operation::Integral(0.3), Method::GrunwaldLetnikov),
-        (Operation::Integral(0.7), Method::Quadratic),
-    ] {
+    let signal: Vec<Vec<f64>> =
+        (0..n).map(|k| vec![1.5 + (k as f64 * 1e-3).sin() + 0.3 * ((k * 7919) % 1000) as f64 / 1000.0]).collect();
+    for (op, method) in
+        [(Operation::Integral(0.3), Method::GrunwaldLetnikov), (Operation::Integral(0.7), Method::Quadratic)]
+    {
         let s = spec(op, method, 1e-3, 1, n);
         let full = run(s, &signal);
         let soe = run(s.with_backend(Backend::SOE_DEFAULT), &signal);
@@ -167,20 +163,13 @@ fn short_memory_error_within_its_bound() {
         (fracal::ln_gamma(n as f64 + 1.0 + alpha) - fracal::ln_gamma(n as f64 + 1.0)).exp() / gamma(1.0 + alpha)
     };
     for k in 0..n {
-        let bound = if k < window {
-            1e-12
-        } else {
-            h.powf(alpha) * (partial(k) - partial(window - 1)) * (1.0 + 1e-9)
-        };
+        let bound = if k < window { 1e-12 } else { h.powf(alpha) * (partial(k) - partial(window - 1)) * (1.0 + 1e-9) };
         assert!((full[k][0] - short[k][0]).abs() <= bound, "k {k}");
         if k < window {
             assert_relative_eq!(full[k][0], short[k][0], max_relative = 1e-13);
         }
     }
-    assert!(
-        (full[n - 1][0] - short[n - 1][0]).abs() > 1e-3,
-        "the short memory does lose the tail"
-    );
+    assert!((full[n - 1][0] - short[n - 1][0]).abs() > 1e-3, "the short memory does lose the tail");
 }
 
 /// An integral followed by the derivative of the same order returns the signal: exactly
@@ -188,22 +177,12 @@ fn short_memory_error_within_its_bound() {
 #[test]
 fn integral_then_derivative_returns_the_signal() {
     let (n, h) = (4000, 1e-3);
-    let f: Vec<Vec<f64>> = (0..n)
-        .map(|k| vec![(k as f64 * h).sin() + 0.5 * (k as f64 * h)])
-        .collect();
+    let f: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * h).sin() + 0.5 * (k as f64 * h)]).collect();
     for alpha in [0.2, 0.5, 0.8] {
         let integral = run(spec(Operation::Integral(alpha), Method::Quadratic, h, 1, n), &f);
-        let back = run(
-            spec(Operation::Derivative(alpha), Method::Quadratic, h, 1, n),
-            &integral,
-        );
+        let back = run(spec(Operation::Derivative(alpha), Method::Quadratic, h, 1, n), &integral);
         for k in 10..n {
-            assert!(
-                (back[k][0] - f[k][0]).abs() < 1e-5,
-                "α {alpha} k {k}: {} vs {}",
-                back[k][0],
-                f[k][0]
-            );
+            assert!((back[k][0] - f[k][0]).abs() < 1e-5, "α {alpha} k {k}: {} vs {}", back[k][0], f[k][0]);
         }
     }
 }
@@ -212,11 +191,7 @@ fn integral_then_derivative_returns_the_signal() {
 #[test]
 fn oustaloup_frequency_response() {
     for (op, gamma_) in [(Operation::Derivative(0.5), 0.5), (Operation::Integral(0.3), -0.3)] {
-        let backend = Backend::Oustaloup {
-            low: 1e-2,
-            high: 1e2,
-            order: 6,
-        };
+        let backend = Backend::Oustaloup { low: 1e-2, high: 1e2, order: 6 };
         let fracal::Operator::Oustaloup(filter) = OperatorSpec::new(op, 1e-4, 1).with_backend(backend).build().unwrap()
         else {
             panic!("an Oustaloup filter")
@@ -227,16 +202,10 @@ fn oustaloup_frequency_response() {
             let mag = (re * re + im * im).sqrt();
             let phase = im.atan2(re);
             assert_relative_eq!(mag, omega.powf(gamma_), max_relative = 2e-2);
-            assert!(
-                (phase - gamma_ * std::f64::consts::FRAC_PI_2).abs() < 2e-2,
-                "ω {omega}: phase {phase}"
-            );
+            assert!((phase - gamma_ * std::f64::consts::FRAC_PI_2).abs() < 2e-2, "ω {omega}: phase {phase}");
         }
         let (re, im) = filter.response(1e4);
-        assert!(
-            ((re * re + im * im).sqrt() - 1e4f64.powf(gamma_)).abs() > 0.1 * 1e4f64.powf(gamma_),
-            "band-limited"
-        );
+        assert!(((re * re + im * im).sqrt() - 1e4f64.powf(gamma_)).abs() > 0.1 * 1e4f64.powf(gamma_), "band-limited");
     }
 }
 
@@ -246,42 +215,23 @@ fn oustaloup_time_domain_in_band() {
     let (h, n) = (1e-3, 20_000);
     let f: Vec<Vec<f64>> = (0..n).map(|k| vec![(k as f64 * h).sin()]).collect();
     let exact = run(spec(Operation::Derivative(0.5), Method::Quadratic, h, 1, n), &f);
-    let backend = Backend::Oustaloup {
-        low: 1e-3,
-        high: 1e3,
-        order: 8,
-    };
-    let filt = run(
-        OperatorSpec::new(Operation::Derivative(0.5), h, 1).with_backend(backend),
-        &f,
-    );
+    let backend = Backend::Oustaloup { low: 1e-3, high: 1e3, order: 8 };
+    let filt = run(OperatorSpec::new(Operation::Derivative(0.5), h, 1).with_backend(backend), &f);
     for k in (n / 2..n).step_by(97) {
-        assert!(
-            (exact[k][0] - filt[k][0]).abs() < 2e-2,
-            "k {k}: {} vs {}",
-            exact[k][0],
-            filt[k][0]
-        );
+        assert!((exact[k][0] - filt[k][0]).abs() < 2e-2, "k {k}: {} vs {}", exact[k][0], filt[k][0]);
     }
 }
 
 #[test]
 fn errors_are_typed() {
     let gl = |op, n| OperatorSpec::new(op, 1e-3, 1).with_backend(Backend::full(n)).build();
+    assert!(matches!(gl(Operation::Derivative(-0.5), 10), Err(FracalError::InvalidParameter { name: "alpha", .. })));
     assert!(matches!(
-        gl(Operation::Derivative(-0.5), 10),
-        Err(FracalError::InvalidParameter { name: "alpha", .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1)
-            .with_backend(Backend::full(10))
-            .build(),
+        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1).with_backend(Backend::full(10)).build(),
         Err(FracalError::InvalidParameter { name: "h", .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0)
-            .with_backend(Backend::full(10))
-            .build(),
+        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0).with_backend(Backend::full(10)).build(),
         Err(FracalError::InvalidSize { name: "channels", .. })
     ));
     assert!(matches!(
@@ -299,56 +249,33 @@ fn errors_are_typed() {
         Err(FracalError::Unsupported { .. })
     ));
     assert!(matches!(
-        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1)
-            .with_backend(Backend::SOE_DEFAULT)
-            .build(),
+        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1).with_backend(Backend::SOE_DEFAULT).build(),
         Err(FracalError::Unsupported { .. })
     ));
     assert!(matches!(
         OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
-            .with_backend(Backend::Soe {
-                tolerance: 1e-20,
-                window: 64,
-                horizon: 100,
-            })
+            .with_backend(Backend::Soe { tolerance: 1e-20, window: 64, horizon: 100 })
             .build(),
         Err(FracalError::InvalidParameter { name: "tolerance", .. })
     ));
     assert!(matches!(
         OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
-            .with_backend(Backend::Oustaloup {
-                low: 1.0,
-                high: 1e5,
-                order: 4
-            })
+            .with_backend(Backend::Oustaloup { low: 1.0, high: 1e5, order: 4 })
             .build(),
         Err(FracalError::InvalidParameter { name: "high", .. })
     ));
 
-    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2)
-        .with_backend(Backend::full(2))
-        .build()
-        .unwrap();
+    let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2).with_backend(Backend::full(2)).build().unwrap();
     let mut y = [0.0; 2];
-    assert_eq!(
-        op.step(&[1.0], &mut y),
-        Err(FracalError::ChannelMismatch { expected: 2, got: 1 })
-    );
+    assert_eq!(op.step(&[1.0], &mut y), Err(FracalError::ChannelMismatch { expected: 2, got: 1 }));
     assert!(matches!(
         op.step(&[1.0, f64::INFINITY], &mut y),
-        Err(FracalError::NonFiniteInput {
-            sample: 0,
-            channel: 1,
-            ..
-        })
+        Err(FracalError::NonFiniteInput { sample: 0, channel: 1, .. })
     ));
     assert_eq!(op.len(), 0, "a rejected sample leaves the state unchanged");
     op.step(&[1.0, 2.0], &mut y).unwrap();
     op.step(&[1.0, 2.0], &mut y).unwrap();
-    assert_eq!(
-        op.step(&[1.0, 2.0], &mut y),
-        Err(FracalError::HistoryFull { capacity: 2 })
-    );
+    assert_eq!(op.step(&[1.0, 2.0], &mut y), Err(FracalError::HistoryFull { capacity: 2 }));
     op.reset();
     assert!(op.is_empty());
     op.step(&[3.0, 4.0], &mut y).unwrap();
@@ -371,24 +298,13 @@ fn soe_mode_count_is_small_and_fixed() {
     }
     for (op, method) in ops {
         for (horizon, most) in [(10_000_000, 80), (Backend::SOE_HORIZON, 100)] {
-            let backend = Backend::Soe {
-                tolerance: 1e-12,
-                window: 64,
-                horizon,
-            };
-            let fracal::Operator::Stream(s) = OperatorSpec::new(op, 1e-3, 1)
-                .with_method(method)
-                .with_backend(backend)
-                .build()
-                .unwrap()
+            let backend = Backend::Soe { tolerance: 1e-12, window: 64, horizon };
+            let fracal::Operator::Stream(s) =
+                OperatorSpec::new(op, 1e-3, 1).with_method(method).with_backend(backend).build().unwrap()
             else {
                 panic!("a stream")
             };
-            assert!(
-                s.modes() > 10 && s.modes() <= most,
-                "{op:?} {method:?} horizon {horizon}: {} modes",
-                s.modes()
-            );
+            assert!(s.modes() > 10 && s.modes() <= most, "{op:?} {method:?} horizon {horizon}: {} modes", s.modes());
             assert!(s.bytes_per_channel() < 8192);
         }
     }
@@ -408,11 +324,7 @@ fn soe_impulse_response_is_the_exact_weights_to_1e7_lags() {
     ] {
         let h = 1.0; // scale 1: the output is the weight itself
         let mut s = OperatorSpec::new(op, h, 1)
-            .with_backend(Backend::Soe {
-                tolerance: 1e-12,
-                window: 64,
-                horizon: horizon as u64,
-            })
+            .with_backend(Backend::Soe { tolerance: 1e-12, window: 64, horizon: horizon as u64 })
             .build()
             .unwrap();
         let mut y = [0.0];
@@ -442,16 +354,8 @@ fn backend_for(b: u8, n: usize) -> Backend {
     match b {
         0 => Backend::full(n),
         1 => Backend::ShortMemory { window: 7 },
-        2 => Backend::Soe {
-            tolerance: 1e-10,
-            window: 16,
-            horizon: 1 << 20,
-        },
-        _ => Backend::Oustaloup {
-            low: 0.1,
-            high: 100.0,
-            order: 3,
-        },
+        2 => Backend::Soe { tolerance: 1e-10, window: 16, horizon: 1 << 20 },
+        _ => Backend::Oustaloup { low: 0.1, high: 100.0, order: 3 },
     }
 }
 
@@ -502,11 +406,8 @@ fn undo_needs_a_step() {
 /// error, not an abort.
 #[test]
 fn sizes_are_checked_before_allocating() {
-    let build = |backend, channels| {
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, channels)
-            .with_backend(backend)
-            .build()
-    };
+    let build =
+        |backend, channels| OperatorSpec::new(Operation::Integral(0.5), 1e-3, channels).with_backend(backend).build();
     let size_error = |r: fracal::Result<fracal::Operator>, want: &str| match r {
         Err(FracalError::InvalidSize { name, .. }) => assert_eq!(name, want),
         other => panic!("{want}: {other:?}"),
@@ -517,26 +418,14 @@ fn sizes_are_checked_before_allocating() {
     size_error(build(Backend::full(0), 1), "capacity");
     size_error(build(Backend::ShortMemory { window: usize::MAX }, 2), "window");
     for window in [8, 1 << 20] {
-        let soe = Backend::Soe {
-            tolerance: 1e-12,
-            window,
-            horizon: 1 << 30,
-        };
+        let soe = Backend::Soe { tolerance: 1e-12, window, horizon: 1 << 30 };
         size_error(build(soe, 1), "window");
     }
     for horizon in [10, u64::MAX] {
-        let soe = Backend::Soe {
-            tolerance: 1e-12,
-            window: 64,
-            horizon,
-        };
+        let soe = Backend::Soe { tolerance: 1e-12, window: 64, horizon };
         size_error(build(soe, 1), "horizon");
     }
-    let oustaloup = |order| Backend::Oustaloup {
-        low: 1.0,
-        high: 10.0,
-        order,
-    };
+    let oustaloup = |order| Backend::Oustaloup { low: 1.0, high: 10.0, order };
     size_error(build(oustaloup(1 << 30), 1), "order");
     size_error(build(oustaloup(2), usize::MAX), "channels");
     assert!(build(oustaloup(64), 1).is_ok());
@@ -550,11 +439,7 @@ fn only_the_full_history_has_a_capacity() {
     assert_eq!(Backend::SOE_DEFAULT.capacity(), None);
     assert_eq!(Backend::ShortMemory { window: 3 }.capacity(), None);
     let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
-        .with_backend(Backend::Soe {
-            tolerance: 1e-8,
-            window: 16,
-            horizon: 64,
-        })
+        .with_backend(Backend::Soe { tolerance: 1e-8, window: 16, horizon: 64 })
         .build()
         .unwrap();
     let mut y = [0.0];
@@ -574,16 +459,8 @@ fn state_vector_round_trip() {
     let backends = [
         Backend::full(400),
         Backend::ShortMemory { window: 50 },
-        Backend::Soe {
-            tolerance: 1e-12,
-            window: 16,
-            horizon: 10_000,
-        },
-        Backend::Oustaloup {
-            low: 1.0,
-            high: 100.0,
-            order: 3,
-        },
+        Backend::Soe { tolerance: 1e-12, window: 16, horizon: 10_000 },
+        Backend::Oustaloup { low: 1.0, high: 100.0, order: 3 },
     ];
     for backend in backends {
         for (op, method) in [
@@ -605,11 +482,7 @@ fn state_vector_round_trip() {
             let mut back = vec![0.0; b.state_len()];
             b.read_state(&mut back);
             assert_eq!(x.len(), back.len());
-            assert!(
-                x.iter()
-                    .zip(&back)
-                    .all(|(p, q)| (p - q).abs() <= 1e-15 * p.abs().max(1.0))
-            );
+            assert!(x.iter().zip(&back).all(|(p, q)| (p - q).abs() <= 1e-15 * p.abs().max(1.0)));
             for k in 137..300 {
                 a.step(&f(k), &mut ya).unwrap();
                 b.step(&f(k), &mut yb).unwrap();

@@ -62,11 +62,7 @@ fn expectation(method: Method, op: Operation, f: &str) -> Expect {
         Some(b) if method == Method::GrunwaldLetnikov => {
             // The O(h) term (ν/2) h D^(ν+1) f vanishes when β − ν is a non-positive integer.
             let d = b - op.signed_order();
-            if d <= 1e-12 && (d - d.round()).abs() < 1e-12 {
-                Expect::Order(1.0 + b)
-            } else {
-                Expect::Order(1.0)
-            }
+            if d <= 1e-12 && (d - d.round()).abs() < 1e-12 { Expect::Order(1.0 + b) } else { Expect::Order(1.0) }
         }
         Some(b) if b.fract().abs() > 1e-12 => Expect::Order(smooth.min(1.0 + b)),
         _ => Expect::Order(smooth),
@@ -104,12 +100,7 @@ fn supported(method: Method, op: Operation) -> bool {
 fn every_method_converges_at_its_theoretical_order() {
     let truth = reference("fractional_truth.json");
     let mut checked = 0;
-    for method in [
-        Method::GrunwaldLetnikov,
-        Method::Rectangle,
-        Method::Trapezoid,
-        Method::Quadratic,
-    ] {
+    for method in [Method::GrunwaldLetnikov, Method::Rectangle, Method::Trapezoid, Method::Quadratic] {
         for case in truth["fractional_ops"].as_array().unwrap() {
             let op = operation(case);
             if !supported(method, op) {
@@ -128,10 +119,7 @@ fn every_method_converges_at_its_theoretical_order() {
                     );
                 }
                 Expect::Order(theory) => {
-                    let e: Vec<f64> = [800usize, 1600, 3200]
-                        .iter()
-                        .map(|&n| (value(n) - exact).abs())
-                        .collect();
+                    let e: Vec<f64> = [800usize, 1600, 3200].iter().map(|&n| (value(n) - exact).abs()).collect();
                     let observed = (e[1] / e[2]).log2();
                     assert!(
                         (observed - theory).abs() < 0.1,
@@ -164,10 +152,7 @@ fn quadratic_rule_reaches_1e_8_at_1_khz() {
             n,
         );
         let exact = case["value_f64"].as_f64().unwrap();
-        assert!(
-            (got - exact).abs() < 1e-8 * exact.abs().max(1.0),
-            "{case}: {got} vs {exact}"
-        );
+        assert!((got - exact).abs() < 1e-8 * exact.abs().max(1.0), "{case}: {got} vs {exact}");
     }
 }
 
@@ -183,17 +168,11 @@ fn gl_weights_match_reference() {
             let exact = case["w_f64"].as_f64().unwrap();
             let single = gl_weight(order, k).unwrap();
             let rel = ((single - exact) / exact).abs();
-            assert!(
-                rel < tol,
-                "{file}: order {order} k {k}: {single} vs {exact} (rel {rel:e})"
-            );
+            assert!(rel < tol, "{file}: order {order} k {k}: {single} vs {exact} (rel {rel:e})");
             if k <= 100_000 {
                 let mut w = vec![0.0; k + 1];
                 gl_weights(order, &mut w).unwrap();
-                assert!(
-                    ((w[k] - exact) / exact).abs() < tol,
-                    "{file}: gl_weights order {order} k {k}"
-                );
+                assert!(((w[k] - exact) / exact).abs() < tol, "{file}: gl_weights order {order} k {k}");
             }
         }
     }
@@ -229,10 +208,7 @@ fn mittag_leffler_to_1e_14() {
     for case in truth["mittag_leffler"].as_array().unwrap() {
         let (a, b) = (case["alpha"].as_f64().unwrap(), case["beta"].as_f64().unwrap());
         let z = Complex64::new(case["z_re"].as_f64().unwrap(), case["z_im"].as_f64().unwrap());
-        let e = Complex64::new(
-            case["value_re_f64"].as_f64().unwrap(),
-            case["value_im_f64"].as_f64().unwrap(),
-        );
+        let e = Complex64::new(case["value_re_f64"].as_f64().unwrap(), case["value_im_f64"].as_f64().unwrap());
         let got = mittag_leffler(a, b, z).unwrap();
         let err = (got - e).norm() / (1.0 + e.norm());
         assert!(err <= 1e-14, "E_{{{a},{b}}}({z}) = {got} vs {e}: {err:e}");
@@ -247,11 +223,8 @@ fn mittag_leffler_to_1e_14() {
 fn fractional_relaxation() {
     let truth = reference("fractional_truth.json");
     for case in truth["relaxation"].as_array().unwrap() {
-        let (a, lambda, t) = (
-            case["alpha"].as_f64().unwrap(),
-            case["lambda"].as_f64().unwrap(),
-            case["t"].as_f64().unwrap(),
-        );
+        let (a, lambda, t) =
+            (case["alpha"].as_f64().unwrap(), case["lambda"].as_f64().unwrap(), case["t"].as_f64().unwrap());
         let y = case["y_f64"].as_f64().unwrap();
         let ml = fracal::mittag_leffler_real(a, 1.0, -lambda * t.powf(a)).unwrap();
         assert!((ml - y).abs() <= 1e-14 * (1.0 + y.abs()), "E_{a}(−λ t^α) = {ml} vs {y}");
@@ -266,29 +239,20 @@ fn fractional_relaxation() {
             }
             fde.y()[0]
         };
-        let newton = Corrector::Newton {
-            tolerance: 1e-14,
-            max_iterations: 20,
-        };
+        let newton = Corrector::Newton { tolerance: 1e-14, max_iterations: 20 };
         let mut methods = vec![newton];
         if lambda * (t / 400.0).powf(a) < 0.5 {
             methods.push(Corrector::Pece);
         }
         for corrector in methods {
-            let e: Vec<f64> = [400usize, 800, 1600]
-                .iter()
-                .map(|&n| (solve(n, corrector) - y).abs())
-                .collect();
+            let e: Vec<f64> = [400usize, 800, 1600].iter().map(|&n| (solve(n, corrector) - y).abs()).collect();
             let observed = (e[1] / e[2]).log2();
             let theory = (1.0 + a).min(2.0);
             assert!(
                 (observed - theory).abs() < 0.1 || (observed > theory && e[2] < 1e-9),
                 "{corrector:?} α {a} λ {lambda} t {t}: observed order {observed:.3}, theory {theory} ({e:?})"
             );
-            assert!(
-                e[2] < 2e-3 * y.abs().max(0.1),
-                "{corrector:?} α {a} λ {lambda} t {t}: error {e:?}"
-            );
+            assert!(e[2] < 2e-3 * y.abs().max(0.1), "{corrector:?} α {a} λ {lambda} t {t}: error {e:?}");
         }
     }
 }

@@ -73,19 +73,11 @@ fn report<const N: usize>(model: &dyn Manipulator<N>, args: &Args) -> Outcome {
         for (name, mat) in [("M", &m), ("C", &c)] {
             writeln!(out, "{name} =")?;
             for r in rows(mat) {
-                writeln!(
-                    out,
-                    "  {}",
-                    r.iter().map(|x| format!("{x:>14.8}")).collect::<Vec<_>>().join(" ")
-                )?;
+                writeln!(out, "  {}", r.iter().map(|x| format!("{x:>14.8}")).collect::<Vec<_>>().join(" "))?;
             }
         }
         for (name, v) in [("Cqd", &cqd), ("G", &g), ("friction", &friction), ("tau", &tau)] {
-            writeln!(
-                out,
-                "{name} = {}",
-                vec(v).iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", ")
-            )?;
+            writeln!(out, "{name} = {}", vec(v).iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", "))?;
         }
     }
     out.flush()?;

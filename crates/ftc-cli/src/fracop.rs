@@ -59,11 +59,7 @@ impl Args {
             _ => Method::GrunwaldLetnikov,
         };
         let backend = match self.backend.as_str() {
-            "soe" => Backend::Soe {
-                tolerance: self.tolerance,
-                window: self.window,
-                horizon: Backend::SOE_HORIZON,
-            },
+            "soe" => Backend::Soe { tolerance: self.tolerance, window: self.window, horizon: Backend::SOE_HORIZON },
             "short" => Backend::ShortMemory { window: self.window },
             "oustaloup" => Backend::Oustaloup {
                 low: self.low,
@@ -72,9 +68,7 @@ impl Args {
             },
             _ => Backend::full(self.capacity),
         };
-        OperatorSpec::new(operation, self.h, 1)
-            .with_method(method)
-            .with_backend(backend)
+        OperatorSpec::new(operation, self.h, 1).with_method(method).with_backend(backend)
     }
 }
 
@@ -91,9 +85,7 @@ pub fn run(args: &Args) -> Outcome {
         if text.is_empty() {
             continue;
         }
-        let x: f64 = text
-            .parse()
-            .map_err(|_| format!("line {}: `{text}` is not a number", i + 1))?;
+        let x: f64 = text.parse().map_err(|_| format!("line {}: `{text}` is not a number", i + 1))?;
         op.step(&[x], &mut y).map_err(|e| format!("line {}: {e}", i + 1))?;
         writeln!(out, "{}", y[0])?;
         out.flush()?;

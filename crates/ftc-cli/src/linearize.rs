@@ -31,11 +31,7 @@ pub fn run(args: &Args) -> Outcome {
         .map_err(|e| doc.source.locate(e).to_string())?
         .map_err(|e| format!("linearisation failed: {e}"))?;
     let mut out = stdout();
-    writeln!(
-        out,
-        "{}",
-        serde_json::to_string_pretty(&lin).map_err(|e| e.to_string())?
-    )?;
+    writeln!(out, "{}", serde_json::to_string_pretty(&lin).map_err(|e| e.to_string())?)?;
     out.flush()?;
     Ok(())
 }

@@ -39,13 +39,7 @@ use clap::{Parser, Subcommand};
 
 /// Fault-tolerant control of robot manipulators: dynamics, fractional operators, experiments.
 #[derive(Parser)]
-#[command(
-    name = "ftc",
-    version,
-    about,
-    subcommand_required = true,
-    arg_required_else_help = true
-)]
+#[command(name = "ftc", version, about, subcommand_required = true, arg_required_else_help = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

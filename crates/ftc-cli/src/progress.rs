@@ -26,10 +26,7 @@ impl Display {
             }
             pb
         });
-        Self {
-            bar,
-            logged: Mutex::new((String::new(), u64::MAX)),
-        }
+        Self { bar, logged: Mutex::new((String::new(), u64::MAX)) }
     }
 
     /// Shows `p`.
@@ -47,10 +44,7 @@ impl Display {
         let Ok(mut last) = self.logged.lock() else { return };
         if last.0 != p.phase || last.1 != tenth {
             *last = (p.phase.to_owned(), tenth);
-            eprintln!(
-                "ftc: {:<14} {:>6}/{:<6} ({} reused)",
-                p.phase, p.done, p.total, p.reused
-            );
+            eprintln!("ftc: {:<14} {:>6}/{:<6} ({} reused)", p.phase, p.done, p.total, p.reused);
         }
     }
 

@@ -47,12 +47,7 @@ pub fn run(args: &Args) -> Outcome {
     }
     let differences = check(&metrics, &read(&args.reference)?);
     if differences.is_empty() {
-        writeln!(
-            out,
-            "regression check passed: {} matches {}",
-            args.metrics.display(),
-            args.reference.display()
-        )?;
+        writeln!(out, "regression check passed: {} matches {}", args.metrics.display(), args.reference.display())?;
         out.flush()?;
         Ok(())
     } else {

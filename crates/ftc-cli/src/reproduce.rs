@@ -59,10 +59,7 @@ pub(crate) fn overrides(backend: Option<&str>, model: Option<&str>, set: &[Strin
         match robodyn::catalog::model(m) {
             Ok(model) if model.dof() == 3 => overrides.push(Override::set("model.name", m.to_owned())),
             Ok(model) => {
-                return Err(format!(
-                    "--model {m}: the paper's experiments need 3 joints, it has {}",
-                    model.dof()
-                ));
+                return Err(format!("--model {m}: the paper's experiments need 3 joints, it has {}", model.dof()));
             }
             Err(e) => return Err(format!("--model: {e}")),
         }

@@ -50,16 +50,13 @@ pub fn run(args: &Args) -> Outcome {
     }
     let trace_path = args.out.as_ref().map(|d| d.join("trace.csv"));
     let mut trace_file = match &trace_path {
-        Some(p) => Some(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
-        )),
+        Some(p) => {
+            Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?))
+        }
         None => None,
     };
     let output = built
-        .run(Recording {
-            trace: trace_file.as_mut().map(|f| f as &mut dyn Write),
-            envelope: args.out.is_some(),
-        })
+        .run(Recording { trace: trace_file.as_mut().map(|f| f as &mut dyn Write), envelope: args.out.is_some() })
         .map_err(|e| e.to_string())?;
     drop(trace_file);
     for w in &output.result.warnings {
@@ -77,11 +74,7 @@ pub fn run(args: &Args) -> Outcome {
     if let Some(d) = &output.result.divergence {
         doc["divergence"] = serde_json::to_value(d).map_err(|e| e.to_string())?;
     }
-    writeln!(
-        out,
-        "{}",
-        serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
-    )?;
+    writeln!(out, "{}", serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?)?;
     out.flush()?;
     Ok(())
 }

@@ -61,12 +61,7 @@ pub struct MergeArgs {
 /// Runs `ftc sweep`.
 pub fn run(args: &Args) -> Outcome {
     let overrides = crate::parse_overrides(&args.set)?;
-    let axes = args
-        .vary
-        .iter()
-        .map(|v| Axis::parse(v))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
+    let axes = args.vary.iter().map(|v| Axis::parse(v)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
     let mc = args.monte_carlo.zip(args.seed);
     let campaign = Campaign::read(&args.file, &overrides, &axes, mc).map_err(|e| e.to_string())?;
     let shard = match &args.shard {
@@ -83,7 +78,8 @@ pub fn run(args: &Args) -> Outcome {
     let display = Display::new();
     let show = |p: &ftc_runner::Progress<'_>| display.show(p);
     let runner = args.cache.runner(args.threads, &show)?;
-    let outcome = ftc_runner::campaign::run(runner, &campaign, args.out.as_deref(), shard).map_err(|e| e.to_string())?;
+    let outcome =
+        ftc_runner::campaign::run(runner, &campaign, args.out.as_deref(), shard).map_err(|e| e.to_string())?;
     display.finish();
     for w in &outcome.warnings {
         eprintln!("ftc: warning: {w}");
@@ -111,12 +107,7 @@ pub fn run(args: &Args) -> Outcome {
 pub fn merge(args: &MergeArgs) -> Outcome {
     let (manifest, results) = ftc_runner::campaign::merge(&args.dirs, &args.out).map_err(|e| e.to_string())?;
     summary::write(&args.out, &manifest.campaign, &results).map_err(|e| e.to_string())?;
-    eprintln!(
-        "ftc: merged {} runs of campaign {} into {}",
-        results.len(),
-        manifest.id,
-        args.out.display()
-    );
+    eprintln!("ftc: merged {} runs of campaign {} into {}", results.len(), manifest.id, args.out.display());
     let groups = summary::groups(&manifest.campaign, &results);
     let mut out = stdout();
     write!(out, "{}", summary::markdown(&manifest.campaign, &groups))?;

@@ -42,11 +42,8 @@ fn dynamics_list_and_json() {
     let doc =
         ftc_json("dynamics --model puma560-akb-explicit --q 0.3,-0.7,1.1 --qd 0.5,-0.4,0.9 --qdd -1,2,0.5 --json");
     let arm = Puma560AkbExplicit::new();
-    let (q, qd, qdd) = (
-        Vector::<3>::new(0.3, -0.7, 1.1),
-        Vector::<3>::new(0.5, -0.4, 0.9),
-        Vector::<3>::new(-1.0, 2.0, 0.5),
-    );
+    let (q, qd, qdd) =
+        (Vector::<3>::new(0.3, -0.7, 1.1), Vector::<3>::new(0.5, -0.4, 0.9), Vector::<3>::new(-1.0, 2.0, 0.5));
     let m = arm.mass_matrix(&q);
     let c = arm.coriolis_matrix(&q, &qd);
     for i in 0..3 {
@@ -59,20 +56,8 @@ fn dynamics_list_and_json() {
         check("G", arm.gravity(&q));
         check("tau", arm.inverse_dynamics(&q, &qd, &qdd));
     }
-    let text = ftc(
-        &[
-            "dynamics",
-            "--model",
-            "puma560-akb-explicit",
-            "--q",
-            "0,0,0",
-            "--qd",
-            "0,0,0",
-            "--qdd",
-            "0,0,0",
-        ],
-        "",
-    );
+    let text =
+        ftc(&["dynamics", "--model", "puma560-akb-explicit", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0"], "");
     assert!(text.status.success() && stdout(&text).contains("G ="));
 }
 
@@ -81,18 +66,8 @@ fn fracop_matches_the_library() {
     let input: Vec<f64> = (0..300).map(|k| (0.1 * k as f64).sin()).collect();
     let text: String = input.iter().map(|x| format!("{x}\n")).collect();
     let cases: Vec<(Vec<&str>, Operation, Method, Backend)> = vec![
-        (
-            vec!["--op", "integral"],
-            Operation::Integral(0.4),
-            Method::GrunwaldLetnikov,
-            Backend::full(1_000_000),
-        ),
-        (
-            vec!["--op", "derivative"],
-            Operation::Derivative(0.4),
-            Method::GrunwaldLetnikov,
-            Backend::full(1_000_000),
-        ),
+        (vec!["--op", "integral"], Operation::Integral(0.4), Method::GrunwaldLetnikov, Backend::full(1_000_000)),
+        (vec!["--op", "derivative"], Operation::Derivative(0.4), Method::GrunwaldLetnikov, Backend::full(1_000_000)),
         (
             vec!["--op", "caputo", "--method", "trapezoid"],
             Operation::CaputoDerivative(0.4),
@@ -106,40 +81,16 @@ fn fracop_matches_the_library() {
             Backend::SOE_DEFAULT,
         ),
         (
-            vec![
-                "--op",
-                "integral",
-                "--method",
-                "rectangle",
-                "--backend",
-                "short",
-                "--window",
-                "20",
-            ],
+            vec!["--op", "integral", "--method", "rectangle", "--backend", "short", "--window", "20"],
             Operation::Integral(0.4),
             Method::Rectangle,
             Backend::ShortMemory { window: 20 },
         ),
         (
-            vec![
-                "--op",
-                "derivative",
-                "--backend",
-                "oustaloup",
-                "--low",
-                "0.1",
-                "--high",
-                "30",
-                "--order",
-                "4",
-            ],
+            vec!["--op", "derivative", "--backend", "oustaloup", "--low", "0.1", "--high", "30", "--order", "4"],
             Operation::Derivative(0.4),
             Method::GrunwaldLetnikov,
-            Backend::Oustaloup {
-                low: 0.1,
-                high: 30.0,
-                order: 4,
-            },
+            Backend::Oustaloup { low: 0.1, high: 30.0, order: 4 },
         ),
     ];
     for (extra, operation, method, backend) in cases {
@@ -168,19 +119,13 @@ fn dynamics_reaches_every_model_and_urdf_files() {
     for info in robodyn::catalog::MODELS {
         let zeros = vec!["0"; info.dof].join(",");
         for rigid in [false, true] {
-            let mut args = vec![
-                "dynamics", "--model", info.name, "--q", &zeros, "--qd", &zeros, "--qdd", &zeros, "--json",
-            ];
+            let mut args =
+                vec!["dynamics", "--model", info.name, "--q", &zeros, "--qd", &zeros, "--qdd", &zeros, "--json"];
             if rigid {
                 args.push("--rigid");
             }
             let o = ftc(&args, "");
-            assert!(
-                o.status.success(),
-                "{}: {}",
-                info.name,
-                String::from_utf8_lossy(&o.stderr)
-            );
+            assert!(o.status.success(), "{}: {}", info.name, String::from_utf8_lossy(&o.stderr));
             let doc: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
             assert_eq!(doc["M"].as_array().unwrap().len(), info.dof);
         }
@@ -216,10 +161,7 @@ fn dynamics_reaches_every_model_and_urdf_files() {
         <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link></robot>"#,
     )
     .unwrap();
-    let doc = ftc_json(&format!(
-        "dynamics --urdf {} --q 0 --qd 0 --qdd 1 --json",
-        path.display()
-    ));
+    let doc = ftc_json(&format!("dynamics --urdf {} --q 0 --qd 0 --qdd 1 --json", path.display()));
     // A 2 kg point mass 1 m from the axis: M = 2, hanging straight down: no gravity torque.
     assert!((doc["M"][0][0].as_f64().unwrap() - 2.0).abs() < 1e-12);
     assert!(doc["G"][0].as_f64().unwrap().abs() < 1e-12);
@@ -281,80 +223,21 @@ fn scenario_files_run_and_write_their_outputs() {
     let o = ftc(&["run", path.to_str().unwrap()], "");
     assert!(!o.status.success());
     let err = String::from_utf8(o.stderr).unwrap();
-    assert!(
-        err.starts_with("ftc: ") && err.contains("s.toml:") && err.contains("alhpa"),
-        "{err}"
-    );
+    assert!(err.starts_with("ftc: ") && err.contains("s.toml:") && err.contains("alhpa"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn bad_arguments_give_one_line_errors() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (
-            vec![
-                "dynamics", "--model", "nope", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0",
-            ],
-            "",
-        ),
-        (
-            vec![
-                "dynamics",
-                "--model",
-                "puma560-akb-explicit",
-                "--q",
-                "0,0",
-                "--qd",
-                "0,0,0",
-                "--qdd",
-                "0,0,0",
-            ],
-            "",
-        ),
-        (
-            vec![
-                "dynamics",
-                "--model",
-                "puma560-akb-explicit",
-                "--q",
-                "0,x,0",
-                "--qd",
-                "0,0,0",
-                "--qdd",
-                "0,0,0",
-            ],
-            "",
-        ),
+        (vec!["dynamics", "--model", "nope", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0"], ""),
+        (vec!["dynamics", "--model", "puma560-akb-explicit", "--q", "0,0", "--qd", "0,0,0", "--qdd", "0,0,0"], ""),
+        (vec!["dynamics", "--model", "puma560-akb-explicit", "--q", "0,x,0", "--qd", "0,0,0", "--qdd", "0,0,0"], ""),
         (vec!["fracop", "--op", "integral", "--alpha=-1", "--h", "0.01"], "1\n"),
-        (
-            vec!["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01"],
-            "1\nnot-a-number\n",
-        ),
+        (vec!["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01"], "1\nnot-a-number\n"),
         (vec!["reproduce", "--only", "nope", "--out", "target/ftc-cli-test"], ""),
-        (
-            vec![
-                "dynamics",
-                "--urdf",
-                "/nonexistent.urdf",
-                "--q",
-                "0",
-                "--qd",
-                "0",
-                "--qdd",
-                "0",
-            ],
-            "",
-        ),
-        (
-            vec![
-                "reproduce",
-                "--model",
-                "puma560-rtb-6dof",
-                "--out",
-                "target/ftc-cli-test",
-            ],
-            "",
-        ),
+        (vec!["dynamics", "--urdf", "/nonexistent.urdf", "--q", "0", "--qd", "0", "--qdd", "0"], ""),
+        (vec!["reproduce", "--model", "puma560-rtb-6dof", "--out", "target/ftc-cli-test"], ""),
         (vec!["run", "/nonexistent.toml"], ""),
         (vec!["regress", "--metrics", "/nonexistent.json"], ""),
     ];
@@ -375,10 +258,7 @@ fn usage_errors_exit_2_with_the_whole_message() {
     for (args, needle) in [
         (vec!["frobnicate"], "frobnicate"),
         (vec!["dynamics", "--model", "puma560-akb-explicit"], "--q"),
-        (
-            vec!["fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01"],
-            "sideways",
-        ),
+        (vec!["fracop", "--op", "sideways", "--alpha", "0.5", "--h", "0.01"], "sideways"),
         (vec![], "Usage"),
     ] {
         let o = ftc(&args, "");
@@ -410,17 +290,7 @@ fn a_closed_pipe_is_not_a_panic() {
 fn fracop_streams() {
     use std::io::{BufRead, BufReader};
     let mut child = Command::new(env!("CARGO_BIN_EXE_ftc"))
-        .args([
-            "fracop",
-            "--op",
-            "integral",
-            "--alpha",
-            "0.5",
-            "--h",
-            "0.01",
-            "--backend",
-            "soe",
-        ])
+        .args(["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01", "--backend", "soe"])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -460,20 +330,11 @@ fn regress_refuses_an_empty_reference() {
     let dir = std::env::temp_dir().join(format!("ftc-regress-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let metrics = dir.join("m.json");
-    std::fs::write(
-        &metrics,
-        r#"{"experiments": {"e": {"runs": {"r": {"diverged": true, "diverged_at": 1.0}}}}}"#,
-    )
-    .unwrap();
+    std::fs::write(&metrics, r#"{"experiments": {"e": {"runs": {"r": {"diverged": true, "diverged_at": 1.0}}}}}"#)
+        .unwrap();
     let reference = dir.join("r.json");
     let regress = || {
-        let args = [
-            "regress",
-            "--metrics",
-            metrics.to_str().unwrap(),
-            "--reference",
-            reference.to_str().unwrap(),
-        ];
+        let args = ["regress", "--metrics", metrics.to_str().unwrap(), "--reference", reference.to_str().unwrap()];
         ftc(&args, "")
     };
     for doc in [
@@ -484,11 +345,7 @@ fn regress_refuses_an_empty_reference() {
         let o = regress();
         assert_eq!(o.status.code(), Some(1), "{doc}");
     }
-    std::fs::write(
-        &reference,
-        r#"{"tolerance_rel": 1e-6, "experiments": {"e": {"r": {"diverged": true}}}}"#,
-    )
-    .unwrap();
+    std::fs::write(&reference, r#"{"tolerance_rel": 1e-6, "experiments": {"e": {"r": {"diverged": true}}}}"#).unwrap();
     let o = regress();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).ok();
@@ -505,12 +362,7 @@ fn sweep_shards_and_merge_through_the_binary() {
     let o = ftc(&["run", "--example"], "");
     std::fs::write(&file, stdout(&o)).unwrap();
     let file = file.to_str().unwrap();
-    let common = [
-        "--vary",
-        "controller.alpha=0.1,0.3,0.6",
-        "--set",
-        "simulation.horizon=0.2",
-    ];
+    let common = ["--vary", "controller.alpha=0.1,0.3,0.6", "--set", "simulation.horizon=0.2"];
     let sweep = |extra: &[&str]| {
         let mut args = vec!["sweep", file];
         args.extend(common);
@@ -530,16 +382,7 @@ fn sweep_shards_and_merge_through_the_binary() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(stdout(&o).contains("| cell | controller | runs |"));
     }
-    let o = ftc(
-        &[
-            "merge",
-            a.to_str().unwrap(),
-            b.to_str().unwrap(),
-            "--out",
-            merged.to_str().unwrap(),
-        ],
-        "",
-    );
+    let o = ftc(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()], "");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let lines = |d: &std::path::Path| -> Vec<Value> {
         std::fs::read_to_string(d.join("results.jsonl"))
@@ -568,9 +411,5 @@ fn the_shipped_fault_scenario_runs() {
     let o = ftc(&["run", file.to_str().unwrap(), "--set", "simulation.horizon=0.1"], "");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let metrics: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(
-        metrics["diverged"],
-        Value::Bool(true),
-        "the paper's setting diverges at 1 kHz"
-    );
+    assert_eq!(metrics["diverged"], Value::Bool(true), "the paper's setting diverges at 1 kHz");
 }

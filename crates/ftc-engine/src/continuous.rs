@@ -8,9 +8,9 @@ use smc_ftc::ContinuousController;
 use smc_ftc::reference::Trajectory;
 
 use crate::error::Result;
+use crate::observer::{Observer, Outcome, Sample};
 use crate::ode::{Adaptive, OdeFailure, OdeSystem};
 use crate::plant::{Plant, State};
-use crate::observer::{Observer, Outcome, Sample};
 use crate::settings::{Divergence, SimSettings};
 
 /// Plant, continuous controller and reference as one ODE on
@@ -32,10 +32,7 @@ where
 {
     /// The plant part of a loop state.
     pub fn plant_state(x: &[f64]) -> State<N> {
-        State {
-            q: Vector::<N>::from_column_slice(&x[..N]),
-            qd: Vector::<N>::from_column_slice(&x[N..2 * N]),
-        }
+        State { q: Vector::<N>::from_column_slice(&x[..N]), qd: Vector::<N>::from_column_slice(&x[N..2 * N]) }
     }
 
     /// The controller's output at `(t, x)`, with the controller's state rates written to
@@ -51,9 +48,7 @@ where
     ) -> core::result::Result<smc_ftc::ContinuousOutput<N>, String> {
         let s = Self::plant_state(x);
         let r = self.trajectory.sample(t);
-        self.controller
-            .evaluate(t, (&s.q, &s.qd), &r, &x[2 * N..], dxc)
-            .map_err(|e| format!("controller: {e}"))
+        self.controller.evaluate(t, (&s.q, &s.qd), &r, &x[2 * N..], dxc).map_err(|e| format!("controller: {e}"))
     }
 }
 
@@ -75,10 +70,7 @@ where
             .controller
             .evaluate(t, (&s.q, &s.qd), &r, &x[2 * N..], dctrl)
             .map_err(|e| format!("controller: {e}"))?;
-        let d = self
-            .plant
-            .derivative(t, &s, &out.tau)
-            .map_err(|e| format!("plant: {e}"))?;
+        let d = self.plant.derivative(t, &s, &out.tau).map_err(|e| format!("plant: {e}"))?;
         dplant[..N].copy_from_slice(d.q.as_slice());
         dplant[N..].copy_from_slice(d.qd.as_slice());
         Ok(())
@@ -134,11 +126,7 @@ where
     let r0 = trajectory.sample(0.0);
     controller.initial_state(&x0.q, &x0.qd, &r0, &mut x[2 * N..])?;
     solver.restart();
-    let mut outcome = Outcome {
-        samples: 0,
-        t_end: 0.0,
-        divergence: None,
-    };
+    let mut outcome = Outcome { samples: 0, t_end: 0.0, divergence: None };
     if let Err(d) = settings.bounds.check(0.0, &x0) {
         outcome.divergence = Some(d);
         return Ok(outcome);
@@ -148,11 +136,7 @@ where
         let t = k as f64 * settings.ts;
         let state = ClosedLoop::<P, C, T, N>::plant_state(&x);
         let out = {
-            let system = ClosedLoop::<P, C, T, N> {
-                plant: &*plant,
-                controller,
-                trajectory,
-            };
+            let system = ClosedLoop::<P, C, T, N> { plant: &*plant, controller, trajectory };
             match system.output(t, &x, &mut dxc) {
                 Ok(out) => out,
                 Err(reason) => {
@@ -184,16 +168,9 @@ where
             return Ok(outcome);
         }
         let t_next = (k + 1) as f64 * settings.ts;
-        let system = ClosedLoop::<P, C, T, N> {
-            plant: &*plant,
-            controller,
-            trajectory,
-        };
-        let mut check = |tt: f64, xx: &[f64]| {
-            bounds
-                .check(tt, &ClosedLoop::<P, C, T, N>::plant_state(xx))
-                .map_err(|d| d.reason)
-        };
+        let system = ClosedLoop::<P, C, T, N> { plant: &*plant, controller, trajectory };
+        let mut check =
+            |tt: f64, xx: &[f64]| bounds.check(tt, &ClosedLoop::<P, C, T, N>::plant_state(xx)).map_err(|d| d.reason);
         if let Err(failure) = solver.integrate(&system, (t, t_next), &mut x, &mut check) {
             let at = ClosedLoop::<P, C, T, N>::plant_state(&x);
             let reason = match &failure {

@@ -73,11 +73,7 @@ impl<const N: usize> Sensor<N> {
     pub fn measure(&self, k: u64, q: &Vector<N>, qd: &Vector<N>) -> (Vector<N>, Vector<N>) {
         let base = k.wrapping_mul(2 * N as u64);
         let noisy = |x: f64, std: f64, channel: usize| {
-            if std > 0.0 {
-                x + std * standard_normal(self.seed, base.wrapping_add(channel as u64))
-            } else {
-                x
-            }
+            if std > 0.0 { x + std * standard_normal(self.seed, base.wrapping_add(channel as u64)) } else { x }
         };
         let mq = Vector::<N>::from_fn(|i, _| quantise(noisy(q[i], self.q_std[i], i), self.q_step[i]));
         let mqd = Vector::<N>::from_fn(|i, _| quantise(noisy(qd[i], self.qd_std[i], N + i), self.qd_step[i]));
@@ -163,22 +159,14 @@ mod tests {
 
     #[test]
     fn quantisation_rounds_to_the_resolution_and_noise_has_its_std() {
-        let s = Sensor::<2> {
-            q_step: Vector::<2>::new(0.01, 0.0),
-            qd_step: Vector::<2>::new(0.0, 0.5),
-            ..Sensor::ideal()
-        };
+        let s =
+            Sensor::<2> { q_step: Vector::<2>::new(0.01, 0.0), qd_step: Vector::<2>::new(0.0, 0.5), ..Sensor::ideal() };
         let (q, qd) = s.measure(3, &Vector::<2>::new(0.123, 0.123), &Vector::<2>::new(1.3, 1.3));
         assert!((q[0] - 0.12).abs() < 1e-15 && (q[1] - 0.123).abs() < 1e-15);
         assert!((qd[0] - 1.3).abs() < 1e-15 && (qd[1] - 1.5).abs() < 1e-15);
-        let noisy = Sensor::<2> {
-            q_std: Vector::<2>::new(1e-3, 0.0),
-            seed: 11,
-            ..Sensor::ideal()
-        };
-        let samples: Vec<f64> = (0..20_000u64)
-            .map(|k| noisy.measure(k, &Vector::zeros(), &Vector::zeros()).0[0])
-            .collect();
+        let noisy = Sensor::<2> { q_std: Vector::<2>::new(1e-3, 0.0), seed: 11, ..Sensor::ideal() };
+        let samples: Vec<f64> =
+            (0..20_000u64).map(|k| noisy.measure(k, &Vector::zeros(), &Vector::zeros()).0[0]).collect();
         let rms = (samples.iter().map(|x| x * x).sum::<f64>() / samples.len() as f64).sqrt();
         assert!((rms - 1e-3).abs() < 3e-5, "rms {rms}");
         let (q, qd) = noisy.measure(5, &Vector::<2>::new(0.0, 0.25), &Vector::zeros());
@@ -187,9 +175,7 @@ mod tests {
 
     #[test]
     fn saturation_clamps_each_joint_symmetrically() {
-        let s = Saturation::<3> {
-            limit: Vector::<3>::new(97.6, 186.4, 89.4),
-        };
+        let s = Saturation::<3> { limit: Vector::<3>::new(97.6, 186.4, 89.4) };
         let t = s.clamp(&Vector::<3>::new(150.0, -200.0, 10.0));
         assert!((t[0] - 97.6).abs() < 1e-12 && (t[1] + 186.4).abs() < 1e-12 && (t[2] - 10.0).abs() < 1e-12);
     }

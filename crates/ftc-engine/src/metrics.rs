@@ -274,10 +274,7 @@ impl Metrics {
 
     /// The [compared](MetricId::COMPARED) metrics the run has, with their values.
     pub fn compared(&self) -> Vec<(MetricId, &[f64])> {
-        MetricId::COMPARED
-            .into_iter()
-            .filter_map(|m| self.get(m).map(|v| (m, v)))
-            .collect()
+        MetricId::COMPARED.into_iter().filter_map(|m| self.get(m).map(|v| (m, v))).collect()
     }
 }
 
@@ -368,10 +365,7 @@ impl<const N: usize> MetricsAccumulator<N> {
         let count = self.count.max(1) as f64;
         let settled = (self.settled_count > 0).then(|| {
             let c = self.settled_count as f64;
-            (
-                self.settled_sq.iter().map(|v| (v / c).sqrt()).collect(),
-                to_vec(&self.settled_max),
-            )
+            (self.settled_sq.iter().map(|v| (v / c).sqrt()).collect(), to_vec(&self.settled_max))
         });
         let (rmse_after_2s, max_abs_error_after_2s) = match settled {
             Some((r, m)) => (Some(r), Some(m)),

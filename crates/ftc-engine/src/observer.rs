@@ -49,4 +49,3 @@ pub struct Outcome {
     /// `Some` if the run stopped early.
     pub divergence: Option<Divergence>,
 }
-

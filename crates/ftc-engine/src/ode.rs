@@ -65,23 +65,14 @@ fn default_h_min() -> f64 {
 impl Default for Tolerances {
     /// `rtol = 1e-8`, `atol = 1e-10`, `h_max = 1e-3` s, `h_min = 1e-14` s.
     fn default() -> Self {
-        Self {
-            rtol: 1e-8,
-            atol: 1e-10,
-            h_max: 1e-3,
-            h_min: default_h_min(),
-        }
+        Self { rtol: 1e-8, atol: 1e-10, h_max: 1e-3, h_min: default_h_min() }
     }
 }
 
 impl Tolerances {
     /// The same tolerances tightened (`factor < 1`) or loosened.
     pub fn scaled(self, factor: f64) -> Self {
-        Self {
-            rtol: self.rtol * factor,
-            atol: self.atol * factor,
-            ..self
-        }
+        Self { rtol: self.rtol * factor, atol: self.atol * factor, ..self }
     }
 
     /// Checks the ranges.
@@ -210,30 +201,9 @@ pub(crate) const DP_A: [[f64; 6]; 7] = [
     [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-        0.0,
-        0.0,
-    ],
-    [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-        0.0,
-    ],
-    [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
 ];
 /// `b − b̂` (fifth- minus fourth-order weights).
 pub(crate) const DP_E: [f64; 7] = [
@@ -259,24 +229,11 @@ const RW_GAMMA: [[f64; 3]; 4] = [
     [0.0, 0.0, 0.0],
     [-8.717_330_430_169_18e-1, 0.0, 0.0],
     [-9.033_805_701_304_408e-1, 5.418_067_238_809_533e-2, 0.0],
-    [
-        2.421_238_070_609_535e-1,
-        -1.223_250_583_904_514_7,
-        5.452_602_553_351_021e-1,
-    ],
+    [2.421_238_070_609_535e-1, -1.223_250_583_904_514_7, 5.452_602_553_351_021e-1],
 ];
-const RW_B: [f64; 4] = [
-    2.421_238_070_609_535e-1,
-    -1.223_250_583_904_514_7,
-    1.545_260_255_335_102,
-    4.358_665_215_084_59e-1,
-];
-const RW_BHAT: [f64; 4] = [
-    3.781_090_314_581_937e-1,
-    -9.604_229_221_242_318e-2,
-    0.5,
-    2.179_332_607_542_295e-1,
-];
+const RW_B: [f64; 4] =
+    [2.421_238_070_609_535e-1, -1.223_250_583_904_514_7, 1.545_260_255_335_102, 4.358_665_215_084_59e-1];
+const RW_BHAT: [f64; 4] = [3.781_090_314_581_937e-1, -9.604_229_221_242_318e-2, 0.5, 2.179_332_607_542_295e-1];
 
 impl Adaptive {
     /// An integrator for systems of dimension `dim`.
@@ -465,9 +422,7 @@ impl Adaptive {
     ) -> Result<(), OdeFailure> {
         let mut t = t0;
         if self.h <= 0.0 {
-            self.h = (self.tol.h_max)
-                .min((t1 - t0).max(self.tol.h_min))
-                .min(1e-6_f64.max(self.tol.h_min));
+            self.h = (self.tol.h_max).min((t1 - t0).max(self.tol.h_min)).min(1e-6_f64.max(self.tol.h_min));
         }
         let mut locating = false;
         while t < t1 {
@@ -486,11 +441,8 @@ impl Adaptive {
             let err = self.error_norm(x);
             if !err.is_finite() || err > 1.0 {
                 self.stats.rejected += 1;
-                let shrink = if err.is_finite() {
-                    (0.9 * err.powf(-1.0 / (self.order() + 1.0))).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
+                let shrink =
+                    if err.is_finite() { (0.9 * err.powf(-1.0 / (self.order() + 1.0))).clamp(0.1, 0.9) } else { 0.1 };
                 self.h = h * shrink;
                 if self.h < self.tol.h_min {
                     if self.new.iter().any(|v| !v.is_finite()) {
@@ -522,11 +474,7 @@ impl Adaptive {
                 let (first, rest) = self.k.split_at_mut(1);
                 first[0].copy_from_slice(&rest[5]);
             }
-            let grow = if err > 0.0 {
-                (0.9 * err.powf(-1.0 / (self.order() + 1.0))).clamp(0.2, 5.0)
-            } else {
-                5.0
-            };
+            let grow = if err > 0.0 { (0.9 * err.powf(-1.0 / (self.order() + 1.0))).clamp(0.2, 5.0) } else { 5.0 };
             if !left_limit && h < self.h * 0.999 && t >= limit {
                 // The step was cut to land on the interval's end: keep the controller's step.
             } else {
@@ -608,10 +556,7 @@ mod tests {
             let e1 = fixed_error(method, &Oscillator, 20, exact);
             let e2 = fixed_error(method, &Oscillator, 40, exact);
             let observed = (e1 / e2).log2();
-            assert!(
-                (observed - order).abs() < 0.3,
-                "{method:?}: observed order {observed:.2} ({e1:e} → {e2:e})"
-            );
+            assert!((observed - order).abs() < 0.3, "{method:?}: observed order {observed:.2} ({e1:e} → {e2:e})");
         }
     }
 
@@ -624,10 +569,7 @@ mod tests {
         let e = fixed_error(Method::RosenbrockW, &sys, 10, exact);
         assert!(e < 1e-6, "ROS34PW2 error {e:e}");
         let e = fixed_error(Method::Dopri5, &sys, 10, exact);
-        assert!(
-            e.is_nan() || e >= 1.0,
-            "Dormand–Prince at h = 0.1 should be unstable, error {e:e}"
-        );
+        assert!(e.is_nan() || e >= 1.0, "Dormand–Prince at h = 0.1 should be unstable, error {e:e}");
     }
 
     /// With error control, the error follows the tolerance: tightening it tenfold lowers the
@@ -637,16 +579,10 @@ mod tests {
         for method in [Method::Dopri5, Method::RosenbrockW] {
             let mut last = f64::INFINITY;
             for rtol in [1e-6, 1e-7, 1e-8] {
-                let tol = Tolerances {
-                    rtol,
-                    atol: rtol,
-                    h_max: 1.0,
-                    h_min: 1e-14,
-                };
+                let tol = Tolerances { rtol, atol: rtol, h_max: 1.0, h_min: 1e-14 };
                 let mut ode = Adaptive::new(method, tol, 2).unwrap();
                 let mut x = vec![1.0, 0.0];
-                ode.integrate(&Oscillator, (0.0, 10.0), &mut x, &mut |_, _| Ok(()))
-                    .unwrap();
+                ode.integrate(&Oscillator, (0.0, 10.0), &mut x, &mut |_, _| Ok(())).unwrap();
                 let e = (x[0] - 10f64.cos()).abs().max((x[1] + 10f64.sin()).abs());
                 assert!(e < 100.0 * rtol, "{method:?} rtol {rtol}: error {e:e}");
                 assert!(e < last, "{method:?}: error does not fall with the tolerance");

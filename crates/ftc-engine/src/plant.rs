@@ -18,10 +18,7 @@ pub struct State<const N: usize> {
 impl<const N: usize> State<N> {
     /// `self + h · d` for a state derivative `d = (q̇, q̈)`.
     pub fn advanced(&self, d: &State<N>, h: f64) -> State<N> {
-        State {
-            q: self.q + d.q * h,
-            qd: self.qd + d.qd * h,
-        }
+        State { q: self.q + d.q * h, qd: self.qd + d.qd * h }
     }
 
     /// `true` if every entry is finite.
@@ -159,11 +156,7 @@ pub struct TimeLoad<const N: usize> {
 impl TimeLoad<2> {
     /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
     pub fn feng2002() -> Self {
-        let s = |amplitude, omega, phase| Sinusoid {
-            amplitude,
-            omega,
-            phase,
-        };
+        let s = |amplitude, omega, phase| Sinusoid { amplitude, omega, phase };
         Self {
             joints: [
                 vec![s(2.0, 1.0, 0.0), s(0.5, 200.0, 0.0)],
@@ -178,12 +171,7 @@ impl<const N: usize> Uncertainty<N> for TimeLoad<N> {
         Vector::zeros()
     }
     fn load(&self, t: f64, _: &Vector<N>, _: &Vector<N>) -> Vector<N> {
-        Vector::from_fn(|i, _| {
-            self.joints[i]
-                .iter()
-                .map(|s| s.amplitude * (s.omega * t + s.phase).sin())
-                .sum()
-        })
+        Vector::from_fn(|i, _| self.joints[i].iter().map(|s| s.amplitude * (s.omega * t + s.phase).sin()).sum())
     }
 }
 
@@ -203,17 +191,9 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
     /// [`SimError::Scenario`] if the fault set was built for another number of joints.
     pub fn new(model: M, uncertainty: U, faults: FaultSet) -> Result<Self, SimError> {
         if faults.dof() != N {
-            return Err(SimError::Mismatch(format!(
-                "fault set is for {} joints, the plant has {N}",
-                faults.dof()
-            )));
+            return Err(SimError::Mismatch(format!("fault set is for {} joints, the plant has {N}", faults.dof())));
         }
-        Ok(Self {
-            model,
-            uncertainty,
-            faults,
-            saturation: None,
-        })
+        Ok(Self { model, uncertainty, faults, saturation: None })
     }
 
     /// The plant with actuators that deliver at most `saturation`'s limits: the commanded
@@ -245,8 +225,7 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> Plant<N> for Manipula
             return Ok(*tau);
         }
         let mut g = Vector::<N>::zeros();
-        self.faults
-            .fault_torque(t, x.q.as_slice(), x.qd.as_slice(), tau.as_slice(), g.as_mut_slice())?;
+        self.faults.fault_torque(t, x.q.as_slice(), x.qd.as_slice(), tau.as_slice(), g.as_mut_slice())?;
         Ok(tau + g)
     }
 

@@ -39,11 +39,7 @@ where
 {
     let n = settings.samples()?;
     let mut x = x0;
-    let mut outcome = Outcome {
-        samples: 0,
-        t_end: 0.0,
-        divergence: None,
-    };
+    let mut outcome = Outcome { samples: 0, t_end: 0.0, divergence: None };
     if let Err(d) = settings.bounds.check(0.0, &x) {
         outcome.divergence = Some(d);
         return Ok(outcome);

@@ -19,10 +19,7 @@ pub struct Bounds {
 impl Default for Bounds {
     /// 4π rad and 1000 rad/s.
     fn default() -> Self {
-        Self {
-            q: 4.0 * core::f64::consts::PI,
-            qd: 1e3,
-        }
+        Self { q: 4.0 * core::f64::consts::PI, qd: 1e3 }
     }
 }
 
@@ -62,12 +59,7 @@ pub struct Divergence {
 impl Divergence {
     /// A divergence at `t` in state `x`.
     pub fn at<const N: usize>(t: f64, x: &State<N>, reason: String) -> Self {
-        Self {
-            t,
-            reason,
-            q: x.q.iter().copied().collect(),
-            qd: x.qd.iter().copied().collect(),
-        }
+        Self { t, reason, q: x.q.iter().copied().collect(), qd: x.qd.iter().copied().collect() }
     }
 }
 
@@ -96,11 +88,7 @@ impl SimSettings {
             if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(SimError::InvalidSetting {
-                    name,
-                    value,
-                    reason: "must be finite and > 0",
-                })
+                Err(SimError::InvalidSetting { name, value, reason: "must be finite and > 0" })
             }
         };
         positive("simulation.ts", self.ts)?;
@@ -118,4 +106,3 @@ impl SimSettings {
         Ok(n as u64 + 1)
     }
 }
-

@@ -31,15 +31,8 @@ pub enum Signal {
 
 impl Signal {
     /// Every signal, in column order.
-    pub const ALL: [Signal; 7] = [
-        Signal::Q,
-        Signal::Qd,
-        Signal::QRef,
-        Signal::E,
-        Signal::Tau,
-        Signal::Surface,
-        Signal::Estimates,
-    ];
+    pub const ALL: [Signal; 7] =
+        [Signal::Q, Signal::Qd, Signal::QRef, Signal::E, Signal::Tau, Signal::Surface, Signal::Estimates];
 
     fn prefix(self) -> &'static str {
         match self {
@@ -193,11 +186,7 @@ impl EnvelopeSeries {
         if !(t.is_finite() && y.is_finite()) {
             return;
         }
-        let b = self.current.get_or_insert(Bucket {
-            min: (t, y),
-            max: (t, y),
-            count: 0,
-        });
+        let b = self.current.get_or_insert(Bucket { min: (t, y), max: (t, y), count: 0 });
         if y < b.min.1 {
             b.min = (t, y);
         }
@@ -212,11 +201,7 @@ impl EnvelopeSeries {
 
     fn close(&mut self) {
         if let Some(b) = self.current.take() {
-            let (first, second) = if b.min.0 <= b.max.0 {
-                (b.min, b.max)
-            } else {
-                (b.max, b.min)
-            };
+            let (first, second) = if b.min.0 <= b.max.0 { (b.min, b.max) } else { (b.max, b.min) };
             self.t.push(first.0);
             self.y.push(first.1);
             if second.0 != first.0 {

@@ -1,15 +1,15 @@
 //! The harness against closed forms: integrator, breakpoints, divergence, metrics, traces.
 
 use approx::assert_relative_eq;
+use faults::FaultSet;
 use ftc_engine::PlantError;
 use ftc_engine::integrator::IntegratorSpec;
 use ftc_engine::metrics::MetricsAccumulator;
-use ftc_engine::plant::{ManipulatorPlant, NoUncertainty, Plant, State};
 use ftc_engine::observer::{Observer, Outcome, Sample};
+use ftc_engine::plant::{ManipulatorPlant, NoUncertainty, Plant, State};
 use ftc_engine::sampled::simulate;
 use ftc_engine::settings::{Bounds, SimSettings};
 use ftc_engine::trace::{CsvTrace, Envelope, Signal};
-use faults::FaultSet;
 use robodyn::Vector;
 use robodyn::models::Puma560AkbExplicit;
 use smc_ftc::reference::{PaperTrajectory3, ReferenceSample, SetPoint, Trajectory};
@@ -23,10 +23,7 @@ struct Mass {
 
 impl Plant<1> for Mass {
     fn derivative(&self, t: f64, x: &State<1>, tau: &Vector<1>) -> Result<State<1>, PlantError> {
-        Ok(State {
-            q: x.qd,
-            qd: self.applied_torque(t, x, tau)?,
-        })
+        Ok(State { q: x.qd, qd: self.applied_torque(t, x, tau)? })
     }
     fn applied_torque(&self, t: f64, _x: &State<1>, tau: &Vector<1>) -> Result<Vector<1>, PlantError> {
         Ok(tau + Vector::<1>::repeat(if t >= self.onset { self.bias } else { 0.0 }))
@@ -80,11 +77,7 @@ impl Observer<1> for Last {
 }
 
 fn settings(ts: f64, horizon: f64) -> SimSettings {
-    SimSettings {
-        ts,
-        horizon,
-        bounds: Bounds::default(),
-    }
+    SimSettings { ts, horizon, bounds: Bounds::default() }
 }
 
 fn rest<const N: usize>(q: Vector<N>) -> State<N> {
@@ -135,10 +128,7 @@ fn divergence_stops_the_run_and_names_time_and_state() {
     assert!(d.reason.contains("q̇1"), "{}", d.reason);
     assert!(d.qd[0] > 1e3);
     let text = d.to_string();
-    assert!(
-        text.contains("diverged at t = 0.0011") && text.contains("q̇ ="),
-        "{text}"
-    );
+    assert!(text.contains("diverged at t = 0.0011") && text.contains("q̇ ="), "{text}");
     let (m, _) = metrics.finish(&out);
     assert!(m.diverged && m.rmse_after_2s.is_none() && m.max_abs_error_after_2s.is_none());
     assert_eq!(m.diverged_at, Some(d.t));
@@ -195,10 +185,8 @@ fn computed_torque_follows_the_critically_damped_error_law() {
 fn known_samples(observer: &mut dyn Observer<1>) {
     // e = (0.1, −0.2, …) alternating, τ = 0, 1, 0, 1 …, Ts = 1 s, four samples.
     for k in 0..4u64 {
-        let state = State {
-            q: Vector::<1>::repeat(if k % 2 == 0 { 0.1 } else { -0.2 }),
-            qd: Vector::<1>::repeat(k as f64),
-        };
+        let state =
+            State { q: Vector::<1>::repeat(if k % 2 == 0 { 0.1 } else { -0.2 }), qd: Vector::<1>::repeat(k as f64) };
         let tau = Vector::<1>::repeat((k % 2) as f64);
         let estimates = [k as f64];
         observer.sample(&Sample {
@@ -218,10 +206,7 @@ fn known_samples(observer: &mut dyn Observer<1>) {
 fn metrics_of_errors(fault_onset: Option<f64>, errors: &[f64]) -> ftc_engine::metrics::Metrics {
     let mut acc = MetricsAccumulator::<1>::new(1.0, fault_onset);
     for (k, e) in errors.iter().enumerate() {
-        let state = State {
-            q: Vector::<1>::repeat(*e),
-            qd: Vector::zeros(),
-        };
+        let state = State { q: Vector::<1>::repeat(*e), qd: Vector::zeros() };
         acc.sample(&Sample {
             k: k as u64,
             t: k as f64,
@@ -232,12 +217,7 @@ fn metrics_of_errors(fault_onset: Option<f64>, errors: &[f64]) -> ftc_engine::me
             estimates: &[],
         });
     }
-    acc.finish(&Outcome {
-        samples: errors.len() as u64,
-        t_end: (errors.len() - 1) as f64,
-        divergence: None,
-    })
-    .0
+    acc.finish(&Outcome { samples: errors.len() as u64, t_end: (errors.len() - 1) as f64, divergence: None }).0
 }
 
 /// Settling: an error that leaves the 1 mrad band for the last time at t = 3 s settles at
@@ -265,30 +245,14 @@ fn recovery_time_by_hand() {
 fn metrics_of_a_known_trace() {
     let mut acc = MetricsAccumulator::<1>::new(1.0, Some(2.0));
     known_samples(&mut acc);
-    let (m, d) = acc.finish(&Outcome {
-        samples: 4,
-        t_end: 3.0,
-        divergence: None,
-    });
-    assert_relative_eq!(
-        m.rmse[0],
-        ((0.01 + 0.04 + 0.01 + 0.04) / 4.0f64).sqrt(),
-        epsilon = 1e-15
-    );
+    let (m, d) = acc.finish(&Outcome { samples: 4, t_end: 3.0, divergence: None });
+    assert_relative_eq!(m.rmse[0], ((0.01 + 0.04 + 0.01 + 0.04) / 4.0f64).sqrt(), epsilon = 1e-15);
     assert_relative_eq!(m.iae[0], 0.6, epsilon = 1e-15);
-    assert_relative_eq!(
-        m.itae[0],
-        0.0 * 0.1 + 1.0 * 0.2 + 2.0 * 0.1 + 3.0 * 0.2,
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(m.itae[0], 0.0 * 0.1 + 1.0 * 0.2 + 2.0 * 0.1 + 3.0 * 0.2, epsilon = 1e-15);
     assert_relative_eq!(m.control_tv[0], 3.0, epsilon = 1e-15);
     assert_relative_eq!(m.peak_torque[0], 1.0, epsilon = 1e-15);
     // Window t ≥ 2 s: samples 2 and 3.
-    assert_relative_eq!(
-        m.rmse_after_2s.as_ref().unwrap()[0],
-        (0.05f64 / 2.0).sqrt(),
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(m.rmse_after_2s.as_ref().unwrap()[0], (0.05f64 / 2.0).sqrt(), epsilon = 1e-15);
     assert_relative_eq!(m.max_abs_error_after_2s.as_ref().unwrap()[0], 0.2, epsilon = 1e-15);
     // A fault from t = 2 s: the same window.
     assert_eq!(m.rmse_after_fault, m.rmse_after_2s);
@@ -310,13 +274,7 @@ fn metrics_of_a_known_trace() {
 fn traces_round_trip_and_envelopes_keep_extremes() {
     let mut buf = Vec::new();
     {
-        let mut trace = CsvTrace::new(
-            &mut buf,
-            &[Signal::Q, Signal::Tau, Signal::Estimates],
-            2,
-            &["beta"],
-            false,
-        );
+        let mut trace = CsvTrace::new(&mut buf, &[Signal::Q, Signal::Tau, Signal::Estimates], 2, &["beta"], false);
         known_samples(&mut trace);
         trace.finish().unwrap();
     }
@@ -331,10 +289,7 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
     {
         let mut trace = CsvTrace::new(&mut buf, &[Signal::Q], 1, &[], false);
         let x = 0.1 + 0.2;
-        let state = State {
-            q: Vector::<1>::repeat(x),
-            qd: Vector::zeros(),
-        };
+        let state = State { q: Vector::<1>::repeat(x), qd: Vector::zeros() };
         trace.sample(&Sample {
             k: 0,
             t: 1.0 / 3.0,
@@ -347,13 +302,7 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
         trace.finish().unwrap();
     }
     let text = String::from_utf8(buf).unwrap();
-    let row: Vec<f64> = text
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let row: Vec<f64> = text.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     assert_eq!(row[0].to_bits(), (1.0f64 / 3.0).to_bits());
     assert_eq!(row[1].to_bits(), (0.1f64 + 0.2).to_bits());
 
@@ -366,10 +315,7 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
     let mut env = Envelope::new(10_000, 1);
     for k in 0..10_000u64 {
         let q = if k == 4321 { 7.0 } else { (k as f64 * 1e-3).sin() };
-        let state = State {
-            q: Vector::<1>::repeat(q),
-            qd: Vector::zeros(),
-        };
+        let state = State { q: Vector::<1>::repeat(q), qd: Vector::zeros() };
         env.sample(&Sample {
             k,
             t: k as f64,
@@ -400,24 +346,13 @@ fn invalid_settings_are_rejected() {
     let bad = |s: SimSettings| {
         let mut plant = Mass { onset: 0.0, bias: 0.0 };
         let mut rk4 = IntegratorSpec::default().build(1e-3).unwrap();
-        simulate(
-            &mut plant,
-            &mut Constant { tau: 0.0, ts: 1e-3 },
-            &r,
-            &mut rk4,
-            rest(Vector::zeros()),
-            s,
-            &mut [],
-        )
-        .is_err()
+        simulate(&mut plant, &mut Constant { tau: 0.0, ts: 1e-3 }, &r, &mut rk4, rest(Vector::zeros()), s, &mut [])
+            .is_err()
     };
     assert!(bad(settings(1e-3, -1.0)));
     assert!(bad(settings(0.0, 1.0)));
     assert!(bad(settings(1e-300, 1e17)), "too many samples");
-    assert!(bad(SimSettings {
-        bounds: Bounds { q: f64::NAN, qd: 1.0 },
-        ..settings(1e-3, 1.0)
-    }));
+    assert!(bad(SimSettings { bounds: Bounds { q: f64::NAN, qd: 1.0 }, ..settings(1e-3, 1.0) }));
     assert!(IntegratorSpec::Rk4 { substeps: 0 }.build(1e-3).is_err());
 }
 

@@ -24,10 +24,7 @@ impl<P: Plant<2>> OdeSystem for Driven<P> {
         5
     }
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), String> {
-        let s = State {
-            q: Vector::<2>::new(x[0], x[1]),
-            qd: Vector::<2>::new(x[2], x[3]),
-        };
+        let s = State { q: Vector::<2>::new(x[0], x[1]), qd: Vector::<2>::new(x[2], x[3]) };
         let tau = torque(t);
         let d = self.plant.derivative(t, &s, &tau).map_err(|e| e.to_string())?;
         dx[..2].copy_from_slice(d.q.as_slice());
@@ -48,21 +45,13 @@ fn plant_energy_balance_under_both_integrators() {
     let plant = ManipulatorPlant::new(chain.clone(), NoUncertainty, FaultSet::new(2, vec![]).unwrap()).unwrap();
     let sys = Driven { plant };
     for method in [Method::Dopri5, Method::RosenbrockW] {
-        let tol = Tolerances {
-            rtol: 1e-10,
-            atol: 1e-12,
-            h_max: 0.01,
-            h_min: 1e-14,
-        };
+        let tol = Tolerances { rtol: 1e-10, atol: 1e-12, h_max: 0.01, h_min: 1e-14 };
         let mut ode = Adaptive::new(method, tol, 5).unwrap();
         let mut x = vec![0.3, -0.2, 0.0, 0.5, 0.0];
         let e0 = energy(&x);
         ode.integrate(&sys, (0.0, 3.0), &mut x, &mut |_, _| Ok(())).unwrap();
         let balance = energy(&x) - e0 - x[4];
-        assert!(
-            balance.abs() < 1e-7 * (1.0 + x[4].abs()),
-            "{method:?}: E − E0 − W = {balance:e}"
-        );
+        assert!(balance.abs() < 1e-7 * (1.0 + x[4].abs()), "{method:?}: E − E0 − W = {balance:e}");
     }
 }
 
@@ -98,10 +87,7 @@ fn closed_loop_layout() {
         ) -> smc_ftc::Result<ContinuousOutput<1>> {
             // τ = −q − z, ż = q − 7 z (a first-order filter with decay 7/s).
             dx[0] = q[0] - 7.0 * x[0];
-            Ok(ContinuousOutput {
-                tau: Vector::<1>::new(-q[0] - x[0]),
-                surface: None,
-            })
+            Ok(ContinuousOutput { tau: Vector::<1>::new(-q[0] - x[0]), surface: None })
         }
         fn decay_rates(&self, out: &mut [f64]) -> smc_ftc::Result<()> {
             out[0] = 7.0;
@@ -123,18 +109,10 @@ fn closed_loop_layout() {
     struct Zero;
     impl Trajectory<1> for Zero {
         fn sample(&self, _: f64) -> ReferenceSample<1> {
-            ReferenceSample {
-                q: Vector::<1>::zeros(),
-                qd: Vector::<1>::zeros(),
-                qdd: Vector::<1>::zeros(),
-            }
+            ReferenceSample { q: Vector::<1>::zeros(), qd: Vector::<1>::zeros(), qdd: Vector::<1>::zeros() }
         }
     }
-    let lp = ClosedLoop::<_, _, _, 1> {
-        plant: &Unit,
-        controller: &Spring,
-        trajectory: &Zero,
-    };
+    let lp = ClosedLoop::<_, _, _, 1> { plant: &Unit, controller: &Spring, trajectory: &Zero };
     assert_eq!(lp.dim(), 3);
     let mut rates = [1.0; 3];
     lp.decay_rates(&mut rates);
@@ -146,4 +124,3 @@ fn closed_loop_layout() {
         assert!((got - want).abs() < 1e-15, "{dx:?}");
     }
 }
-

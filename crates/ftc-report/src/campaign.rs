@@ -53,23 +53,14 @@ impl Stats {
         v.sort_by(f64::total_cmp);
         let n = v.len();
         let m = mean(&v);
-        let std = if n > 1 {
-            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-        } else {
-            0.0
-        };
+        let std = if n > 1 { (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 };
         let q = |p: f64| {
             let h = p * (n - 1) as f64;
             let (lo, frac) = (h.floor() as usize, h - h.floor());
             let hi = (lo + 1).min(n - 1);
             v[lo] + frac * (v[hi] - v[lo])
         };
-        Some(Self {
-            n,
-            mean: m,
-            std,
-            quantiles: LEVELS.map(q),
-        })
+        Some(Self { n, mean: m, std, quantiles: LEVELS.map(q) })
     }
 }
 
@@ -100,11 +91,7 @@ impl Group {
 /// The controller of run `r` as tables name it: the label of its `controller` grid axis if
 /// the campaign varies the whole controller table, else its law.
 fn controller_name(campaign: &Campaign, r: &RunResult) -> String {
-    let axis = campaign
-        .spec
-        .vary
-        .iter()
-        .position(|a| a.key.as_deref() == Some("controller"));
+    let axis = campaign.spec.vary.iter().position(|a| a.key.as_deref() == Some("controller"));
     if let (Some(a), Some(p)) = (axis, &r.point)
         && let Ok(d) = campaign.cell_digits(p.cell)
         && let Ok(label) = campaign.axis_label(a, d[a])
@@ -149,15 +136,8 @@ pub fn groups(campaign: &Campaign, results: &[RunResult]) -> Vec<Group> {
     let cells_of = |name: &str, by_key: &BTreeMap<(Option<u64>, String), Group>| {
         by_key.keys().filter(|(c, n)| c.is_some() && n == name).count()
     };
-    let keep: Vec<bool> = by_key
-        .iter()
-        .map(|((c, n), _)| c.is_some() || cells_of(n, &by_key) > 1)
-        .collect();
-    let mut out: Vec<Group> = by_key
-        .into_values()
-        .zip(keep)
-        .filter_map(|(g, k)| k.then_some(g))
-        .collect();
+    let keep: Vec<bool> = by_key.iter().map(|((c, n), _)| c.is_some() || cells_of(n, &by_key) > 1).collect();
+    let mut out: Vec<Group> = by_key.into_values().zip(keep).filter_map(|(g, k)| k.then_some(g)).collect();
     // Cells in order, each controller's "all cells" row after them.
     out.sort_by_key(|g| (g.cell.is_none(), g.cell, g.controller.clone()));
     out
@@ -224,11 +204,7 @@ pub fn markdown(campaign: &Campaign, groups: &[Group]) -> String {
         campaign.id(),
         campaign.cells(),
         campaign.cases(),
-        campaign
-            .spec
-            .monte_carlo
-            .as_ref()
-            .map_or(String::new(), |m| format!(", seed {}", m.seed)),
+        campaign.spec.monte_carlo.as_ref().map_or(String::new(), |m| format!(", seed {}", m.seed)),
     );
     if cell_rows > MAX_MARKDOWN_CELLS {
         let _ = writeln!(
@@ -350,11 +326,7 @@ pub fn survival(campaign: &Campaign, results: &[RunResult]) -> Option<String> {
 /// The adaptive estimates at the end of the runs (mean over each group's bounded runs), for
 /// campaigns of adaptive controllers; `None` if no run has estimates.
 pub fn estimates(groups: &[Group], results: &[RunResult]) -> Option<String> {
-    let names = results
-        .iter()
-        .find(|r| !r.estimate_names.is_empty())?
-        .estimate_names
-        .clone();
+    let names = results.iter().find(|r| !r.estimate_names.is_empty())?.estimate_names.clone();
     let mut s = format!(
         "\n**Adaptive estimates at the end of the run** (mean over bounded runs)\n\n| cell | controller | {} |\n|---|---|{}\n",
         names.join(" | "),
@@ -417,11 +389,7 @@ pub fn figures(campaign: &Campaign, groups: &[Group]) -> Vec<(String, Figure)> {
                     title: format!("{name}: distribution of {}", m.description()),
                     x_label: m.description(),
                     log_x: log,
-                    panels: vec![Panel {
-                        y_label: "fraction of bounded runs ≤ x".into(),
-                        series,
-                        log_y: false,
-                    }],
+                    panels: vec![Panel { y_label: "fraction of bounded runs ≤ x".into(), series, log_y: false }],
                 },
             )
         })

@@ -29,8 +29,5 @@ pub enum ReportError {
 pub type Result<T> = core::result::Result<T, ReportError>;
 
 pub(crate) fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
-    move |source| ReportError::Io {
-        path: path.display().to_string(),
-        source,
-    }
+    move |source| ReportError::Io { path: path.display().to_string(), source }
 }

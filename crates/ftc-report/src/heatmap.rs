@@ -58,10 +58,7 @@ impl HeatMap {
     /// # Errors
     /// [`ReportError::Plot`] if drawing or writing fails.
     pub fn write_svg(&self, path: &Path) -> Result<()> {
-        let plot_err = |message: String| ReportError::Plot {
-            path: path.display().to_string(),
-            message,
-        };
+        let plot_err = |message: String| ReportError::Plot { path: path.display().to_string(), message };
         let per_row = self.per_row.max(1);
         let rows_of_panels = self.panels.len().div_ceil(per_row).max(1);
         let (cell_w, cell_h) = (58i32, 22i32);
@@ -75,25 +72,18 @@ impl HeatMap {
         let root = SVGBackend::new(path, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
         let font = |size: i32| ("sans-serif", size).into_font();
-        root.draw(&Text::new(self.title.clone(), (10, 8), font(16)))
-            .map_err(|e| plot_err(e.to_string()))?;
+        root.draw(&Text::new(self.title.clone(), (10, 8), font(16))).map_err(|e| plot_err(e.to_string()))?;
         for (p, panel) in self.panels.iter().enumerate() {
             let ox = 10 + (p % per_row) as i32 * panel_w;
             let oy = 30 + (p / per_row) as i32 * panel_h;
             let draw = |e: &dyn Fn() -> core::result::Result<(), String>| e();
             draw(&|| {
-                root.draw(&Text::new(panel.title.clone(), (ox + left, oy), font(13)))
+                root.draw(&Text::new(panel.title.clone(), (ox + left, oy), font(13))).map_err(|e| e.to_string())?;
+                root.draw(&Text::new(format!("{} →", self.column_axis), (ox + left, oy + 16), font(11)))
                     .map_err(|e| e.to_string())?;
-                root.draw(&Text::new(
-                    format!("{} →", self.column_axis),
-                    (ox + left, oy + 16),
-                    font(11),
-                ))
-                .map_err(|e| e.to_string())?;
                 for (c, label) in panel.columns.iter().enumerate() {
                     let x = ox + left + c as i32 * cell_w + 4;
-                    root.draw(&Text::new(label.clone(), (x, oy + 30), font(11)))
-                        .map_err(|e| e.to_string())?;
+                    root.draw(&Text::new(label.clone(), (x, oy + 30), font(11))).map_err(|e| e.to_string())?;
                 }
                 for (r, label) in panel.rows.iter().enumerate() {
                     let y = oy + top + r as i32 * cell_h + 5;
@@ -104,11 +94,8 @@ impl HeatMap {
                     for (c, cell) in row.iter().enumerate() {
                         let x0 = ox + left + c as i32 * cell_w;
                         let y0 = oy + top + r as i32 * cell_h;
-                        root.draw(&Rectangle::new(
-                            [(x0, y0), (x0 + cell_w - 2, y0 + cell_h - 2)],
-                            cell.color.filled(),
-                        ))
-                        .map_err(|e| e.to_string())?;
+                        root.draw(&Rectangle::new([(x0, y0), (x0 + cell_w - 2, y0 + cell_h - 2)], cell.color.filled()))
+                            .map_err(|e| e.to_string())?;
                         root.draw(&Text::new(cell.text.clone(), (x0 + 3, y0 + 5), font(10)))
                             .map_err(|e| e.to_string())?;
                     }

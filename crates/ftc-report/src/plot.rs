@@ -30,15 +30,7 @@ pub struct Series {
 impl Series {
     /// A solid line that sets the y-range.
     pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self {
-            label: label.into(),
-            x,
-            y,
-            dashed: false,
-            markers: false,
-            fit: true,
-            color: None,
-        }
+        Self { label: label.into(), x, y, dashed: false, markers: false, fit: true, color: None }
     }
 
     /// The same series in a fixed colour.
@@ -106,12 +98,8 @@ pub fn decades(lo: f64, hi: f64) -> Vec<f64> {
 /// Keeps at most about `2 × buckets` points, the minimum and maximum of each bucket in
 /// time order, so that peaks and chattering survive.
 fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
-    let pts: Vec<(f64, f64)> = x
-        .iter()
-        .copied()
-        .zip(y.iter().copied())
-        .filter(|(a, b)| a.is_finite() && b.is_finite())
-        .collect();
+    let pts: Vec<(f64, f64)> =
+        x.iter().copied().zip(y.iter().copied()).filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
     if pts.len() <= 2 * buckets {
         return pts;
     }
@@ -149,19 +137,12 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         return (lo / 1.5, hi * 1.5);
     }
     let span = hi - lo;
-    let pad = if span > 1e-12 * hi.abs().max(lo.abs()).max(1e-300) {
-        0.05 * span
-    } else {
-        0.5 * lo.abs().max(1e-9)
-    };
+    let pad = if span > 1e-12 * hi.abs().max(lo.abs()).max(1e-300) { 0.05 * span } else { 0.5 * lo.abs().max(1e-9) };
     (lo - pad, hi + pad)
 }
 
 fn plot_err(path: &Path) -> impl Fn(String) -> ReportError + '_ {
-    move |message| ReportError::Plot {
-        path: path.display().to_string(),
-        message,
-    }
+    move |message| ReportError::Plot { path: path.display().to_string(), message }
 }
 
 impl Figure {
@@ -175,30 +156,15 @@ impl Figure {
         let root = SVGBackend::new(path, (960 + LEGEND_WIDTH, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         let (top, body) = root.split_vertically(40);
-        top.titled(&self.title, ("sans-serif", 18))
-            .map_err(|e| err(e.to_string()))?;
+        top.titled(&self.title, ("sans-serif", 18)).map_err(|e| err(e.to_string()))?;
         let rows = body.split_evenly((self.panels.len(), 1));
-        let x_all = self
-            .panels
-            .iter()
-            .flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
+        let x_all = self.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
         let (x0, x1) = range(x_all, self.log_x);
-        let (x0, x1) = if self.log_x {
-            (x0, x1)
-        } else {
-            (x0.max(self.min_x()), x1.min(self.max_x()))
-        };
+        let (x0, x1) = if self.log_x { (x0, x1) } else { (x0.max(self.min_x()), x1.min(self.max_x())) };
         for (i, (panel, row)) in self.panels.iter().zip(rows.iter()).enumerate() {
             let last = i + 1 == self.panels.len();
             let (plot, legend_area) = row.split_horizontally(960);
-            draw_panel(
-                panel,
-                &plot,
-                (x0, x1),
-                self.log_x,
-                last.then_some(self.x_label.as_str()),
-            )
-            .map_err(&err)?;
+            draw_panel(panel, &plot, (x0, x1), self.log_x, last.then_some(self.x_label.as_str())).map_err(&err)?;
             draw_legend(panel, &legend_area).map_err(&err)?;
         }
         root.present().map_err(|e| err(e.to_string()))
@@ -229,10 +195,7 @@ fn draw_panel(
     let fitted = panel.series.iter().filter(|s| s.fit).flat_map(|s| s.y.iter().copied());
     let (y0, y1) = range(fitted, panel.log_y);
     let mut builder = ChartBuilder::on(area);
-    builder
-        .margin(8)
-        .x_label_area_size(if x_label.is_some() { 40 } else { 22 })
-        .y_label_area_size(80);
+    builder.margin(8).x_label_area_size(if x_label.is_some() { 40 } else { 22 }).y_label_area_size(80);
     // The four axis combinations have different coordinate types.
     macro_rules! draw {
         ($xr:expr, $yr:expr) => {{
@@ -259,19 +222,11 @@ fn draw_panel(
                         pts.truncate(cut);
                     }
                 }
-                let style = ShapeStyle {
-                    color: color.to_rgba(),
-                    filled: false,
-                    stroke_width: 2,
-                };
+                let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
                 if s.dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))
-                        .map_err(|e| e.to_string())?;
+                    chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style)).map_err(|e| e.to_string())?;
                 } else {
-                    chart
-                        .draw_series(LineSeries::new(pts.clone(), style))
-                        .map_err(|e| e.to_string())?;
+                    chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?;
                 }
                 if s.markers {
                     chart
@@ -286,10 +241,7 @@ fn draw_panel(
         (false, false) => draw!(x0..x1, y0..y1),
         (true, false) => draw!((x0..x1).log_scale().with_key_points(xd), y0..y1),
         (false, true) => draw!(x0..x1, (y0..y1).log_scale().with_key_points(yd)),
-        (true, true) => draw!(
-            (x0..x1).log_scale().with_key_points(xd),
-            (y0..y1).log_scale().with_key_points(yd)
-        ),
+        (true, true) => draw!((x0..x1).log_scale().with_key_points(xd), (y0..y1).log_scale().with_key_points(yd)),
     }
     Ok(())
 }
@@ -305,20 +257,11 @@ fn draw_legend(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> core
     let mut y = 24;
     for (k, s) in panel.series.iter().enumerate() {
         let color = series_color(s, k);
-        let style = ShapeStyle {
-            color: color.to_rgba(),
-            filled: false,
-            stroke_width: 2,
-        };
-        let line: Vec<(i32, i32)> = if s.dashed {
-            vec![(6, y), (14, y)]
-        } else {
-            vec![(4, y), (28, y)]
-        };
+        let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
+        let line: Vec<(i32, i32)> = if s.dashed { vec![(6, y), (14, y)] } else { vec![(4, y), (28, y)] };
         area.draw(&PathElement::new(line, style)).map_err(|e| e.to_string())?;
         if s.dashed {
-            area.draw(&PathElement::new(vec![(20, y), (28, y)], style))
-                .map_err(|e| e.to_string())?;
+            area.draw(&PathElement::new(vec![(20, y), (28, y)], style)).map_err(|e| e.to_string())?;
         }
         // Long labels wrap at about 36 characters.
         let mut lines = Vec::new();
@@ -335,8 +278,7 @@ fn draw_legend(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> core
         lines.push(current);
         for (i, text) in lines.iter().enumerate() {
             let pos = (34, y - 7 + 15 * i as i32);
-            area.draw(&Text::new(text.clone(), pos, font.clone().color(&BLACK)))
-                .map_err(|e| e.to_string())?;
+            area.draw(&Text::new(text.clone(), pos, font.clone().color(&BLACK))).map_err(|e| e.to_string())?;
         }
         y += 15 * lines.len() as i32 + 8;
     }

@@ -29,19 +29,10 @@ pub fn figure(title: &str, envelope: &Envelope, what: Quantity) -> Figure {
                 reference.dashed = true;
                 series.push(reference);
             }
-            Panel {
-                y_label: format!("joint {}: {unit}", j + 1),
-                series,
-                log_y: false,
-            }
+            Panel { y_label: format!("joint {}: {unit}", j + 1), series, log_y: false }
         })
         .collect();
-    Figure {
-        title: title.to_owned(),
-        x_label: "t (s)".into(),
-        log_x: false,
-        panels,
-    }
+    Figure { title: title.to_owned(), x_label: "t (s)".into(), log_x: false, panels }
 }
 
 /// Writes `figures/tracking.svg`, `figures/error.svg` and `figures/torque.svg` of a run

@@ -83,10 +83,7 @@ fn the_survival_table_counts_bounded_and_recovered_runs() {
     let table = survival(&c, &out.results).expect("faults and two axes");
     let rows: Vec<&str> = table.lines().collect();
     assert_eq!(rows.len(), 4, "{table}");
-    assert!(
-        rows[0].contains("faults[0].effect (rows), controller.k1 (columns)"),
-        "{table}"
-    );
+    assert!(rows[0].contains("faults[0].effect (rows), controller.k1 (columns)"), "{table}");
     for (row, r) in rows[2..].iter().zip(["bias", "float"]) {
         let cells: Vec<&str> = row.split('|').map(str::trim).filter(|c| !c.is_empty()).collect();
         assert_eq!(cells.len(), 3, "{row}");

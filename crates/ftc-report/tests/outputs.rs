@@ -47,58 +47,26 @@ fn comparison() -> Experiment {
     let mut parameters = BTreeMap::new();
     parameters.insert(
         "computed_torque".to_owned(),
-        vec![Parameter {
-            paths: vec!["controller.kp".into()],
-            min: 1.0,
-            max: 1e4,
-        }],
+        vec![Parameter { paths: vec!["controller.kp".into()], min: 1.0, max: 1e4 }],
     );
     let spec = TuningSpec {
-        search: Search {
-            particles: 3,
-            iterations: 1,
-            seed: 1,
-        },
-        limits: Limits {
-            peak_torque: vec![1e3; 2],
-            control_tv_rate: vec![1e4; 2],
-        },
+        search: Search { particles: 3, iterations: 1, seed: 1 },
+        limits: Limits { peak_torque: vec![1e3; 2], control_tv_rate: vec![1e4; 2] },
         parameters,
     };
     let tag = |label: &str, tuning| PlannedRun {
         controller: Some("CTC".into()),
         setting: Some("test".into()),
-        gains: Some(if matches!(tuning, Tuning::AsGiven) {
-            GainsOrigin::Unpublished
-        } else {
-            GainsOrigin::Tuned
-        }),
+        gains: Some(if matches!(tuning, Tuning::AsGiven) { GainsOrigin::Unpublished } else { GainsOrigin::Tuned }),
         tuning,
         ..planned(label, s.clone())
     };
     Experiment {
-        spec: ExperimentSpec {
-            step_halving: false,
-            ..spec_of("cmp", ExperimentKind::Comparison, Vec::new())
-        },
+        spec: ExperimentSpec { step_halving: false, ..spec_of("cmp", ExperimentKind::Comparison, Vec::new()) },
         runs: vec![
             tag("CTC,as-given", Tuning::AsGiven),
-            tag(
-                "CTC,tuned",
-                Tuning::Tune {
-                    name: "t".into(),
-                    spec,
-                    gains: None,
-                },
-            ),
-            tag(
-                "CTC,taken",
-                Tuning::From {
-                    experiment: "cmp".into(),
-                    label: "CTC,tuned".into(),
-                    gains: None,
-                },
-            ),
+            tag("CTC,tuned", Tuning::Tune { name: "t".into(), spec, gains: None }),
+            tag("CTC,taken", Tuning::From { experiment: "cmp".into(), label: "CTC,tuned".into(), gains: None }),
         ],
     }
 }
@@ -167,15 +135,7 @@ fn reproduce_outputs_have_the_documented_shape() {
 
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     let run = &doc["experiments"]["zero_initial_error"]["runs"]["alpha=0.1"];
-    for key in [
-        "rmse",
-        "rmse_after_2s",
-        "max_abs_error_after_2s",
-        "iae",
-        "itae",
-        "peak_torque",
-        "control_tv",
-    ] {
+    for key in ["rmse", "rmse_after_2s", "max_abs_error_after_2s", "iae", "itae", "peak_torque", "control_tv"] {
         let v = run[key].as_array().unwrap_or_else(|| panic!("{key} is an array"));
         assert_eq!(v.len(), 3, "{key} per joint");
         assert!(v.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)));
@@ -192,10 +152,7 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(settings["simulation"]["integrator"]["kind"], "dopri5");
     assert_eq!(settings["simulation"]["integrator"]["rtol"], 1e-12);
     assert_eq!(settings["model"]["name"], "puma560-akb-explicit");
-    assert!(
-        settings.get("fractional").is_none(),
-        "no hard-coded settings beside the scenario"
-    );
+    assert!(settings.get("fractional").is_none(), "no hard-coded settings beside the scenario");
     assert!(run["step_halving"]["max_relative_change"]["rmse"].as_f64().is_some());
     assert_eq!(run["id"].as_str().unwrap().len(), 16);
 
@@ -206,10 +163,7 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert_eq!(diverged["diverged"], Value::Bool(true));
     let t = diverged["diverged_at"].as_f64().unwrap();
     assert!(t > 0.0 && t < 0.05);
-    assert!(
-        diverged["rmse_after_2s"].is_null(),
-        "a window the run did not reach is null"
-    );
+    assert!(diverged["rmse_after_2s"].is_null(), "a window the run did not reach is null");
     assert!(diverged["step_halving"].is_null());
     assert_eq!(diverged["diagnostics"]["divergence"]["t"].as_f64(), Some(t));
 
@@ -217,32 +171,21 @@ fn reproduce_outputs_have_the_documented_shape() {
     let results: Vec<RunResult> = read_lines(&out.join("results.jsonl"), false).unwrap().lines;
     assert_eq!(results.len(), 6);
     assert!(
-        results
-            .iter()
-            .any(|r| r.tag.as_ref().is_some_and(|t| t.controller.as_deref() == Some("CTC"))),
+        results.iter().any(|r| r.tag.as_ref().is_some_and(|t| t.controller.as_deref() == Some("CTC"))),
         "the typed tags reach the results"
     );
-    let tagged = results
-        .iter()
-        .find(|r| r.tag.as_ref().is_some_and(|t| t.label == "alpha=0.1+faults"))
-        .unwrap();
+    let tagged = results.iter().find(|r| r.tag.as_ref().is_some_and(|t| t.label == "alpha=0.1+faults")).unwrap();
     assert_eq!(tagged.id, tagged.scenario.run_id());
     assert_eq!(tagged.scenario.faults.len(), 2);
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## Which runs diverged, when and why"));
-    assert!(
-        report.contains(&format!("{t:.4}")),
-        "the report gives the divergence time"
-    );
+    assert!(report.contains(&format!("{t:.4}")), "the report gives the divergence time");
     assert!(report.contains("## Step-halving check"));
     assert!(report.contains("## Is α = 0.1 the best order?"));
     assert!(report.contains("## The paper's claims"));
     assert!(report.contains("## Comparison `cmp`") && report.contains("cost with the gains as given"));
-    assert!(
-        report.contains("those of `cmp/CTC,tuned`"),
-        "the taken gains say whose they are"
-    );
+    assert!(report.contains("those of `cmp/CTC,tuned`"), "the taken gains say whose they are");
     assert!(report.contains("figures/fig1_alpha_sweep.svg"));
     for fig in ["fig1_alpha_sweep", "fig7_zero_initial_error", "fig9_zero_initial_error"] {
         let svg = std::fs::read_to_string(out.join("figures").join(format!("{fig}.svg"))).unwrap();
@@ -261,10 +204,7 @@ fn regression_check_detects_changes() {
     }}}});
     let reference = reference_from(&metrics, 1e-6);
     assert!(check(&metrics, &reference).is_empty());
-    assert!(
-        reference["experiments"]["e"]["blown"].get("rmse").is_none(),
-        "diverged runs keep only the divergence"
-    );
+    assert!(reference["experiments"]["e"]["blown"].get("rmse").is_none(), "diverged runs keep only the divergence");
     let mut changed = metrics.clone();
     changed["experiments"]["e"]["runs"]["stable"]["rmse"][1] = serde_json::json!(2.001e-3);
     changed["experiments"]["e"]["runs"]["blown"]["diverged_at"] = serde_json::json!(0.0043);
@@ -272,10 +212,7 @@ fn regression_check_detects_changes() {
     assert_eq!(diffs.len(), 2, "{diffs:?}");
     assert!(diffs[0].contains("rmse[1]") || diffs[1].contains("rmse[1]"));
     let mut missing = metrics.clone();
-    missing["experiments"]["e"]["runs"]
-        .as_object_mut()
-        .unwrap()
-        .remove("blown");
+    missing["experiments"]["e"]["runs"].as_object_mut().unwrap().remove("blown");
     assert_eq!(check(&missing, &reference), vec!["e/blown: missing".to_owned()]);
 
     // No vacuous pass: an empty reference, an experiment it does not hold, a loose tolerance.
@@ -285,12 +222,7 @@ fn regression_check_detects_changes() {
     extra["experiments"]["new"] = serde_json::json!({"runs": {}});
     let diffs = check(&extra, &reference);
     assert!(diffs.len() == 1 && diffs[0].starts_with("new:"), "{diffs:?}");
-    for tol in [
-        serde_json::json!(1e300),
-        serde_json::json!(2e-3),
-        serde_json::json!(-1.0),
-        Value::Null,
-    ] {
+    for tol in [serde_json::json!(1e300), serde_json::json!(2e-3), serde_json::json!(-1.0), Value::Null] {
         let mut loose = reference.clone();
         loose["tolerance_rel"] = tol.clone();
         assert_eq!(check(&metrics, &loose).len(), 1, "tolerance {tol}");

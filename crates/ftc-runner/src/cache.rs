@@ -46,14 +46,10 @@ pub struct Cache {
 /// # Errors
 /// The executable cannot be read.
 pub fn current_build() -> Result<String> {
-    let exe = std::env::current_exe().map_err(|source| crate::RunnerError::Io {
-        path: "the running executable".into(),
-        source,
-    })?;
+    let exe = std::env::current_exe()
+        .map_err(|source| crate::RunnerError::Io { path: "the running executable".into(), source })?;
     let mut bytes = Vec::new();
-    std::fs::File::open(&exe)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(io_error(&exe))?;
+    std::fs::File::open(&exe).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(io_error(&exe))?;
     Ok(format!("{:016x}", hash_words(&bytes)))
 }
 
@@ -88,16 +84,8 @@ impl Cache {
         let results_path = dir.join("results.jsonl");
         let derived_path = dir.join("derived.jsonl");
         // A cache is lenient: a line it cannot read is a run to compute again.
-        let results = read_lines::<RunResult>(&results_path, true)?
-            .lines
-            .into_iter()
-            .map(|r| (r.id, r))
-            .collect();
-        let derived = read_lines::<Derived>(&derived_path, true)?
-            .lines
-            .into_iter()
-            .map(|d| (d.key, d.value))
-            .collect();
+        let results = read_lines::<RunResult>(&results_path, true)?.lines.into_iter().map(|r| (r.id, r)).collect();
+        let derived = read_lines::<Derived>(&derived_path, true)?.lines.into_iter().map(|d| (d.key, d.value)).collect();
         Ok(Self {
             appender: Appender::open(&results_path, None, true)?,
             derived_appender: Appender::open(&derived_path, None, true)?,
@@ -125,11 +113,8 @@ impl Cache {
     /// not hold it, or not with an envelope when one is asked for.
     pub fn get(&self, id: RunId, envelope: bool) -> Option<(RunResult, Option<Envelope>)> {
         let result = self.results.get(&id)?.clone();
-        let env = if envelope {
-            Some(Envelope::from_bytes(&std::fs::read(self.envelope_path(id)).ok()?)?)
-        } else {
-            None
-        };
+        let env =
+            if envelope { Some(Envelope::from_bytes(&std::fs::read(self.envelope_path(id)).ok()?)?) } else { None };
         Some((result, env))
     }
 
@@ -158,10 +143,7 @@ impl Cache {
     /// # Errors
     /// [`crate::RunnerError::Io`].
     pub fn put_derived(&self, key: &str, value: serde_json::Value) -> Result<()> {
-        self.derived_appender.append(&Derived {
-            key: key.to_owned(),
-            value,
-        })
+        self.derived_appender.append(&Derived { key: key.to_owned(), value })
     }
 }
 

@@ -67,17 +67,9 @@ fn open(dir: &Path, manifest: &Manifest<Campaign>) -> Result<Opened> {
             lines.torn_bytes
         ));
     }
-    let held = lines
-        .lines
-        .into_iter()
-        .filter(|r| r.point.as_ref().is_some_and(|p| p.campaign == manifest.id))
-        .collect();
-    Ok(Opened {
-        _lock: lock,
-        held,
-        journal: Appender::open(&path, Some(lines.complete_len), false)?,
-        warnings,
-    })
+    let held =
+        lines.lines.into_iter().filter(|r| r.point.as_ref().is_some_and(|p| p.campaign == manifest.id)).collect();
+    Ok(Opened { _lock: lock, held, journal: Appender::open(&path, Some(lines.complete_len), false)?, warnings })
 }
 
 /// Runs the slice `shard` of `campaign` on `runner`; with `dir`, resumes from and writes to
@@ -90,20 +82,10 @@ fn open(dir: &Path, manifest: &Manifest<Campaign>) -> Result<Opened> {
 pub fn run(runner: Runner<'_>, campaign: &Campaign, dir: Option<&Path>, shard: Shard) -> Result<Outcome> {
     let id = campaign.id();
     let runs = campaign.runs();
-    let manifest = Manifest {
-        id: id.clone(),
-        runs,
-        shard,
-        campaign: campaign.clone(),
-    };
+    let manifest = Manifest { id: id.clone(), runs, shard, campaign: campaign.clone() };
     let (runner, lock, warnings) = match dir {
         Some(d) => {
-            let Opened {
-                _lock,
-                held,
-                journal,
-                warnings,
-            } = open(d, &manifest)?;
+            let Opened { _lock, held, journal, warnings } = open(d, &manifest)?;
             let runner = runner.with_journal(journal);
             runner.hold(held);
             (runner, Some(_lock), warnings)
@@ -117,10 +99,7 @@ pub fn run(runner: Runner<'_>, campaign: &Campaign, dir: Option<&Path>, shard: S
         probes
             .par_iter()
             .map(|&i| {
-                let r = campaign.run(i).map_err(|e| RunnerError::Run {
-                    label: format!("run {i}"),
-                    source: e,
-                })?;
+                let r = campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: e })?;
                 let b = r.scenario.build().map_err(|e| RunnerError::Run {
                     label: format!("run {i}"),
                     source: campaign.source(&r).locate(e),
@@ -138,10 +117,7 @@ pub fn run(runner: Runner<'_>, campaign: &Campaign, dir: Option<&Path>, shard: S
         let mut points = Vec::with_capacity(chunk.len());
         let mut jobs = Vec::with_capacity(chunk.len());
         for &i in chunk {
-            let r = campaign.run(i).map_err(|e| RunnerError::Run {
-                label: format!("run {i}"),
-                source: e,
-            })?;
+            let r = campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: e })?;
             let mut job = Job::new(format!("run {i}"), r.scenario.clone()).with_source(Some(campaign.source(&r)));
             job.built = prebuilt.remove(&i);
             jobs.push(job);
@@ -183,9 +159,7 @@ fn write_results(dir: &Path, results: &[RunResult]) -> Result<()> {
 /// # Errors
 /// Slices of different campaigns, a run missing from every slice, I/O.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest<Campaign>, Vec<RunResult>)> {
-    let first = dirs
-        .first()
-        .ok_or_else(|| RunnerError::Mismatch("ftc merge needs at least one directory".into()))?;
+    let first = dirs.first().ok_or_else(|| RunnerError::Mismatch("ftc merge needs at least one directory".into()))?;
     let manifest: Manifest<Campaign> = journal::read_manifest(first)?;
     let mut by_index: BTreeMap<u64, RunResult> = BTreeMap::new();
     for dir in dirs {
@@ -207,10 +181,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest<Campaign>, Vec<Ru
             }
         }
     }
-    let missing: Vec<u64> = (0..manifest.runs)
-        .filter(|i| !by_index.contains_key(i))
-        .take(10)
-        .collect();
+    let missing: Vec<u64> = (0..manifest.runs).filter(|i| !by_index.contains_key(i)).take(10).collect();
     if !missing.is_empty() {
         return Err(RunnerError::Mismatch(format!(
             "the slices miss runs {missing:?}{} of {}: run their shards first",
@@ -220,10 +191,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest<Campaign>, Vec<Ru
     }
     let results: Vec<RunResult> = by_index.into_values().collect();
     let _lock = DirLock::acquire(out)?;
-    let whole = Manifest {
-        shard: Shard::WHOLE,
-        ..manifest
-    };
+    let whole = Manifest { shard: Shard::WHOLE, ..manifest };
     let text = serde_json::to_string_pretty(&whole).map_err(|e| RunnerError::Mismatch(e.to_string()))?;
     write_atomically(&out.join(MANIFEST), text.as_bytes())?;
     write_results(out, &results)?;

@@ -54,8 +54,5 @@ pub enum RunnerError {
 pub type Result<T> = core::result::Result<T, RunnerError>;
 
 pub(crate) fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunnerError + '_ {
-    move |source| RunnerError::Io {
-        path: path.display().to_string(),
-        source,
-    }
+    move |source| RunnerError::Io { path: path.display().to_string(), source }
 }

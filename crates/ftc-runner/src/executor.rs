@@ -65,13 +65,7 @@ pub struct Job {
 impl Job {
     /// A job of `scenario` called `label`.
     pub fn new(label: impl Into<String>, scenario: Scenario) -> Self {
-        Self {
-            label: label.into(),
-            scenario,
-            envelope: false,
-            source: None,
-            built: None,
-        }
+        Self { label: label.into(), scenario, envelope: false, source: None, built: None }
     }
 
     /// The same job keeping the run's envelope.
@@ -189,13 +183,7 @@ impl<'p> Runner<'p> {
             for mut r in results {
                 r.tag = None;
                 r.point = None;
-                m.insert(
-                    r.id,
-                    Arc::new(Entry {
-                        result: r,
-                        envelope: None,
-                    }),
-                );
+                m.insert(r.id, Arc::new(Entry { result: r, envelope: None }));
             }
         }
     }
@@ -208,13 +196,7 @@ impl<'p> Runner<'p> {
 
     /// The entry of `id` this invocation or the cache holds, with an envelope if `envelope`.
     fn held(&self, id: RunId, envelope: bool) -> Option<Arc<Entry>> {
-        let found = self
-            .memory
-            .lock()
-            .ok()?
-            .get(&id)
-            .filter(|e| e.envelope.is_some() || !envelope)
-            .cloned();
+        let found = self.memory.lock().ok()?.get(&id).filter(|e| e.envelope.is_some() || !envelope).cloned();
         if found.is_some() {
             return found;
         }
@@ -238,22 +220,14 @@ impl<'p> Runner<'p> {
             Some(b) => b,
             None => job.scenario.build().map_err(|e| fail(e, &job.label, &job.source))?,
         };
-        let out = built
-            .run(Recording {
-                trace: None,
-                envelope,
-            })
-            .map_err(|e| fail(e, &job.label, &job.source))?;
+        let out = built.run(Recording { trace: None, envelope }).map_err(|e| fail(e, &job.label, &job.source))?;
         if let Some(j) = &self.journal {
             j.append(&out.result)?;
         }
         if let Some(c) = &self.cache {
             c.put(&out.result, out.envelope.as_ref())?;
         }
-        let entry = Arc::new(Entry {
-            result: out.result,
-            envelope: out.envelope,
-        });
+        let entry = Arc::new(Entry { result: out.result, envelope: out.envelope });
         if let Ok(mut m) = self.memory.lock() {
             m.insert(entry.result.id, entry.clone());
         }
@@ -290,9 +264,8 @@ impl<'p> Runner<'p> {
         }
         // The first job of each id that nothing holds, most samples first.
         let mut seen = std::collections::HashSet::new();
-        let mut todo: Vec<usize> = (0..jobs.len())
-            .filter(|&i| self.held(ids[i], wants[&ids[i]]).is_none() && seen.insert(ids[i]))
-            .collect();
+        let mut todo: Vec<usize> =
+            (0..jobs.len()).filter(|&i| self.held(ids[i], wants[&ids[i]]).is_none() && seen.insert(ids[i])).collect();
         todo.sort_by_key(|&i| {
             let j = &jobs[i];
             core::cmp::Reverse(j.built.as_ref().map_or_else(|| j.scenario.samples().unwrap_or(0), BuiltRun::samples))
@@ -301,15 +274,7 @@ impl<'p> Runner<'p> {
         let reused = total - todo.len() as u64;
         self.reused.fetch_add(reused, Ordering::Relaxed);
         let done = AtomicU64::new(reused);
-        self.report(&Progress {
-            phase,
-            done: reused,
-            total,
-            reused,
-            label: "",
-            diverged_at: None,
-            seconds: 0.0,
-        });
+        self.report(&Progress { phase, done: reused, total, reused, label: "", diverged_at: None, seconds: 0.0 });
         let mut jobs: Vec<Option<Job>> = jobs.into_iter().map(Some).collect();
         let slots: Vec<Mutex<Option<Job>>> = todo.iter().map(|&i| Mutex::new(jobs[i].take())).collect();
         drop(jobs);
@@ -412,10 +377,7 @@ impl<'p> Runner<'p> {
                 s.spawn(|_| work());
             }
         });
-        results
-            .into_iter()
-            .filter_map(|m| m.into_inner().ok().flatten())
-            .collect()
+        results.into_iter().filter_map(|m| m.into_inner().ok().flatten()).collect()
     }
 
     /// Runs `f` on the pool: parallel work inside it (rayon's) uses the executor's threads.

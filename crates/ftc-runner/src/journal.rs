@@ -61,11 +61,7 @@ pub fn read_lines<T: DeserializeOwned>(path: &Path, lenient: bool) -> Result<Lin
             f.read_to_end(&mut bytes).map_err(io_error(path))?;
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Ok(Lines {
-                lines: Vec::new(),
-                torn_bytes: 0,
-                complete_len: 0,
-            });
+            return Ok(Lines { lines: Vec::new(), torn_bytes: 0, complete_len: 0 });
         }
         Err(e) => return Err(io_error(path)(e)),
     }
@@ -87,11 +83,7 @@ pub fn read_lines<T: DeserializeOwned>(path: &Path, lenient: bool) -> Result<Lin
             }
         }
     }
-    Ok(Lines {
-        lines,
-        torn_bytes: bytes.len() - complete,
-        complete_len: complete as u64,
-    })
+    Ok(Lines { lines, torn_bytes: bytes.len() - complete, complete_len: complete as u64 })
 }
 
 /// Appends JSON lines to a file, one whole line per call, flushed: a crash loses at most the
@@ -111,19 +103,11 @@ impl Appender {
     /// # Errors
     /// [`RunnerError::Io`].
     pub fn open(path: &Path, truncate_to: Option<u64>, shared: bool) -> Result<Self> {
-        let file = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(path)
-            .map_err(io_error(path))?;
+        let file = OpenOptions::new().create(true).append(true).open(path).map_err(io_error(path))?;
         if let Some(len) = truncate_to {
             file.set_len(len).map_err(io_error(path))?;
         }
-        Ok(Self {
-            file: Mutex::new(file),
-            path: path.to_owned(),
-            shared,
-        })
+        Ok(Self { file: Mutex::new(file), path: path.to_owned(), shared })
     }
 
     /// Appends `value` as one line.
@@ -202,17 +186,10 @@ impl DirLock {
     pub fn acquire(dir: &Path) -> Result<Self> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         let path = dir.join(LOCK);
-        let file = OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&path)
-            .map_err(io_error(&path))?;
+        let file = OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(io_error(&path))?;
         match file.try_lock() {
             Ok(()) => Ok(Self { _file: file }),
-            Err(std::fs::TryLockError::WouldBlock) => Err(RunnerError::Busy {
-                dir: dir.display().to_string(),
-            }),
+            Err(std::fs::TryLockError::WouldBlock) => Err(RunnerError::Busy { dir: dir.display().to_string() }),
             Err(std::fs::TryLockError::Error(e)) => Err(io_error(&path)(e)),
         }
     }

@@ -31,10 +31,7 @@ impl Shard {
             ))
         };
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            k.trim().parse::<u64>().map_err(|_| bad())?,
-            n.trim().parse::<u64>().map_err(|_| bad())?,
-        );
+        let (index, count) = (k.trim().parse::<u64>().map_err(|_| bad())?, n.trim().parse::<u64>().map_err(|_| bad())?);
         if count == 0 || index >= count {
             return Err(bad());
         }
@@ -53,11 +50,7 @@ impl Shard {
 
     /// How many of `runs` the slice holds.
     pub fn len(&self, runs: u64) -> u64 {
-        if runs > self.index {
-            (runs - self.index).div_ceil(self.count)
-        } else {
-            0
-        }
+        if runs > self.index { (runs - self.index).div_ceil(self.count) } else { 0 }
     }
 
     /// `true` if the slice holds none of `runs`.

@@ -18,11 +18,7 @@ use smc_ftc::Gain;
 /// α and Monte Carlo over the plant's inertia and the noise seed.
 fn campaign(cases: u64) -> Campaign {
     let mut base = Scenario::paper(0.1, vec![0.0; 3], 0.3);
-    base.sensors.noise = Some(NoiseSpec {
-        q_std: Gain::Uniform(1e-5),
-        qd_std: Gain::Uniform(1e-4),
-        seed: 0,
-    });
+    base.sensors.noise = Some(NoiseSpec { q_std: Gain::Uniform(1e-5), qd_std: Gain::Uniform(1e-4), seed: 0 });
     let spec = CampaignSpec {
         name: Some("test".into()),
         vary: vec![Axis::parse("controller.alpha=0.1,0.6").unwrap()],
@@ -35,11 +31,7 @@ fn campaign(cases: u64) -> Campaign {
                     distribution: Distribution::Uniform { low: 0.8, high: 1.2 },
                     array: Some(3),
                 },
-                Draw {
-                    keys: vec!["sensors.noise.seed".into()],
-                    distribution: Distribution::Seed,
-                    array: None,
-                },
+                Draw { keys: vec!["sensors.noise.seed".into()], distribution: Distribution::Seed, array: None },
             ],
         }),
     };
@@ -112,16 +104,11 @@ fn shards_merged_are_the_single_machine_results() {
     let e = runner::merge(&shard_dirs[..2], &merged_dir).unwrap_err().to_string();
     assert!(e.contains("miss runs"), "{e}");
     runner::merge(&shard_dirs, &merged_dir).unwrap();
-    assert_eq!(
-        canonical(&read_results(&merged_dir)),
-        canonical(&read_results(&whole_dir))
-    );
+    assert_eq!(canonical(&read_results(&merged_dir)), canonical(&read_results(&whole_dir)));
     // Slices of another campaign are refused.
     let other = temp("other");
     run(&campaign(2), Some(&other), 1, Shard::WHOLE).unwrap();
-    let e = runner::merge(&[shard_dirs[0].clone(), other.clone()], &temp("bad"))
-        .unwrap_err()
-        .to_string();
+    let e = runner::merge(&[shard_dirs[0].clone(), other.clone()], &temp("bad")).unwrap_err().to_string();
     assert!(e.contains("holds campaign"), "{e}");
     for d in shard_dirs.iter().chain([&whole_dir, &merged_dir, &other]) {
         let _ = std::fs::remove_dir_all(d);
@@ -150,9 +137,7 @@ fn a_crashed_campaign_resumes_without_recomputing_what_it_holds() {
     let again = run(&c, Some(&dir), 2, Shard::WHOLE).unwrap();
     assert_eq!((again.computed, again.reused), (0, 6));
     // Another campaign does not write into this directory.
-    let e = run(&campaign(2), Some(&dir), 1, Shard::WHOLE)
-        .unwrap_err()
-        .to_string();
+    let e = run(&campaign(2), Some(&dir), 1, Shard::WHOLE).unwrap_err().to_string();
     assert!(e.contains("holds campaign"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -184,21 +169,12 @@ fn campaign_files_are_scenario_files_with_a_sweep_table() {
     );
     let path = dir.join("c.toml");
     std::fs::write(&path, &text).unwrap();
-    let c = Campaign::read(
-        &path,
-        &[],
-        &[Axis::parse("controller.alpha=0.2,0.4").unwrap()],
-        Some((2, 5)),
-    )
-    .unwrap();
+    let c = Campaign::read(&path, &[], &[Axis::parse("controller.alpha=0.2,0.4").unwrap()], Some((2, 5))).unwrap();
     assert_eq!((c.cells(), c.cases(), c.runs()), (6, 2, 12));
     let r = c.run(11).unwrap();
     let (s, p) = (r.scenario, r.point);
     assert_eq!((p.cell, p.case), (5, Some(1)));
-    assert_eq!(
-        serde_json::to_value(&s.controller).unwrap()["k1"],
-        serde_json::json!(1800.0)
-    );
+    assert_eq!(serde_json::to_value(&s.controller).unwrap()["k1"], serde_json::json!(1800.0));
     // `ftc run` reads the same file as its base scenario.
     assert!(ftc_scenario::document::read(&path, &[]).is_ok());
     // Cases without draws would all be one run: refused.
@@ -206,9 +182,7 @@ fn campaign_files_are_scenario_files_with_a_sweep_table() {
     plain.push('\n');
     let plain_path = dir.join("plain.toml");
     std::fs::write(&plain_path, plain).unwrap();
-    let e = Campaign::read(&plain_path, &[], &[], Some((5, 1)))
-        .unwrap_err()
-        .to_string();
+    let e = Campaign::read(&plain_path, &[], &[], Some((5, 1))).unwrap_err().to_string();
     assert!(e.contains("no draws"), "{e}");
     // A bad axis value is found before any run, naming its key and the value that set it.
     let bad = Campaign::read(&path, &[], &[Axis::parse("controller.alpha=0.2,1.5").unwrap()], None).unwrap();
@@ -221,11 +195,7 @@ fn campaign_files_are_scenario_files_with_a_sweep_table() {
 fn draws_set_a_faults_joint_onset_and_severity() {
     let mut base = Scenario::paper(0.1, vec![0.0; 3], 0.2);
     base.faults = ftc_scenario::paper::paper_faults(ftc_scenario::paper::LossReading::Loss)[1..].to_vec();
-    let draw = |key: &str, distribution| Draw {
-        keys: vec![key.into()],
-        distribution,
-        array: None,
-    };
+    let draw = |key: &str, distribution| Draw { keys: vec![key.into()], distribution, array: None };
     let spec = CampaignSpec {
         name: None,
         vary: Vec::new(),
@@ -233,16 +203,8 @@ fn draws_set_a_faults_joint_onset_and_severity() {
             runs: 40,
             seed: 3,
             draws: vec![
-                draw(
-                    "faults[0].joint",
-                    Distribution::Choice {
-                        values: vec![0.into(), 1.into(), 2.into()],
-                    },
-                ),
-                draw(
-                    "faults[0].profile.onset",
-                    Distribution::Uniform { low: 0.05, high: 0.15 },
-                ),
+                draw("faults[0].joint", Distribution::Choice { values: vec![0.into(), 1.into(), 2.into()] }),
+                draw("faults[0].profile.onset", Distribution::Uniform { low: 0.05, high: 0.15 }),
                 draw("faults[0].effect.loss", Distribution::Uniform { low: 0.2, high: 0.9 }),
             ],
         }),

@@ -169,10 +169,7 @@ impl BuiltRun {
 
 fn vector<const N: usize>(path: &str, v: &[f64]) -> core::result::Result<Vector<N>, Issue> {
     if v.len() != N {
-        return Err(scenario_issue(
-            path,
-            format!("has {} entries, the model has {N} joints", v.len()),
-        ));
+        return Err(scenario_issue(path, format!("has {} entries, the model has {N} joints", v.len())));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(scenario_issue(path, format!("{x} is not finite")));
@@ -196,14 +193,9 @@ impl<const M: usize, const N: usize, T: Trajectory<M>> Trajectory<N> for Embed<M
     fn sample(&self, t: f64) -> ReferenceSample<N> {
         let r = self.0.sample(t);
         let widen = |v: &Vector<M>| Vector::<N>::from_fn(|i, _| v[i]);
-        ReferenceSample {
-            q: widen(&r.q),
-            qd: widen(&r.qd),
-            qdd: widen(&r.qdd),
-        }
+        ReferenceSample { q: widen(&r.q), qd: widen(&r.qd), qdd: widen(&r.qdd) }
     }
 }
-
 
 impl Scenario {
     /// The run's identity (see [`RunId`]).
@@ -217,14 +209,9 @@ impl Scenario {
     /// [`ScenarioError::At`] naming the key path of a setting that cannot be built.
     pub fn build(&self) -> Result<BuiltRun> {
         BUILDS.fetch_add(1, Ordering::Relaxed);
-        let joints = self.build_joints().map_err(|(path, source)| ScenarioError::At {
-            path,
-            source: Box::new(source),
-        })?;
-        Ok(BuiltRun {
-            scenario: self.clone(),
-            joints,
-        })
+        let joints =
+            self.build_joints().map_err(|(path, source)| ScenarioError::At { path, source: Box::new(source) })?;
+        Ok(BuiltRun { scenario: self.clone(), joints })
     }
 
     /// Builds the scenario and runs it (`build()?.run(recording)`).
@@ -246,21 +233,12 @@ impl Scenario {
                     (AnyModel::Dof2(p), AnyModel::Dof2(n)) => Ok(Joints::Two(Box::new(self.parts::<2>(p, n)?))),
                     (AnyModel::Dof3(p), AnyModel::Dof3(n)) => Ok(Joints::Three(Box::new(self.parts::<3>(p, n)?))),
                     (AnyModel::Dof6(p), AnyModel::Dof6(n)) => Ok(Joints::Six(Box::new(self.parts::<6>(p, n)?))),
-                    _ => Err(scenario_issue(
-                        "model",
-                        "plant and nominal models differ in joints".into(),
-                    )),
+                    _ => Err(scenario_issue("model", "plant and nominal models differ in joints".into())),
                 }
             }
             (None, Some(path)) => {
                 let xml = std::fs::read_to_string(path).map_err(|e| {
-                    issue(
-                        "model.urdf",
-                        ScenarioError::Io {
-                            path: path.display().to_string(),
-                            source: e,
-                        },
-                    )
+                    issue("model.urdf", ScenarioError::Io { path: path.display().to_string(), source: e })
                 })?;
                 let dof = robodyn::urdf::urdf_dof(&xml).map_err(|e| issue("model.urdf", e))?;
                 macro_rules! urdf {
@@ -281,21 +259,16 @@ impl Scenario {
                     )),
                 }
             }
-            _ => Err(scenario_issue(
-                "model",
-                "give exactly one of `name` (a built-in model) and `urdf` (a file)".into(),
-            )),
+            _ => {
+                Err(scenario_issue("model", "give exactly one of `name` (a built-in model) and `urdf` (a file)".into()))
+            }
         }
     }
-
 
     fn trajectory_for<const N: usize>(&self) -> core::result::Result<Box<dyn Trajectory<N> + Send + Sync>, Issue> {
         let path = "trajectory";
         let misfit = |what: &str, joints: usize| {
-            scenario_issue(
-                path,
-                format!("the {what} trajectory is for {joints} joints, the model has {N}"),
-            )
+            scenario_issue(path, format!("the {what} trajectory is for {joints} joints, the model has {N}"))
         };
         Ok(match &self.trajectory {
             TrajectorySpec::Paper { time_scale } if N == 3 => {
@@ -304,16 +277,9 @@ impl Scenario {
             TrajectorySpec::Paper { .. } => return Err(misfit("paper's", 3)),
             TrajectorySpec::Feng2002 if N == 2 => Box::new(Embed::<2, _>(Feng2002Trajectory)),
             TrajectorySpec::Feng2002 => return Err(misfit("Feng 2002", 2)),
-            TrajectorySpec::Sinusoid {
-                offset,
-                amplitude,
-                omega,
-            } => {
+            TrajectorySpec::Sinusoid { offset, amplitude, omega } => {
                 if !(omega.is_finite() && *omega > 0.0) {
-                    return Err(scenario_issue(
-                        "trajectory.omega",
-                        format!("{omega} must be finite and > 0"),
-                    ));
+                    return Err(scenario_issue("trajectory.omega", format!("{omega} must be finite and > 0")));
                 }
                 Box::new(Sinusoid {
                     offset: vector::<N>("trajectory.offset", offset)?,
@@ -328,17 +294,14 @@ impl Scenario {
     fn uncertainty_for<const N: usize>(&self) -> core::result::Result<Box<dyn Uncertainty<N>>, Issue> {
         Ok(match &self.uncertainty {
             UncertaintySpec::None => Box::new(NoUncertainty),
-            UncertaintySpec::Section61 {
-                viscous,
-                position_amplitude,
-                position_frequency,
-                load_amplitude,
-            } => Box::new(JointUncertainty::<N> {
-                viscous: vector("uncertainty.viscous", viscous)?,
-                position_amplitude: vector("uncertainty.position_amplitude", position_amplitude)?,
-                position_frequency: vector("uncertainty.position_frequency", position_frequency)?,
-                load_amplitude: vector("uncertainty.load_amplitude", load_amplitude)?,
-            }),
+            UncertaintySpec::Section61 { viscous, position_amplitude, position_frequency, load_amplitude } => {
+                Box::new(JointUncertainty::<N> {
+                    viscous: vector("uncertainty.viscous", viscous)?,
+                    position_amplitude: vector("uncertainty.position_amplitude", position_amplitude)?,
+                    position_frequency: vector("uncertainty.position_frequency", position_frequency)?,
+                    load_amplitude: vector("uncertainty.load_amplitude", load_amplitude)?,
+                })
+            }
             UncertaintySpec::TimeSinusoids { joints } => {
                 if joints.len() != N {
                     return Err(scenario_issue(
@@ -347,19 +310,14 @@ impl Scenario {
                     ));
                 }
                 for (i, terms) in joints.iter().enumerate() {
-                    if terms
-                        .iter()
-                        .any(|t| !(t.amplitude.is_finite() && t.omega.is_finite() && t.phase.is_finite()))
-                    {
+                    if terms.iter().any(|t| !(t.amplitude.is_finite() && t.omega.is_finite() && t.phase.is_finite())) {
                         return Err(scenario_issue(
                             &format!("uncertainty.joints[{i}]"),
                             "amplitude, omega and phase must be finite".into(),
                         ));
                     }
                 }
-                Box::new(TimeLoad::<N> {
-                    joints: core::array::from_fn(|i| joints[i].clone()),
-                })
+                Box::new(TimeLoad::<N> { joints: core::array::from_fn(|i| joints[i].clone()) })
             }
         })
     }
@@ -386,31 +344,22 @@ impl Scenario {
         let limit = match &self.actuators.saturation {
             None => return Ok(None),
             Some(SaturationSpec::Model(_)) => {
-                let limits = self
-                    .model
-                    .name
-                    .as_deref()
-                    .and_then(catalog::torque_limits)
-                    .ok_or_else(|| {
-                        scenario_issue(
-                            path,
-                            "the model documents no torque limits (the built-in PUMA 560 models do): give them in N·m"
-                                .into(),
-                        )
-                    })?;
+                let limits = self.model.name.as_deref().and_then(catalog::torque_limits).ok_or_else(|| {
+                    scenario_issue(
+                        path,
+                        "the model documents no torque limits (the built-in PUMA 560 models do): give them in N·m"
+                            .into(),
+                    )
+                })?;
                 vector::<N>(path, limits)?
             }
             Some(SaturationSpec::Limits(g)) => g.resolve::<N>("saturation").map_err(|e| issue(path, e))?,
         };
         if let Some(x) = limit.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-            return Err(scenario_issue(
-                path,
-                format!("{x}: a torque limit must be finite and > 0"),
-            ));
+            return Err(scenario_issue(path, format!("{x}: a torque limit must be finite and > 0")));
         }
         Ok(Some(Saturation { limit }))
     }
-
 
     fn parts<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Built<N>, Issue> {
         let settings = self.sim_settings();
@@ -424,15 +373,10 @@ impl Scenario {
             FaultSet::new(N, vec![f.clone()]).map_err(|e| issue(&format!("faults[{i}]"), e))?;
         }
         let faults = FaultSet::new(N, self.faults.clone()).map_err(|e| issue("faults", e))?;
-        let mut warnings: Vec<String> = plant
-            .physical_issues()
-            .iter()
-            .map(|i| format!("plant model `{}`: {i}", plant.name()))
-            .collect();
+        let mut warnings: Vec<String> =
+            plant.physical_issues().iter().map(|i| format!("plant model `{}`: {i}", plant.name())).collect();
         if let Some(path) = &self.model.urdf {
-            warnings
-                .iter_mut()
-                .for_each(|w| w.push_str(&format!(" ({})", path.display())));
+            warnings.iter_mut().for_each(|w| w.push_str(&format!(" ({})", path.display())));
         }
         let parts = match self.simulation.control_loop {
             ControlLoop::Sampled => {
@@ -467,10 +411,8 @@ impl Scenario {
                 }
             }
             ControlLoop::Continuous => {
-                let controller = self
-                    .controller
-                    .build_continuous::<_, N>(nominal)
-                    .map_err(|e| controller_issue(&e, e.clone()))?;
+                let controller =
+                    self.controller.build_continuous::<_, N>(nominal).map_err(|e| controller_issue(&e, e.clone()))?;
                 let solver = self
                     .simulation
                     .integrator
@@ -500,28 +442,15 @@ impl Scenario {
             warnings,
         })
     }
-
-
 }
 
 fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recording<'_>) -> Result<RunOutput> {
     let start = Instant::now();
-    let Built {
-        mut plant,
-        parts,
-        trajectory,
-        x0,
-        sensor,
-        settings,
-        samples,
-        warnings,
-    } = p;
+    let Built { mut plant, parts, trajectory, x0, sensor, settings, samples, warnings } = p;
     let (name, estimate_names, has_surface) = match &parts {
-        LoopParts::Sampled { controller, .. } => (
-            controller.name().to_owned(),
-            controller.estimate_names(),
-            controller.surface().is_some(),
-        ),
+        LoopParts::Sampled { controller, .. } => {
+            (controller.name().to_owned(), controller.estimate_names(), controller.surface().is_some())
+        }
         LoopParts::Continuous { controller, .. } => (
             controller.name().to_owned(),
             controller.estimate_names(),
@@ -531,15 +460,9 @@ fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recordin
     let first_fault = scenario.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
     let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
     let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
-    let mut trace = recording.trace.map(|w| {
-        CsvTrace::new(
-            w,
-            &scenario.output.signals,
-            scenario.output.trace_stride,
-            estimate_names,
-            has_surface,
-        )
-    });
+    let mut trace = recording
+        .trace
+        .map(|w| CsvTrace::new(w, &scenario.output.signals, scenario.output.trace_stride, estimate_names, has_surface));
     let outcome = {
         let mut observers: Vec<&mut dyn Observer<N>> = vec![&mut metrics];
         if let Some(e) = envelope.as_mut() {
@@ -549,16 +472,10 @@ fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recordin
             observers.push(t);
         }
         match parts {
-            LoopParts::Sampled {
-                mut controller,
-                mut integrator,
-            } => simulate(
+            LoopParts::Sampled { mut controller, mut integrator } => simulate(
                 &mut plant,
                 // Without `[sensors]` the ideal sensor: it passes the state through exactly.
-                &mut Measured {
-                    inner: &mut controller,
-                    sensor: sensor.unwrap_or_else(Sensor::ideal),
-                },
+                &mut Measured { inner: &mut controller, sensor: sensor.unwrap_or_else(Sensor::ideal) },
                 trajectory.as_ref(),
                 &mut integrator,
                 x0,
@@ -577,10 +494,7 @@ fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recordin
         }
     };
     if let Some(t) = trace {
-        t.finish().map_err(|source| ScenarioError::Io {
-            path: "trace".into(),
-            source,
-        })?;
+        t.finish().map_err(|source| ScenarioError::Io { path: "trace".into(), source })?;
     }
     if let Some(e) = envelope.as_mut() {
         e.finish();

@@ -47,12 +47,7 @@ pub struct Source {
 impl Source {
     /// A source for `text` in `format` named `file`, with the overrides set on it.
     pub fn new(file: impl Into<String>, text: impl Into<String>, format: Format, overrides: &[Override]) -> Self {
-        Self {
-            file: file.into(),
-            text: text.into(),
-            format,
-            overrides: overrides.to_vec(),
-        }
+        Self { file: file.into(), text: text.into(), format, overrides: overrides.to_vec() }
     }
 
     /// The same source with `more` overrides set after its own.
@@ -237,10 +232,8 @@ pub fn table(text: &str, format: Format, file: &str) -> Result<toml::Table> {
     match format {
         Format::Toml => toml::from_str::<toml::Table>(text).map_err(|e| {
             let span = e.span();
-            let path = span
-                .clone()
-                .filter(|_| e.message().starts_with("duplicate"))
-                .and_then(|s| key_path_at(text, s.start));
+            let path =
+                span.clone().filter(|_| e.message().starts_with("duplicate")).and_then(|s| key_path_at(text, s.start));
             ScenarioError::File {
                 file: file.to_owned(),
                 location: span.map(|s| line_column(text, s.start)),
@@ -266,12 +259,9 @@ pub fn table(text: &str, format: Format, file: &str) -> Result<toml::Table> {
                     path: ".".to_owned(),
                     message: "a scenario document is an object".to_owned(),
                 }),
-                Err((path, message)) => Err(ScenarioError::File {
-                    file: file.to_owned(),
-                    location: None,
-                    path,
-                    message,
-                }),
+                Err((path, message)) => {
+                    Err(ScenarioError::File { file: file.to_owned(), location: None, path, message })
+                }
             }
         }
     }
@@ -287,7 +277,10 @@ fn json_to_toml(v: serde_json::Value, path: &str) -> core::result::Result<toml::
         J::Number(n) => match (n.as_i64(), n.as_f64()) {
             (Some(i), _) => toml::Value::Integer(i),
             (None, Some(_)) if n.is_u64() => {
-                return Err((path.to_owned(), format!("{n} is beyond the largest integer a scenario holds (2^63 − 1)")));
+                return Err((
+                    path.to_owned(),
+                    format!("{n} is beyond the largest integer a scenario holds (2^63 − 1)"),
+                ));
             }
             (None, Some(f)) => toml::Value::Float(f),
             (None, None) => return Err((path.to_owned(), format!("{n} is not a number"))),
@@ -338,17 +331,9 @@ pub(crate) fn from_tree<T: serde::de::DeserializeOwned>(
 /// (`controller`, `faults[0].effect`…) at the table, and an unknown key at its table; the
 /// message quotes the unknown key or variant, so the key path is found in the tree below.
 fn refine(tree: &toml::Table, path: String, message: &str) -> String {
-    let quoted_name = |prefix: &str| {
-        message
-            .strip_prefix(prefix)
-            .and_then(|rest| rest.split('`').next())
-            .map(str::to_owned)
-    };
-    let at = if path.is_empty() {
-        Some(tree)
-    } else {
-        keypath::get(tree, &path).and_then(toml::Value::as_table)
-    };
+    let quoted_name =
+        |prefix: &str| message.strip_prefix(prefix).and_then(|rest| rest.split('`').next()).map(str::to_owned);
+    let at = if path.is_empty() { Some(tree) } else { keypath::get(tree, &path).and_then(toml::Value::as_table) };
     let Some(at) = at else { return path };
     let join = |p: &str, k: &str| if p.is_empty() { k.to_owned() } else { format!("{p}.{k}") };
     if let Some(key) = quoted_name("unknown field `") {
@@ -372,9 +357,7 @@ fn refine(tree: &toml::Table, path: String, message: &str) -> String {
 
 /// The value an `invalid type` or `invalid value` message quotes, if it is a scalar.
 fn offending_value(message: &str) -> Option<toml::Value> {
-    let rest = message
-        .strip_prefix("invalid type: ")
-        .or_else(|| message.strip_prefix("invalid value: "))?;
+    let rest = message.strip_prefix("invalid type: ").or_else(|| message.strip_prefix("invalid value: "))?;
     let (what, tail) = rest.split_once(' ')?;
     let quoted_between = |open: char, close: char| {
         let start = tail.find(open)? + 1;
@@ -398,10 +381,7 @@ fn find(t: &toml::Table, base: &str, hit: &dyn Fn(&str, &toml::Value) -> bool) -
                 let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
                 if hit(k, x) { Some(p) } else { walk(x, p, hit) }
             }),
-            toml::Value::Array(a) => a
-                .iter()
-                .enumerate()
-                .find_map(|(i, x)| walk(x, format!("{path}[{i}]"), hit)),
+            toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| walk(x, format!("{path}[{i}]"), hit)),
             _ => None,
         }
     }
@@ -449,10 +429,7 @@ pub fn parse(text: &str, format: Format, file: &str, overrides: &[Override]) -> 
         keypath::set(&mut tree, &o.path, o.value.clone())?;
     }
     let scenario = scenario_from(tree, &source)?;
-    Ok(Document {
-        scenario,
-        source: Arc::new(source),
-    })
+    Ok(Document { scenario, source: Arc::new(source) })
 }
 
 /// `scenario` with `overrides` set on its document tree, read as a file would be.

@@ -74,8 +74,5 @@ pub type Result<T> = core::result::Result<T, ScenarioError>;
 
 /// Maps an I/O error on `path` to [`ScenarioError::Io`].
 pub fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> ScenarioError + '_ {
-    move |source| ScenarioError::Io {
-        path: path.display().to_string(),
-        source,
-    }
+    move |source| ScenarioError::Io { path: path.display().to_string(), source }
 }

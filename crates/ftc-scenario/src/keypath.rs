@@ -51,10 +51,7 @@ pub fn segments(path: &str) -> Result<Vec<Segment>> {
         }
         while let Some(stripped) = rest.strip_prefix('[') {
             let close = stripped.find(']').ok_or_else(|| bad("a `[` is not closed"))?;
-            let index = stripped[..close]
-                .trim()
-                .parse::<usize>()
-                .map_err(|_| bad("an index is not a whole number"))?;
+            let index = stripped[..close].trim().parse::<usize>().map_err(|_| bad("an index is not a whole number"))?;
             out.push(Segment::Index(index));
             rest = &stripped[close + 1..];
         }
@@ -87,18 +84,12 @@ impl Override {
             .ok_or_else(|| ScenarioError::Invalid(format!("override `{}` is not KEY=VALUE", quoted(text))))?;
         let path = path.trim();
         segments(path)?;
-        Ok(Self {
-            path: path.to_owned(),
-            value: value_of(raw.trim()),
-        })
+        Ok(Self { path: path.to_owned(), value: value_of(raw.trim()) })
     }
 
     /// The override of `path` by `value`.
     pub fn set(path: impl Into<String>, value: impl Into<toml::Value>) -> Self {
-        Self {
-            path: path.into(),
-            value: value.into(),
-        }
+        Self { path: path.into(), value: value.into() }
     }
 }
 
@@ -141,32 +132,22 @@ pub fn set(doc: &mut toml::Table, path: &str, value: toml::Value) -> Result<()> 
         doc.insert(first.clone(), value);
         return Ok(());
     }
-    let mut at = doc
-        .entry(first.clone())
-        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let mut at = doc.entry(first.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
     for (i, seg) in rest.iter().enumerate() {
         let last = i + 1 == rest.len();
         at = match seg {
             Segment::Key(k) => {
-                let table = at
-                    .as_table_mut()
-                    .ok_or_else(|| bad(format!("`{k}` is not inside a table")))?;
+                let table = at.as_table_mut().ok_or_else(|| bad(format!("`{k}` is not inside a table")))?;
                 if last {
                     table.insert(k.clone(), value);
                     return Ok(());
                 }
-                table
-                    .entry(k.clone())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                table.entry(k.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
             }
             Segment::Index(j) => {
-                let array = at
-                    .as_array_mut()
-                    .ok_or_else(|| bad(format!("[{j}] is not inside an array")))?;
+                let array = at.as_array_mut().ok_or_else(|| bad(format!("[{j}] is not inside an array")))?;
                 let len = array.len();
-                let slot = array
-                    .get_mut(*j)
-                    .ok_or_else(|| bad(format!("index {j} of an array of {len}")))?;
+                let slot = array.get_mut(*j).ok_or_else(|| bad(format!("index {j} of an array of {len}")))?;
                 if last {
                     *slot = value;
                     return Ok(());
@@ -196,10 +177,7 @@ pub fn get<'a>(doc: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
 
 /// `true` if `path` is `prefix` or lies inside it (`controller.alpha` inside `controller`).
 pub fn within(path: &str, prefix: &str) -> bool {
-    path == prefix
-        || path
-            .strip_prefix(prefix)
-            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+    path == prefix || path.strip_prefix(prefix).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
 }
 
 #[cfg(test)]
@@ -225,14 +203,8 @@ mod tests {
 
     #[test]
     fn overrides_parse_toml_values() {
-        assert_eq!(
-            Override::parse("controller.alpha=0.3").unwrap().value,
-            toml::Value::Float(0.3)
-        );
-        assert_eq!(
-            Override::parse("model.name = twolink").unwrap().value,
-            toml::Value::String("twolink".into())
-        );
+        assert_eq!(Override::parse("controller.alpha=0.3").unwrap().value, toml::Value::Float(0.3));
+        assert_eq!(Override::parse("model.name = twolink").unwrap().value, toml::Value::String("twolink".into()));
         assert!(Override::parse("x=nan").unwrap().value.as_float().unwrap().is_nan());
         assert_eq!(Override::parse("x=[1, 2]").unwrap().value, toml::Value::Array(vec![1.into(), 2.into()]));
         assert!(Override::parse("novalue").is_err());

@@ -10,18 +10,14 @@ use smc_ftc::fonftsm::FonftsmConfig;
 use smc_ftc::reference::TimeScaleReading;
 
 use crate::spec::{
-    ActuatorSpec, ControlLoop, InitialState, ModelSpec, OutputSpec, Scenario, SensorSpec, SimulationSpec, TrajectorySpec,
-    UncertaintySpec,
+    ActuatorSpec, ControlLoop, InitialState, ModelSpec, OutputSpec, Scenario, SensorSpec, SimulationSpec,
+    TrajectorySpec, UncertaintySpec,
 };
 
 /// The fractional history of the shipped scenarios: SOE at 1e-12 with 64 exact lags, fitted
 /// to 2¹⁸ lags (a 30 s run at 1 kHz refined to Ts/8 is 240 001 samples). fracal's default
 /// fits 2³⁰ lags, for runs of days, with about 40 % more modes.
-pub const PAPER_BACKEND: fracal::Backend = fracal::Backend::Soe {
-    tolerance: 1e-12,
-    window: 64,
-    horizon: 1 << 18,
-};
+pub const PAPER_BACKEND: fracal::Backend = fracal::Backend::Soe { tolerance: 1e-12, window: 64, horizon: 1 << 18 };
 
 /// The paper's first initial state, `q(0) = −π/16` on every joint.
 pub fn paper_q0() -> Vec<f64> {
@@ -85,18 +81,13 @@ impl Scenario {
                 nominal: Adjustments::default(),
             },
             uncertainty: UncertaintySpec::paper_section_6_1(),
-            trajectory: TrajectorySpec::Paper {
-                time_scale: TimeScaleReading::default(),
-            },
+            trajectory: TrajectorySpec::Paper { time_scale: TimeScaleReading::default() },
             controller: ControllerSpec::FonftsmFtc(FonftsmConfig {
                 backend: PAPER_BACKEND,
                 ..FonftsmConfig::paper_section_6_2(alpha)
             }),
             faults: Vec::new(),
-            initial_state: InitialState {
-                qd: Some(vec![0.0; q0.len()]),
-                q: q0,
-            },
+            initial_state: InitialState { qd: Some(vec![0.0; q0.len()]), q: q0 },
             sensors: SensorSpec::default(),
             actuators: ActuatorSpec::default(),
             simulation: SimulationSpec {

@@ -118,9 +118,7 @@ impl UncertaintySpec {
     /// The disturbance of the two-link benchmark scripts (REFERENCES.md §2.4),
     /// `W = [2 sin t + 0.5 sin 200t, cos 2t + 0.5 sin 200t]` (N·m).
     pub fn feng2002() -> Self {
-        UncertaintySpec::TimeSinusoids {
-            joints: ftc_engine::plant::TimeLoad::feng2002().joints.to_vec(),
-        }
+        UncertaintySpec::TimeSinusoids { joints: ftc_engine::plant::TimeLoad::feng2002().joints.to_vec() }
     }
 
     /// The paper's §6.1 coefficients.
@@ -319,10 +317,7 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self {
-            trace_stride: 1,
-            signals: all_signals(),
-        }
+        Self { trace_stride: 1, signals: all_signals() }
     }
 }
 
@@ -348,10 +343,7 @@ impl Scenario {
                 }
             }
             ControlLoop::Continuous => {
-                s.simulation.integrator = s
-                    .simulation
-                    .integrator
-                    .with_tolerances_scaled(10f64.powf(-factor.log2()));
+                s.simulation.integrator = s.simulation.integrator.with_tolerances_scaled(10f64.powf(-factor.log2()));
             }
         }
         s
@@ -387,6 +379,7 @@ impl Scenario {
     /// # Errors
     /// A value TOML cannot hold (a non-finite number).
     pub fn to_toml(&self) -> crate::Result<String> {
-        toml::to_string(self).map_err(|e| crate::ScenarioError::Invalid(format!("cannot write the scenario as TOML: {e}")))
+        toml::to_string(self)
+            .map_err(|e| crate::ScenarioError::Invalid(format!("cannot write the scenario as TOML: {e}")))
     }
 }

@@ -22,14 +22,7 @@ fn positions(s: &Scenario, integrator: IntegratorSpec) -> Vec<Vec<f64>> {
     s.output.signals = vec![Signal::Q];
     s.output.trace_stride = 1;
     let mut csv = Vec::new();
-    let out = s
-        .build()
-        .unwrap()
-        .run(Recording {
-            trace: Some(&mut csv),
-            envelope: false,
-        })
-        .unwrap();
+    let out = s.build().unwrap().run(Recording { trace: Some(&mut csv), envelope: false }).unwrap();
     assert!(!out.result.metrics.diverged, "{:?}", out.result.divergence);
     String::from_utf8(csv)
         .unwrap()
@@ -41,10 +34,7 @@ fn positions(s: &Scenario, integrator: IntegratorSpec) -> Vec<Vec<f64>> {
 
 fn distance(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
-        .fold(0.0, f64::max)
+    a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
 }
 
 #[test]

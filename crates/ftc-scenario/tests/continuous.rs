@@ -9,12 +9,7 @@ use ftc_scenario::spec::ControlLoop;
 
 fn continuous(mut s: Scenario, rtol: f64) -> Scenario {
     s.simulation.control_loop = ControlLoop::Continuous;
-    s.simulation.integrator = IntegratorSpec::RosenbrockW(Tolerances {
-        rtol,
-        atol: rtol,
-        h_max: 1e-3,
-        h_min: 1e-14,
-    });
+    s.simulation.integrator = IntegratorSpec::RosenbrockW(Tolerances { rtol, atol: rtol, h_max: 1e-3, h_min: 1e-14 });
     s
 }
 

@@ -38,11 +38,7 @@ fn noise_is_seeded_and_changes_the_run_by_its_size() {
     let noisy = |seed: u64, std: f64| {
         let mut s = set_point(3.0);
         s.sensors = SensorSpec {
-            noise: Some(NoiseSpec {
-                q_std: Gain::Uniform(std),
-                qd_std: Gain::Uniform(10.0 * std),
-                seed,
-            }),
+            noise: Some(NoiseSpec { q_std: Gain::Uniform(std), qd_std: Gain::Uniform(10.0 * std), seed }),
             quantization: None,
         };
         run(&s)
@@ -50,14 +46,8 @@ fn noise_is_seeded_and_changes_the_run_by_its_size() {
     let a = noisy(1, 1e-3);
     let again = noisy(1, 1e-3);
     let other = noisy(2, 1e-3);
-    assert_eq!(
-        bits(&a.metrics.rmse_after_2s.clone().unwrap()),
-        bits(&again.metrics.rmse_after_2s.unwrap())
-    );
-    assert_ne!(
-        bits(&a.metrics.rmse_after_2s.clone().unwrap()),
-        bits(&other.metrics.rmse_after_2s.unwrap())
-    );
+    assert_eq!(bits(&a.metrics.rmse_after_2s.clone().unwrap()), bits(&again.metrics.rmse_after_2s.unwrap()));
+    assert_ne!(bits(&a.metrics.rmse_after_2s.clone().unwrap()), bits(&other.metrics.rmse_after_2s.unwrap()));
     assert_ne!(a.id, other.id, "the seed is part of the run's identity");
     // Zero noise is the exact loop, bit for bit.
     assert_eq!(bits(&noisy(1, 0.0).metrics.rmse), bits(&exact.metrics.rmse));
@@ -70,10 +60,7 @@ fn noise_is_seeded_and_changes_the_run_by_its_size() {
     let large = settled(&noisy(1, 1e-2));
     for j in 0..3 {
         assert!(small[j] > 1e-5 && small[j] < 1e-3, "joint {j}: {small:?}");
-        assert!(
-            (large[j] / small[j] - 10.0).abs() < 1.0,
-            "linear in σ: {large:?} vs {small:?}"
-        );
+        assert!((large[j] / small[j] - 10.0).abs() < 1.0, "linear in σ: {large:?} vs {small:?}");
     }
 }
 
@@ -81,21 +68,14 @@ fn noise_is_seeded_and_changes_the_run_by_its_size() {
 fn quantisation_leaves_an_error_within_the_resolution() {
     let step = 1e-3;
     let mut s = set_point(3.0);
-    s.sensors.quantization = Some(QuantizationSpec {
-        q_step: Gain::Uniform(step),
-        qd_step: Gain::Uniform(0.0),
-    });
+    s.sensors.quantization = Some(QuantizationSpec { q_step: Gain::Uniform(step), qd_step: Gain::Uniform(0.0) });
     let r = run(&s);
     let settled = r.metrics.max_abs_error_after_2s.unwrap();
     // The controller cannot see an error below half a count; the loop rests within it.
     assert!(settled.iter().all(|&e| e <= 0.5 * step + 1e-9), "{settled:?}");
     // The start 0.3 rad away is not a multiple of a count away from the rest point: some
     // joint rests off the set point.
-    assert!(
-        r.metrics.final_abs_error.iter().any(|&e| e > 1e-6),
-        "{:?}",
-        r.metrics.final_abs_error
-    );
+    assert!(r.metrics.final_abs_error.iter().any(|&e| e > 1e-6), "{:?}", r.metrics.final_abs_error);
 }
 
 #[test]
@@ -117,10 +97,7 @@ fn saturation_model_is_the_pumas_published_limits() {
     assert_ne!(bits(&model.metrics.rmse), bits(&free.metrics.rmse));
     // Less torque, slower convergence.
     assert!(model.metrics.iae.iter().zip(&free.metrics.iae).any(|(a, b)| a > b));
-    assert_eq!(
-        robodyn::catalog::torque_limits(Puma560AkbExplicit::NAME),
-        Some(&[97.6, 186.4, 89.4][..])
-    );
+    assert_eq!(robodyn::catalog::torque_limits(Puma560AkbExplicit::NAME), Some(&[97.6, 186.4, 89.4][..]));
 }
 
 #[test]
@@ -133,16 +110,9 @@ fn saturation_acts_before_the_faults() {
     };
     let plant = ManipulatorPlant::new(arm, NoUncertainty, FaultSet::new(3, vec![loss]).unwrap())
         .unwrap()
-        .with_saturation(Some(Saturation {
-            limit: Vector::<3>::new(97.6, 186.4, 89.4),
-        }));
-    let x = State {
-        q: Vector::<3>::zeros(),
-        qd: Vector::<3>::zeros(),
-    };
-    let tau = plant
-        .applied_torque(1.0, &x, &Vector::<3>::new(-500.0, 100.0, 200.0))
-        .unwrap();
+        .with_saturation(Some(Saturation { limit: Vector::<3>::new(97.6, 186.4, 89.4) }));
+    let x = State { q: Vector::<3>::zeros(), qd: Vector::<3>::zeros() };
+    let tau = plant.applied_torque(1.0, &x, &Vector::<3>::new(-500.0, 100.0, 200.0)).unwrap();
     assert!((tau[0] + 97.6).abs() < 1e-12);
     assert!((tau[1] - 100.0).abs() < 1e-12);
     assert!((tau[2] - 0.25 * 89.4).abs() < 1e-12, "{tau:?}");
@@ -172,8 +142,5 @@ fn bad_in_loop_settings_name_their_key() {
     two.initial_state.qd = None;
     two.trajectory = TrajectorySpec::SetPoint { q: vec![0.0, 0.0] };
     let e = err(&two, "actuators.saturation", "\"model\"");
-    assert!(
-        e.contains("actuators.saturation") && e.contains("no torque limits"),
-        "{e}"
-    );
+    assert!(e.contains("actuators.saturation") && e.contains("no torque limits"), "{e}");
 }

@@ -1,13 +1,11 @@
 //! The paper's scenarios: what NOTES.md says an independent implementation found, held as
 //! regression checks (short horizons, so the suite stays fast).
 
+use ftc_engine::trace::Signal;
 use ftc_scenario::Scenario;
 use ftc_scenario::build::{Recording, RunOutput};
 use ftc_scenario::paper::{LossReading, paper_faults, paper_q0};
-use ftc_scenario::spec::{
-    ModelSpec, TrajectorySpec, UncertaintySpec,
-};
-use ftc_engine::trace::Signal;
+use ftc_scenario::spec::{ModelSpec, TrajectorySpec, UncertaintySpec};
 use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
 fn run(s: &Scenario) -> RunOutput {
@@ -41,11 +39,7 @@ fn torques(s: &Scenario, joint: usize) -> Vec<f64> {
     let mut s = s.clone();
     s.output.signals = vec![Signal::Tau];
     let mut buf = Vec::new();
-    s.run(Recording {
-        trace: Some(&mut buf),
-        envelope: false,
-    })
-    .unwrap();
+    s.run(Recording { trace: Some(&mut buf), envelope: false }).unwrap();
     String::from_utf8(buf)
         .unwrap()
         .lines()
@@ -78,11 +72,7 @@ fn general_models_as_plants() {
     let mut six = Scenario::paper(0.1, q0.clone(), 2.0);
     six.model.name = Some("puma560-rtb-6dof".into());
     six.controller = ControllerSpec::ComputedTorque(ComputedTorqueConfig::critically_damped(30.0));
-    six.trajectory = TrajectorySpec::Sinusoid {
-        offset: q0,
-        amplitude: vec![0.2; 6],
-        omega: 1.0,
-    };
+    six.trajectory = TrajectorySpec::Sinusoid { offset: q0, amplitude: vec![0.2; 6], omega: 1.0 };
     six.uncertainty = UncertaintySpec::None;
     let out = run(&six);
     assert!(!out.result.metrics.diverged);
@@ -91,11 +81,7 @@ fn general_models_as_plants() {
     let late = out.result.metrics.max_abs_error_after_2s.as_ref().unwrap();
     assert!(late.iter().all(|&e| e < 5e-2), "{late:?}");
     // The consensus tables are not physically possible: the result says so.
-    assert!(
-        out.result.warnings.iter().any(|w| w.contains("triangle inequality")),
-        "{:?}",
-        out.result.warnings
-    );
+    assert!(out.result.warnings.iter().any(|w| w.contains("triangle inequality")), "{:?}", out.result.warnings);
 
     let mut two = Scenario::paper(0.1, vec![1.25 - 1.4 + 0.35, 1.25 + 1.0 - 0.25], 3.0);
     two.model.name = Some("twolink-feng2002".into());
@@ -103,23 +89,13 @@ fn general_models_as_plants() {
     two.uncertainty = UncertaintySpec::None;
     let out = run(&two);
     assert!(!out.result.metrics.diverged, "{:?}", out.result.divergence);
-    assert!(
-        out.result.metrics.rmse.iter().all(|&e| e < 1e-2),
-        "{:?}",
-        out.result.metrics.rmse
-    );
+    assert!(out.result.metrics.rmse.iter().all(|&e| e < 1e-2), "{:?}", out.result.metrics.rmse);
 
     // A trajectory or uncertainty that does not fit the model is an error naming the key.
     let mut wrong = Scenario::paper(0.1, vec![0.0; 2], 1.0);
-    wrong.model = ModelSpec {
-        name: Some("twolink-feng2002".into()),
-        ..wrong.model
-    };
+    wrong.model = ModelSpec { name: Some("twolink-feng2002".into()), ..wrong.model };
     let err = wrong.run(Recording::default()).unwrap_err().to_string();
-    assert!(
-        err.starts_with("`trajectory`") || err.starts_with("`uncertainty"),
-        "{err}"
-    );
+    assert!(err.starts_with("`trajectory`") || err.starts_with("`uncertainty"), "{err}");
 }
 
 /// A plant/model mismatch: the plant 20 % heavier than the nominal model makes the

@@ -40,8 +40,5 @@ pub enum StudyError {
 pub type Result<T> = core::result::Result<T, StudyError>;
 
 pub(crate) fn io_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
-    move |source| StudyError::Io {
-        path: path.display().to_string(),
-        source,
-    }
+    move |source| StudyError::Io { path: path.display().to_string(), source }
 }

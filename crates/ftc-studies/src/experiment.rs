@@ -33,11 +33,7 @@ pub struct HeatMapAxes {
 impl HeatMapAxes {
     /// The three roles with their axis names.
     pub fn roles(&self) -> [(&'static str, &str); 3] {
-        [
-            ("panels", &self.panels),
-            ("rows", &self.rows),
-            ("columns", &self.columns),
-        ]
+        [("panels", &self.panels), ("rows", &self.rows), ("columns", &self.columns)]
     }
 }
 
@@ -396,12 +392,7 @@ fn expand(spec: &ExperimentSpec) -> Result<Vec<Expanded>> {
                     coordinates.push((axis.name().to_owned(), v.label.clone()));
                     let mut set = e.set.clone();
                     set.extend(v.set.iter().cloned());
-                    Expanded {
-                        run,
-                        base: e.base.clone(),
-                        coordinates,
-                        set,
-                    }
+                    Expanded { run, base: e.base.clone(), coordinates, set }
                 })
             })
             .collect();
@@ -471,12 +462,8 @@ pub fn load(path: &Path, global: &[Override], gains: Gains) -> Result<Vec<Experi
                 )));
             }
             let mut overrides = e.set;
-            overrides.extend(
-                global
-                    .iter()
-                    .filter(|o| !spec.fixed.iter().any(|f| keypath::within(&o.path, f)))
-                    .cloned(),
-            );
+            overrides
+                .extend(global.iter().filter(|o| !spec.fixed.iter().any(|f| keypath::within(&o.path, f))).cloned());
             let at = |err: ScenarioError| {
                 StudyError::Scenario(ScenarioError::At {
                     path: format!("{file}: experiment `{}`, run `{}`", spec.id, e.run.label),
@@ -515,11 +502,7 @@ pub fn load(path: &Path, global: &[Override], gains: Gains) -> Result<Vec<Experi
                 untuned: untuned.scenario,
                 controller: e.run.controller.clone(),
                 setting: e.run.setting.clone(),
-                gains: if matches!(tuning, Tuning::AsGiven) {
-                    e.run.gains
-                } else {
-                    Some(GainsOrigin::Tuned)
-                },
+                gains: if matches!(tuning, Tuning::AsGiven) { e.run.gains } else { Some(GainsOrigin::Tuned) },
                 tuning,
                 base: e.base,
                 coordinates: e.coordinates,
@@ -533,19 +516,14 @@ pub fn load(path: &Path, global: &[Override], gains: Gains) -> Result<Vec<Experi
                 )));
             }
         }
-        out.push(Experiment {
-            spec: spec.clone(),
-            runs,
-        });
+        out.push(Experiment { spec: spec.clone(), runs });
     }
     // Every `tuned_from` names a tuned run.
     for e in &out {
         for r in &e.runs {
             if let Tuning::From { experiment, label, .. } = &r.tuning {
-                let source = out
-                    .iter()
-                    .find(|x| x.id() == experiment)
-                    .and_then(|x| x.runs.iter().find(|s| s.label == *label));
+                let source =
+                    out.iter().find(|x| x.id() == experiment).and_then(|x| x.runs.iter().find(|s| s.label == *label));
                 if !matches!(source.map(|s| &s.tuning), Some(Tuning::Tune { .. })) {
                     return Err(StudyError::Invalid(format!(
                         "{file}: run `{}` of `{}` takes its gains from `{experiment}/{label}`, which is not a tuned run",

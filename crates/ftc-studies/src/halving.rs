@@ -44,44 +44,25 @@ impl HalvingCheck {
         if self.refinements.len() < 3 {
             return Vec::new();
         }
-        let failing: Vec<MetricId> = self
-            .changes
-            .iter()
-            .filter(|(_, c)| *c >= HALVING_TOLERANCE)
-            .map(|(n, _)| *n)
-            .collect();
+        let failing: Vec<MetricId> =
+            self.changes.iter().filter(|(_, c)| *c >= HALVING_TOLERANCE).map(|(n, _)| *n).collect();
         let series = |metric: MetricId, j: usize| -> Option<Vec<f64>> {
-            self.refinements
-                .iter()
-                .map(|(_, m)| m.get(metric).and_then(|v| v.get(j).copied()))
-                .collect()
+            self.refinements.iter().map(|(_, m)| m.get(metric).and_then(|v| v.get(j).copied())).collect()
         };
         failing
             .into_iter()
             .filter_map(|name| {
                 let dof = self.refinements[0].1.rmse.len();
-                let (joint, values) = (0..dof)
-                    .filter_map(|j| series(name, j).map(|v| (j, v)))
-                    .max_by(|a, b| {
-                        let rel = |v: &Vec<f64>| (v[1] - v[0]).abs() / v[0].abs().max(1e-300);
-                        rel(&a.1).total_cmp(&rel(&b.1))
-                    })?;
+                let (joint, values) = (0..dof).filter_map(|j| series(name, j).map(|v| (j, v))).max_by(|a, b| {
+                    let rel = |v: &Vec<f64>| (v[1] - v[0]).abs() / v[0].abs().max(1e-300);
+                    rel(&a.1).total_cmp(&rel(&b.1))
+                })?;
                 let k = values.len();
                 let (a, b, c) = (values[k - 3], values[k - 2], values[k - 1]);
                 let order = ((a - b).abs() / (b - c).abs().max(1e-300)).log2();
                 let factor = 2f64.powf(order) - 1.0;
-                let limit = if factor.abs() > 1e-6 && order.is_finite() {
-                    c + (c - b) / factor
-                } else {
-                    c
-                };
-                Some(Convergence {
-                    metric: name,
-                    joint,
-                    values,
-                    order,
-                    limit,
-                })
+                let limit = if factor.abs() > 1e-6 && order.is_finite() { c + (c - b) / factor } else { c };
+                Some(Convergence { metric: name, joint, values, order, limit })
             })
             .collect()
     }
@@ -95,19 +76,12 @@ impl HalvingCheck {
             .into_iter()
             .filter_map(|(name, a)| {
                 let b = refined.get(name)?;
-                let worst = a
-                    .iter()
-                    .zip(b.iter())
-                    .map(|(x, y)| (x - y).abs() / x.abs().max(1e-300))
-                    .fold(0.0, f64::max);
+                let worst =
+                    a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs() / x.abs().max(1e-300)).fold(0.0, f64::max);
                 Some((name, worst))
             })
             .collect();
-        Self {
-            changes,
-            refined_diverged_at: refined.diverged_at,
-            refinements: Vec::new(),
-        }
+        Self { changes, refined_diverged_at: refined.diverged_at, refinements: Vec::new() }
     }
 
     /// The largest change and the metric it belongs to.
@@ -120,4 +94,3 @@ impl HalvingCheck {
         self.refined_diverged_at.is_none() && self.changes.iter().all(|(_, c)| *c < HALVING_TOLERANCE)
     }
 }
-

@@ -21,10 +21,7 @@ use smc_ftc::Controller;
 use smc_ftc::reference::Trajectory;
 
 /// Bounds that never stop a linearisation.
-const NO_BOUNDS: Bounds = Bounds {
-    q: f64::MAX,
-    qd: f64::MAX,
-};
+const NO_BOUNDS: Bounds = Bounds { q: f64::MAX, qd: f64::MAX };
 
 /// The sampled loop as a map on flat states.
 pub struct OneSampleMap<'a, P: ?Sized, C: ?Sized, T: ?Sized, I, const N: usize> {
@@ -71,20 +68,13 @@ where
     /// The controller's or the plant's failure at this point.
     pub fn apply(&mut self, k: u64, z: &[f64], out: &mut [f64]) -> Result<(), String> {
         let t = k as f64 * self.ts;
-        let x = State {
-            q: Vector::<N>::from_column_slice(&z[..N]),
-            qd: Vector::<N>::from_column_slice(&z[N..2 * N]),
-        };
-        self.controller
-            .write_memory(k, &z[2 * N..])
-            .map_err(|e| e.to_string())?;
+        let x = State { q: Vector::<N>::from_column_slice(&z[..N]), qd: Vector::<N>::from_column_slice(&z[N..2 * N]) };
+        self.controller.write_memory(k, &z[2 * N..]).map_err(|e| e.to_string())?;
         let r = self.trajectory.sample(t);
         let tau = self.controller.control(k, &x.q, &x.qd, &r).map_err(|e| e.to_string())?;
         self.controller.read_memory(&mut out[2 * N..]);
-        let next = self
-            .integrator
-            .advance(self.plant, (t, t + self.ts), x, &tau, &NO_BOUNDS)
-            .map_err(|d| d.to_string())?;
+        let next =
+            self.integrator.advance(self.plant, (t, t + self.ts), x, &tau, &NO_BOUNDS).map_err(|d| d.to_string())?;
         out[..N].copy_from_slice(next.q.as_slice());
         out[N..2 * N].copy_from_slice(next.qd.as_slice());
         Ok(())
@@ -119,12 +109,8 @@ where
 /// # Errors
 /// The eigensolver did not converge.
 pub fn eigenvalues(a: &Mat<f64>) -> Result<Vec<(f64, f64)>, String> {
-    let mut e: Vec<(f64, f64)> = a
-        .eigenvalues()
-        .map_err(|e| format!("eigensolver: {e:?}"))?
-        .into_iter()
-        .map(|c| (c.re, c.im))
-        .collect();
+    let mut e: Vec<(f64, f64)> =
+        a.eigenvalues().map_err(|e| format!("eigensolver: {e:?}"))?.into_iter().map(|c| (c.re, c.im)).collect();
     e.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
     Ok(e)
 }
@@ -197,10 +183,7 @@ where
         let (coarse, fine) = match (jacobian(1e-6), jacobian(1e-7)) {
             (Ok(a), Ok(b)) => (eigenvalues(&a)?, eigenvalues(&b)?),
             (Err(e), _) | (_, Err(e)) => {
-                out.stopped = Some(format!(
-                    "the map cannot be evaluated near t = {} s: {e}",
-                    k as f64 * map.ts
-                ));
+                out.stopped = Some(format!("the map cannot be evaluated near t = {} s: {e}", k as f64 * map.ts));
                 return Ok(out);
             }
         };
@@ -231,11 +214,7 @@ impl WithParts for AtTimes<'_> {
     type Out = core::result::Result<core::result::Result<Linearizations, String>, ScenarioError>;
 
     fn apply<const N: usize>(self, _scenario: &Scenario, parts: Built<N>) -> Self::Out {
-        let LoopParts::Sampled {
-            mut controller,
-            mut integrator,
-        } = parts.parts
-        else {
+        let LoopParts::Sampled { mut controller, mut integrator } = parts.parts else {
             return Err(ScenarioError::At {
                 path: "simulation.loop".into(),
                 source: Box::new(ScenarioError::Invalid("the linearisation is of the sampled loop".into())),
@@ -327,10 +306,7 @@ mod tests {
         let e = eigenvalues(&a).unwrap();
         let want = [(0.3, 1.2), (0.3, -1.2), (-2.5, 0.0), (0.7, 0.0), (1.001, 0.0)];
         for w in want {
-            assert!(
-                e.iter().any(|g| (g.0 - w.0).abs() < 1e-10 && (g.1 - w.1).abs() < 1e-10),
-                "{w:?} not in {e:?}"
-            );
+            assert!(e.iter().any(|g| (g.0 - w.0).abs() < 1e-10 && (g.1 - w.1).abs() < 1e-10), "{w:?} not in {e:?}");
         }
         // Sorted by modulus: −2.5 first.
         assert!((e[0].0 + 2.5).abs() < 1e-10);
@@ -351,7 +327,12 @@ mod tests {
             fn derivative(&self, _: f64, x: &State<1>, tau: &Vector<1>) -> Result<State<1>, ftc_engine::PlantError> {
                 Ok(State { q: x.qd, qd: *tau })
             }
-            fn applied_torque(&self, _: f64, _: &State<1>, tau: &Vector<1>) -> Result<Vector<1>, ftc_engine::PlantError> {
+            fn applied_torque(
+                &self,
+                _: f64,
+                _: &State<1>,
+                tau: &Vector<1>,
+            ) -> Result<Vector<1>, ftc_engine::PlantError> {
                 Ok(*tau)
             }
             fn next_breakpoint(&self, _: f64) -> Option<f64> {
@@ -401,20 +382,12 @@ mod tests {
                 integrator: &mut rk4,
                 ts,
             };
-            let x0 = State {
-                q: Vector::<1>::new(0.1),
-                qd: Vector::<1>::new(0.0),
-            };
+            let x0 = State { q: Vector::<1>::new(0.1), qd: Vector::<1>::new(0.0) };
             let z0 = map.initial(&x0).unwrap();
             let lin = along_trajectory(&mut map, z0, &[0, 3]).unwrap().points;
             assert_eq!(lin.len(), 2);
             // Exact spectrum of the 2×2 map.
-            let (a, b, c, d) = (
-                1.0 - kp * ts * ts / 2.0,
-                ts - kd * ts * ts / 2.0,
-                -kp * ts,
-                1.0 - kd * ts,
-            );
+            let (a, b, c, d) = (1.0 - kp * ts * ts / 2.0, ts - kd * ts * ts / 2.0, -kp * ts, 1.0 - kd * ts);
             let (tr, det) = (a + d, a * d - b * c);
             let disc = tr * tr / 4.0 - det;
             let rho = if disc >= 0.0 {
@@ -424,11 +397,7 @@ mod tests {
             };
             for l in &lin {
                 assert_eq!(l.dim, 2);
-                assert!(
-                    (l.spectral_radius - rho).abs() < 1e-7 * rho,
-                    "ts {ts}: {} vs {rho}",
-                    l.spectral_radius
-                );
+                assert!((l.spectral_radius - rho).abs() < 1e-7 * rho, "ts {ts}: {} vs {rho}", l.spectral_radius);
                 assert!(l.fd_agreement < 1e-6);
                 assert_eq!(l.unstable, usize::from(rho > 1.0 + 1e-6));
             }

@@ -13,12 +13,8 @@ use serde_json::{Map, Value, json};
 pub const MAX_TOLERANCE: f64 = 1e-3;
 
 /// The metrics held for runs that do not diverge.
-pub const HELD: [MetricId; 4] = [
-    MetricId::Rmse,
-    MetricId::MaxAbsErrorAfter2s,
-    MetricId::PeakTorque,
-    MetricId::FinalEstimates,
-];
+pub const HELD: [MetricId; 4] =
+    [MetricId::Rmse, MetricId::MaxAbsErrorAfter2s, MetricId::PeakTorque, MetricId::FinalEstimates];
 
 /// Builds the reference document from a `metrics.json` document.
 pub fn reference_from(metrics: &Value, tolerance: f64) -> Value {
@@ -75,32 +71,19 @@ pub fn check(metrics: &Value, reference: &Value) -> Vec<String> {
     let tol = match reference["tolerance_rel"].as_f64() {
         Some(t) if t.is_finite() && (0.0..=MAX_TOLERANCE).contains(&t) => t,
         other => {
-            out.push(format!(
-                "reference tolerance_rel = {other:?}: must be a number in [0, {MAX_TOLERANCE:e}]"
-            ));
+            out.push(format!("reference tolerance_rel = {other:?}: must be a number in [0, {MAX_TOLERANCE:e}]"));
             return out;
         }
     };
     let held = reference["experiments"].as_object();
-    let run_count: usize = held
-        .into_iter()
-        .flatten()
-        .map(|(_, runs)| runs.as_object().map_or(0, Map::len))
-        .sum();
+    let run_count: usize = held.into_iter().flatten().map(|(_, runs)| runs.as_object().map_or(0, Map::len)).sum();
     if run_count == 0 {
         out.push("the reference holds no runs: nothing would be checked".to_owned());
         return out;
     }
-    for id in metrics["experiments"]
-        .as_object()
-        .into_iter()
-        .flatten()
-        .map(|(id, _)| id)
-    {
+    for id in metrics["experiments"].as_object().into_iter().flatten().map(|(id, _)| id) {
         if held.is_none_or(|h| !h.contains_key(id)) {
-            out.push(format!(
-                "{id}: in the metrics but not in the reference (write the reference again)"
-            ));
+            out.push(format!("{id}: in the metrics but not in the reference (write the reference again)"));
         }
     }
     for (id, runs) in held.into_iter().flatten() {

@@ -95,10 +95,8 @@ impl Planned<'_> {
 /// The first run that could not be built (located in its scenario file); divergences are
 /// results.
 pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<ExperimentRecord>> {
-    let flat: Vec<Planned<'_>> = experiments
-        .iter()
-        .flat_map(|e| (0..e.runs.len()).map(move |index| Planned { experiment: e, index }))
-        .collect();
+    let flat: Vec<Planned<'_>> =
+        experiments.iter().flat_map(|e| (0..e.runs.len()).map(move |index| Planned { experiment: e, index })).collect();
     let jobs = flat
         .iter()
         .map(|p| {
@@ -113,10 +111,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
     let refine: Vec<usize> = (0..flat.len())
         .filter(|&i| flat[i].experiment.spec.step_halving && !firsts[i].result.metrics.diverged)
         .collect();
-    let refined_jobs = refine
-        .iter()
-        .map(|&i| Job::new(flat[i].label(), flat[i].run().scenario.refined(2.0)))
-        .collect();
+    let refined_jobs = refine.iter().map(|&i| Job::new(flat[i].label(), flat[i].run().scenario.refined(2.0))).collect();
     let refined = runner.run("step-halving", refined_jobs)?;
     let mut checks: Vec<Option<HalvingCheck>> = vec![None; flat.len()];
     for (&i, half) in refine.iter().zip(&refined) {
@@ -131,11 +126,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
 
     // Runs that fail the check: Ts/4 and Ts/8 too, to see how their metrics converge.
     let failed: Vec<usize> = (0..flat.len())
-        .filter(|&i| {
-            checks[i]
-                .as_ref()
-                .is_some_and(|c| !c.passed() && c.refined_diverged_at.is_none())
-        })
+        .filter(|&i| checks[i].as_ref().is_some_and(|c| !c.passed() && c.refined_diverged_at.is_none()))
         .collect();
     let finer_jobs = failed
         .iter()
@@ -152,9 +143,8 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
     }
 
     // Linearisations of the runs of `linearization` experiments (cached like runs).
-    let lin_items: Vec<usize> = (0..flat.len())
-        .filter(|&i| flat[i].experiment.spec.kind == ExperimentKind::Linearization)
-        .collect();
+    let lin_items: Vec<usize> =
+        (0..flat.len()).filter(|&i| flat[i].experiment.spec.kind == ExperimentKind::Linearization).collect();
     let lin_results = runner.map(
         "linearization",
         &lin_items,
@@ -162,10 +152,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
         |&i| {
             let r = flat[i].run();
             linearize::cached(runner, &r.scenario, &flat[i].experiment.spec.linearize_at).map_err(|e| {
-                StudyError::Runner(RunnerError::Run {
-                    label: flat[i].label(),
-                    source: r.source.locate(e),
-                })
+                StudyError::Runner(RunnerError::Run { label: flat[i].label(), source: r.source.locate(e) })
             })
         },
     );
@@ -176,10 +163,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
 
     let mut records: Vec<ExperimentRecord> = experiments
         .iter()
-        .map(|e| ExperimentRecord {
-            experiment: e.clone(),
-            runs: Vec::with_capacity(e.runs.len()),
-        })
+        .map(|e| ExperimentRecord { experiment: e.clone(), runs: Vec::with_capacity(e.runs.len()) })
         .collect();
     for (i, p) in flat.iter().enumerate() {
         let r = p.run();
@@ -192,10 +176,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
             controller: r.controller.clone(),
             setting: r.setting.clone(),
         });
-        let e = experiments
-            .iter()
-            .position(|x| core::ptr::eq(x, p.experiment))
-            .unwrap_or(0);
+        let e = experiments.iter().position(|x| core::ptr::eq(x, p.experiment)).unwrap_or(0);
         records[e].runs.push(RunRecord {
             label: r.label.clone(),
             controller: r.controller.clone(),

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError, io_error};
 use crate::experiment::{Experiment, Tuning};
-use crate::tuning::{Parameter, Search, Limits, TuningSpec};
+use crate::tuning::{Limits, Parameter, Search, TuningSpec};
 
 /// The best point's metrics, for judging a tuning without running it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,16 +127,7 @@ impl TunedGains {
 
 /// File-name form of a label.
 pub fn file_stem(label: &str) -> String {
-    label
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' }).collect()
 }
 
 /// Reads the committed gains of every tuned run of `experiments` from `dir` (refusing a
@@ -152,17 +143,11 @@ pub(crate) fn apply_committed(experiments: &mut [Experiment], dir: &Path) -> Res
                 let run = format!("{}/{}", e.id(), r.label);
                 let path = TunedGains::path(dir, e.id(), &r.label);
                 if !path.exists() {
-                    return Err(StudyError::Stale {
-                        run,
-                        why: format!("no tuned gains at {}", path.display()),
-                    });
+                    return Err(StudyError::Stale { run, why: format!("no tuned gains at {}", path.display()) });
                 }
                 let g = TunedGains::read(&path)?;
                 if let Some(why) = g.stale(spec, r.untuned.run_id()) {
-                    return Err(StudyError::Stale {
-                        run,
-                        why: format!("{why} ({})", path.display()),
-                    });
+                    return Err(StudyError::Stale { run, why: format!("{why} ({})", path.display()) });
                 }
                 found.push(g);
             }
@@ -186,14 +171,14 @@ pub fn apply(experiments: &mut [Experiment], gains: &[TunedGains]) -> Result<()>
                 Tuning::Tune { .. } => (id.clone(), r.label.clone()),
                 Tuning::From { experiment, label, .. } => (experiment.clone(), label.clone()),
             };
-            let g = gains
-                .iter()
-                .find(|g| g.experiment == exp && g.run == label)
-                .cloned()
-                .ok_or_else(|| StudyError::Stale {
+            let g = gains.iter().find(|g| g.experiment == exp && g.run == label).cloned().ok_or_else(|| {
+                StudyError::Stale {
                     run: format!("{id}/{}", r.label),
-                    why: format!("no tuned gains for `{exp}/{label}` (if it is another experiment's run, select it too)"),
-                })?;
+                    why: format!(
+                        "no tuned gains for `{exp}/{label}` (if it is another experiment's run, select it too)"
+                    ),
+                }
+            })?;
             let doc = r.source.parse_with(&g.overrides()).map_err(|err| StudyError::Stale {
                 run: format!("{id}/{}", r.label),
                 why: format!("the tuned gains do not fit the run: {err}"),

@@ -205,9 +205,7 @@ pub fn tune(
         }
     }
     if spec.search.particles < 2 || spec.search.iterations < 1 {
-        return Err(StudyError::Invalid(format!(
-            "tuning `{name}`: at least 2 particles and 1 iteration"
-        )));
+        return Err(StudyError::Invalid(format!("tuning `{name}`: at least 2 particles and 1 iteration")));
     }
     let label = format!("{experiment}/{run}");
     let problem = Problem {
@@ -241,7 +239,8 @@ pub fn tune(
         .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the search lost its problem")))?;
     let set = problem.values(&best);
     let (_, metrics) = problem.evaluate(std::slice::from_ref(&set))?.remove(0);
-    let metrics = metrics.ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the best point does not build")))?;
+    let metrics = metrics
+        .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the best point does not build")))?;
     Ok(TunedGains {
         experiment: experiment.to_owned(),
         run: run.to_owned(),
@@ -283,13 +282,9 @@ pub fn tune_all(runner: &Runner<'_>, experiments: &[Experiment]) -> Result<Vec<T
         .iter()
         .flat_map(|e| {
             e.runs.iter().filter_map(move |r| match &r.tuning {
-                Tuning::Tune { name, spec, .. } => Some(Task {
-                    experiment: e.id(),
-                    run: &r.label,
-                    name,
-                    spec,
-                    source: &r.source,
-                }),
+                Tuning::Tune { name, spec, .. } => {
+                    Some(Task { experiment: e.id(), run: &r.label, name, spec, source: &r.source })
+                }
                 _ => None,
             })
         })
@@ -316,8 +311,16 @@ pub fn check(runner: &Runner<'_>, experiments: &[Experiment], tolerance: f64) ->
     for e in experiments {
         for r in &e.runs {
             if let Tuning::Tune { gains: Some(g), .. } = &r.tuning {
-                jobs.push(Job::new(format!("{}/{}", e.id(), r.label), r.scenario.clone()).with_source(Some(r.source.as_ref().clone())));
-                recorded.push((format!("{}/{}", e.id(), r.label), g.cost, g.limits.clone(), r.scenario.simulation.horizon));
+                jobs.push(
+                    Job::new(format!("{}/{}", e.id(), r.label), r.scenario.clone())
+                        .with_source(Some(r.source.as_ref().clone())),
+                );
+                recorded.push((
+                    format!("{}/{}", e.id(), r.label),
+                    g.cost,
+                    g.limits.clone(),
+                    r.scenario.simulation.horizon,
+                ));
             }
         }
     }

@@ -46,11 +46,7 @@ axis = [{ name = "alpha", key = "controller.alpha", values = [0.1, 0.3] }]
 
     let cache_dir = dir.join("cache");
     let distinct = |records: &[ftc_studies::reproduce::ExperimentRecord]| {
-        records
-            .iter()
-            .flat_map(|e| e.runs.iter().map(|r| r.result.id))
-            .collect::<BTreeSet<_>>()
-            .len() as u64
+        records.iter().flat_map(|e| e.runs.iter().map(|r| r.result.id)).collect::<BTreeSet<_>>().len() as u64
     };
     let runner = Runner::new(2).unwrap().with_cache(Cache::open(&cache_dir, "test-build").unwrap(), false);
     let before = builds();

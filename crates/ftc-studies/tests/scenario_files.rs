@@ -16,9 +16,7 @@ use ftc_studies::experiment::{self, Gains};
 use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
 fn shipped(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios/paper")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper").join(name)
 }
 
 fn text(name: &str) -> String {
@@ -28,12 +26,7 @@ fn text(name: &str) -> String {
 /// The error of a bad document, read or built: (line, path, message).
 fn located(doc: &str) -> (Option<usize>, String, String) {
     match parse(doc, Format::Toml, "bad.toml", &[]).and_then(|d| d.build().map(drop)) {
-        Err(ScenarioError::File {
-            file,
-            location,
-            path,
-            message,
-        }) => {
+        Err(ScenarioError::File { file, location, path, message }) => {
             assert_eq!(file, "bad.toml");
             (location.map(|(l, _)| l), path, message)
         }
@@ -57,22 +50,11 @@ fn shipped_files_are_the_paper_settings() {
             serde_json::to_string(&got).unwrap(),
             serde_json::to_string(&want).unwrap()
         );
-        assert_eq!(
-            Scenario {
-                name: None,
-                description: None,
-                ..got
-            },
-            want,
-            "{file}"
-        );
+        assert_eq!(Scenario { name: None, description: None, ..got }, want, "{file}");
     };
     same("section_6_2.toml", Scenario::paper(0.1, paper_q0(), 20.0));
     same("on_reference.toml", Scenario::paper(0.1, vec![0.0; 3], 20.0));
-    let with_faults = |q0| Scenario {
-        faults: paper_faults(LossReading::Loss),
-        ..Scenario::paper(0.1, q0, 30.0)
-    };
+    let with_faults = |q0| Scenario { faults: paper_faults(LossReading::Loss), ..Scenario::paper(0.1, q0, 30.0) };
     same("faults.toml", with_faults(paper_q0()));
     same("faults_on_reference.toml", with_faults(vec![0.0; 3]));
     same(
@@ -87,10 +69,7 @@ fn shipped_files_are_the_paper_settings() {
     let reference: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(shipped("../../reference/regression.json")).unwrap()).unwrap();
     for (id, runs) in reference["experiments"].as_object().unwrap() {
-        let e = experiments
-            .iter()
-            .find(|e| e.id() == id)
-            .unwrap_or_else(|| panic!("{id}"));
+        let e = experiments.iter().find(|e| e.id() == id).unwrap_or_else(|| panic!("{id}"));
         for label in runs.as_object().unwrap().keys() {
             assert!(e.runs.iter().any(|r| &r.label == label), "{id}/{label}");
         }
@@ -112,10 +91,7 @@ fn scenarios_round_trip_through_toml_and_json() {
     renamed.name = Some("other".into());
     renamed.output.trace_stride = 10;
     assert_eq!(renamed.run_id(), s.run_id());
-    assert_ne!(
-        Scenario::paper(0.31, paper_q0(), 1.5).run_id(),
-        Scenario::paper(0.3, paper_q0(), 1.5).run_id()
-    );
+    assert_ne!(Scenario::paper(0.31, paper_q0(), 1.5).run_id(), Scenario::paper(0.3, paper_q0(), 1.5).run_id());
 }
 
 #[test]
@@ -124,10 +100,7 @@ fn unknown_keys_are_rejected_with_their_line() {
     let doc = good.replace("alpha = 0.1", "alhpa = 0.9");
     let (line, path, message) = located(&doc);
     assert!(path.starts_with("controller"), "{path}");
-    assert!(
-        message.contains("unknown field `alhpa`") && message.contains("alpha"),
-        "{message}"
-    );
+    assert!(message.contains("unknown field `alhpa`") && message.contains("alpha"), "{message}");
     assert_eq!(line, Some(line_of(&doc, "alhpa")), "the line of the unknown key");
 
     let doc = good.replace("[initial_state]", "[initial_sate]");
@@ -136,10 +109,7 @@ fn unknown_keys_are_rejected_with_their_line() {
     assert_eq!(path, "initial_sate");
     assert_eq!(line, Some(line_of(&doc, "[initial_sate]")));
 
-    let doc = good.replace(
-        "bounds = { q = 12.566370614359172, qd = 1000.0 }",
-        "bounds = { q = 12.5, qdd = 1000.0 }",
-    );
+    let doc = good.replace("bounds = { q = 12.566370614359172, qd = 1000.0 }", "bounds = { q = 12.5, qdd = 1000.0 }");
     let (_, path, message) = located(&doc);
     assert!(path.starts_with("simulation.bounds"), "{path}");
     assert!(message.contains("unknown field `qdd`"), "{message}");
@@ -157,10 +127,7 @@ fn wrong_types_say_what_was_expected() {
     let doc = good.replace("k1 = 1800.0", "k1 = \"big\"");
     let (_, path, message) = located(&doc);
     assert!(path.starts_with("controller"), "{path}");
-    assert!(
-        message.contains("a number (the same gain on every joint) or an array"),
-        "{message}"
-    );
+    assert!(message.contains("a number (the same gain on every joint) or an array"), "{message}");
 
     let doc = good.replace("law = \"fonftsm_ftc\"", "law = \"pid\"");
     let (_, path, message) = located(&doc);
@@ -177,10 +144,8 @@ fn missing_fields_are_named() {
     assert!(message.contains("missing field `mu`"), "{message}");
     assert!(line.is_some());
 
-    let no_model = good.replace(
-        "[model]\nname = \"puma560-akb-explicit\"    # `ftc dynamics --list` names every model\n",
-        "",
-    );
+    let no_model =
+        good.replace("[model]\nname = \"puma560-akb-explicit\"    # `ftc dynamics --list` names every model\n", "");
     let (_, path, message) = located(&no_model);
     assert_eq!(path, ".");
     assert!(message.contains("missing field `model`"), "{message}");
@@ -203,18 +168,8 @@ fn out_of_range_values_name_their_key_and_line() {
             "initial_state.q",
             "2 entries",
         ),
-        (
-            "viscous = [0.5, 1.3, -1.8]",
-            "viscous = [0.5, 1.3]",
-            "uncertainty.viscous",
-            "2 entries",
-        ),
-        (
-            "name = \"puma560-akb-explicit\"",
-            "name = \"puma561\"",
-            "model.plant",
-            "unknown model",
-        ),
+        ("viscous = [0.5, 1.3, -1.8]", "viscous = [0.5, 1.3]", "uncertainty.viscous", "2 entries"),
+        ("name = \"puma560-akb-explicit\"", "name = \"puma561\"", "model.plant", "unknown model"),
         ("horizon = 1073741824", "horizon = 8", "controller.backend", "horizon"),
         (
             "backend = { kind = \"soe\", tolerance = 1e-12, window = 64, horizon = 1073741824 }",
@@ -242,19 +197,14 @@ fn out_of_range_values_name_their_key_and_line() {
     let (line, path, message) = located(&faults);
     assert_eq!(path, "faults[1]");
     assert!(message.contains("loss"), "{message}");
-    assert_eq!(
-        line,
-        Some(line_of(&faults, "[[faults]]                       # joint 3"))
-    );
+    assert_eq!(line, Some(line_of(&faults, "[[faults]]                       # joint 3")));
 }
 
 #[test]
 fn overrides_change_a_file_and_are_checked_too() {
     let path = shipped("section_6_2.toml");
     let s = read(&path, &[Override::parse("controller.alpha=0.3").unwrap()]).unwrap().scenario;
-    let ControllerSpec::FonftsmFtc(c) = &s.controller else {
-        panic!()
-    };
+    let ControllerSpec::FonftsmFtc(c) = &s.controller else { panic!() };
     assert!((c.alpha - 0.3).abs() < 1e-15);
     let checked = |o: &str| read(&path, &[Override::parse(o).unwrap()]).and_then(|d| d.build().map(drop));
     let err = checked("controller.alhpa=0.3").unwrap_err();
@@ -312,11 +262,7 @@ horizon = 2.0
 #[test]
 fn docs_scenarios_md_examples_parse() {
     let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenarios.md")).unwrap();
-    let blocks: Vec<&str> = doc
-        .split("```toml\n")
-        .skip(1)
-        .map(|b| b.split("```").next().unwrap())
-        .collect();
+    let blocks: Vec<&str> = doc.split("```toml\n").skip(1).map(|b| b.split("```").next().unwrap()).collect();
     assert!(blocks.len() >= 12, "{} blocks", blocks.len());
     let complete = parse(blocks[0], Format::Toml, "docs/scenarios.md", &[]).unwrap().scenario;
     assert_eq!(complete.run_id(), read(&shipped("faults.toml"), &[]).unwrap().scenario.run_id());
@@ -328,15 +274,12 @@ fn docs_scenarios_md_examples_parse() {
             merged.insert(k, v);
         }
         let text = toml::to_string(&merged).unwrap();
-        let s = parse(&text, Format::Toml, "merged", &[])
-            .unwrap_or_else(|e| panic!("block {i}: {e}\n{block}"))
-            .scenario;
+        let s =
+            parse(&text, Format::Toml, "merged", &[]).unwrap_or_else(|e| panic!("block {i}: {e}\n{block}")).scenario;
         // And it runs (briefly).
         let mut short = s.clone();
         short.simulation.horizon = 0.01;
-        short
-            .run(Recording::default())
-            .unwrap_or_else(|e| panic!("block {i}: {e}"));
+        short.run(Recording::default()).unwrap_or_else(|e| panic!("block {i}: {e}"));
     }
 }
 
@@ -360,13 +303,8 @@ fn the_shipped_campaigns_build() {
     };
     let matrix = read("fault_matrix.toml");
     assert_eq!(matrix.runs(), 5 * 17 * 3 * 3);
-    let kinds: std::collections::BTreeSet<String> = matrix.spec.vary[1]
-        .values
-        .as_ref()
-        .unwrap()
-        .iter()
-        .map(|v| v["kind"].as_str().unwrap().to_owned())
-        .collect();
+    let kinds: std::collections::BTreeSet<String> =
+        matrix.spec.vary[1].values.as_ref().unwrap().iter().map(|v| v["kind"].as_str().unwrap().to_owned()).collect();
     let all = [
         "additive",
         "loss_of_effectiveness",

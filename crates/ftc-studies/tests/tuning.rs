@@ -35,10 +35,7 @@ fn metrics(rmse: Vec<f64>, peak: Vec<f64>, tv: Vec<f64>, diverged_at: Option<f64
 
 #[test]
 fn cost_by_hand() {
-    let limits = Limits {
-        peak_torque: vec![10.0, 20.0],
-        control_tv_rate: vec![5.0, 5.0],
-    };
+    let limits = Limits { peak_torque: vec![10.0, 20.0], control_tv_rate: vec![5.0, 5.0] };
     // Within the limits: the summed RMSE.
     let m = metrics(vec![1e-3, 2e-3], vec![9.0, 19.0], vec![40.0, 10.0], None);
     assert!((cost(&m, 10.0, &limits) - 3e-3).abs() < 1e-15);
@@ -64,39 +61,20 @@ fn spec(seed: u64) -> TuningSpec {
     parameters.insert(
         "computed_torque".to_owned(),
         vec![
-            Parameter {
-                paths: vec!["controller.kp".into()],
-                min: 1.0,
-                max: 1e5,
-            },
-            Parameter {
-                paths: vec!["controller.kd".into()],
-                min: 1.0,
-                max: 1e3,
-            },
+            Parameter { paths: vec!["controller.kp".into()], min: 1.0, max: 1e5 },
+            Parameter { paths: vec!["controller.kd".into()], min: 1.0, max: 1e3 },
         ],
     );
     TuningSpec {
-        search: Search {
-            particles: 4,
-            iterations: 3,
-            seed,
-        },
-        limits: Limits {
-            peak_torque: vec![500.0, 500.0],
-            control_tv_rate: vec![2000.0, 2000.0],
-        },
+        search: Search { particles: 4, iterations: 3, seed },
+        limits: Limits { peak_torque: vec![500.0, 500.0], control_tv_rate: vec![2000.0, 2000.0] },
         parameters,
     }
 }
 
 /// The scenario as the document of a file.
 fn source(s: &Scenario) -> Source {
-    parse(&s.to_toml().unwrap(), Format::Toml, "two-link.toml", &[])
-        .unwrap()
-        .source
-        .as_ref()
-        .clone()
+    parse(&s.to_toml().unwrap(), Format::Toml, "two-link.toml", &[]).unwrap().source.as_ref().clone()
 }
 
 #[test]
@@ -105,12 +83,7 @@ fn tuning_respects_its_budget_and_is_deterministic() {
     let runner = Runner::new(2).unwrap();
     let a = tune(&runner, ("test", "ctc"), ("t", &spec(7)), &base).unwrap();
     assert_eq!(a.evaluations, spec(7).search.budget(), "particles × (iterations + 1)");
-    assert!(
-        a.cost < a.initial_cost,
-        "the search improves on ω = 2: {} vs {}",
-        a.cost,
-        a.initial_cost
-    );
+    assert!(a.cost < a.initial_cost, "the search improves on ω = 2: {} vs {}", a.cost, a.initial_cost);
     assert_eq!(a.set.len(), 2);
     // Same seed, same result, on a fresh executor (nothing remembered) and on one thread.
     let b = tune(&Runner::new(1).unwrap(), ("test", "ctc"), ("t", &spec(7)), &base).unwrap();

@@ -183,10 +183,7 @@ pub struct Adjustments {
 impl Adjustments {
     /// The model as published, or its rigid-body part.
     pub fn variant(variant: Variant) -> Self {
-        Self {
-            variant,
-            ..Self::default()
-        }
+        Self { variant, ..Self::default() }
     }
 
     /// `true` if no parameter is changed (the variant aside).
@@ -209,10 +206,7 @@ impl Adjustments {
             chain = chain.with_gravity(g)?;
         }
         if let Some(name) = self.constants.keys().next() {
-            return Err(not_for(
-                chain.name(),
-                &format!("`constants` ({name}) apply to the closed-form model only"),
-            ));
+            return Err(not_for(chain.name(), &format!("`constants` ({name}) apply to the closed-form model only")));
         }
         Ok(chain)
     }
@@ -220,15 +214,7 @@ impl Adjustments {
     fn apply_explicit(&self, constants: AkbConstants, rigid: bool) -> Result<AkbConstants> {
         let name = Puma560AkbExplicit::NAME;
         let dims = |what: &'static str, v: &Vec<f64>| {
-            if v.len() == 3 {
-                Ok(())
-            } else {
-                Err(RobodynError::DimensionMismatch {
-                    what,
-                    expected: 3,
-                    got: v.len(),
-                })
-            }
+            if v.len() == 3 { Ok(()) } else { Err(RobodynError::DimensionMismatch { what, expected: 3, got: v.len() }) }
         };
         let link = match &self.inertia_scale {
             None => 1.0,
@@ -253,10 +239,7 @@ impl Adjustments {
         };
         for (j, c) in rotor.iter().enumerate() {
             if !(c.is_finite() && *c >= 0.0) {
-                return Err(not_for(
-                    name,
-                    &format!("armature scale[{j}] = {c} must be finite and >= 0"),
-                ));
+                return Err(not_for(name, &format!("armature scale[{j}] = {c} must be finite and >= 0")));
             }
         }
         if !(link.is_finite() && link > 0.0) {
@@ -272,11 +255,7 @@ impl Adjustments {
             ));
         }
         let armature = if rigid { [0.0; 3] } else { AkbConstants::ARMATURE };
-        let mut c = if link == 1.0 && rotor == [1.0; 3] {
-            constants
-        } else {
-            constants.scaled(link, rotor, armature)
-        };
+        let mut c = if link == 1.0 && rotor == [1.0; 3] { constants } else { constants.scaled(link, rotor, armature) };
         for (k, v) in &self.constants {
             c.set(k, *v)?;
         }
@@ -285,10 +264,7 @@ impl Adjustments {
 }
 
 fn not_for(model: &str, reason: &str) -> RobodynError {
-    RobodynError::InvalidModel {
-        model: model.to_owned(),
-        reason: reason.to_owned(),
-    }
+    RobodynError::InvalidModel { model: model.to_owned(), reason: reason.to_owned() }
 }
 
 /// The built-in model called `name`, with its armature and friction.
@@ -336,22 +312,15 @@ pub fn build(name: &str, adjustments: &Adjustments) -> Result<AnyModel> {
     let rigid = adjustments.variant == Variant::Rigid;
     let explicit = |constants: AkbConstants| -> Result<AnyModel> {
         let constants = if rigid { constants.rigid() } else { constants };
-        let constants = if adjustments.is_empty() {
-            constants
-        } else {
-            adjustments.apply_explicit(constants, rigid)?
-        };
+        let constants =
+            if adjustments.is_empty() { constants } else { adjustments.apply_explicit(constants, rigid)? };
         Ok(AnyModel::Dof3(Box::new(Puma560AkbExplicit { constants })))
     };
     macro_rules! chain {
         ($variant:ident, $e:expr) => {{
             let c = $e?;
             let c = if rigid { c.rigid() } else { c };
-            let c = if adjustments.is_empty() {
-                c
-            } else {
-                adjustments.apply_chain(c)?
-            };
+            let c = if adjustments.is_empty() { c } else { adjustments.apply_chain(c)? };
             Ok(AnyModel::$variant(Box::new(c)))
         }};
     }
@@ -375,14 +344,6 @@ pub fn build(name: &str, adjustments: &Adjustments) -> Result<AnyModel> {
 /// # Errors
 /// As [`build`].
 pub fn adjust_chain<const N: usize>(chain: SerialChain<N>, adjustments: &Adjustments) -> Result<SerialChain<N>> {
-    let chain = if adjustments.variant == Variant::Rigid {
-        chain.rigid()
-    } else {
-        chain
-    };
-    if adjustments.is_empty() {
-        Ok(chain)
-    } else {
-        adjustments.apply_chain(chain)
-    }
+    let chain = if adjustments.variant == Variant::Rigid { chain.rigid() } else { chain };
+    if adjustments.is_empty() { Ok(chain) } else { adjustments.apply_chain(chain) }
 }

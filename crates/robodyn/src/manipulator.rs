@@ -105,11 +105,7 @@ pub trait Manipulator<const N: usize> {
 /// [`RobodynError::NonFinite`] naming the first offending entry.
 pub fn check_finite<const N: usize>(what: &'static str, v: &Vector<N>) -> Result<()> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(RobodynError::NonFinite {
-            what,
-            index,
-            value: v[index],
-        }),
+        Some(index) => Err(RobodynError::NonFinite { what, index, value: v[index] }),
         None => Ok(()),
     }
 }

@@ -53,28 +53,19 @@ impl Motion {
     /// `self + k · other`.
     #[inline(always)]
     pub fn add_scaled(&self, other: &Motion, k: f64) -> Motion {
-        Motion {
-            w: self.w + other.w * k,
-            v: self.v + other.v * k,
-        }
+        Motion { w: self.w + other.w * k, v: self.v + other.v * k }
     }
 
     /// Motion cross product `self × m`.
     #[inline(always)]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion {
-            w: self.w.cross(&m.w),
-            v: self.w.cross(&m.v) + self.v.cross(&m.w),
-        }
+        Motion { w: self.w.cross(&m.w), v: self.w.cross(&m.v) + self.v.cross(&m.w) }
     }
 
     /// Force cross product `self ×* f`.
     #[inline(always)]
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            n: self.w.cross(&f.n) + self.v.cross(&f.f),
-            f: self.w.cross(&f.f),
-        }
+        Force { n: self.w.cross(&f.n) + self.v.cross(&f.f), f: self.w.cross(&f.f) }
     }
 }
 
@@ -90,10 +81,7 @@ impl core::ops::Add for Motion {
     type Output = Motion;
     #[inline(always)]
     fn add(self, o: Motion) -> Motion {
-        Motion {
-            w: self.w + o.w,
-            v: self.v + o.v,
-        }
+        Motion { w: self.w + o.w, v: self.v + o.v }
     }
 }
 
@@ -101,10 +89,7 @@ impl core::ops::Add for Force {
     type Output = Force;
     #[inline(always)]
     fn add(self, o: Force) -> Force {
-        Force {
-            n: self.n + o.n,
-            f: self.f + o.f,
-        }
+        Force { n: self.n + o.n, f: self.f + o.f }
     }
 }
 
@@ -120,10 +105,7 @@ impl core::ops::Sub for Force {
     type Output = Force;
     #[inline(always)]
     fn sub(self, o: Force) -> Force {
-        Force {
-            n: self.n - o.n,
-            f: self.f - o.f,
-        }
+        Force { n: self.n - o.n, f: self.f - o.f }
     }
 }
 
@@ -148,29 +130,20 @@ impl Transform {
     /// The identity.
     #[inline(always)]
     pub fn identity() -> Self {
-        Self {
-            e: Mat3::identity(),
-            r: Vec3::zeros(),
-        }
+        Self { e: Mat3::identity(), r: Vec3::zeros() }
     }
 
     /// `self · other` (other's pose expressed through self).
     #[inline(always)]
     pub fn compose(&self, other: &Transform) -> Transform {
-        Transform {
-            e: self.e * other.e,
-            r: self.r + self.e * other.r,
-        }
+        Transform { e: self.e * other.e, r: self.r + self.e * other.r }
     }
 
     /// The inverse transform.
     #[inline(always)]
     pub fn inverse(&self) -> Transform {
         let et = self.e.transpose();
-        Transform {
-            e: et,
-            r: -(et * self.r),
-        }
+        Transform { e: et, r: -(et * self.r) }
     }
 
     /// A point given in child coordinates, in parent coordinates.
@@ -183,20 +156,14 @@ impl Transform {
     #[inline(always)]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
         let et = self.e.transpose();
-        Motion {
-            w: et * m.w,
-            v: et * (m.v + m.w.cross(&self.r)),
-        }
+        Motion { w: et * m.w, v: et * (m.v + m.w.cross(&self.r)) }
     }
 
     /// Force in child coordinates → parent coordinates.
     #[inline(always)]
     pub fn force_to_parent(&self, f: &Force) -> Force {
         let fp = self.e * f.f;
-        Force {
-            n: self.e * f.n + self.r.cross(&fp),
-            f: fp,
-        }
+        Force { n: self.e * f.n + self.r.cross(&fp), f: fp }
     }
 
     /// As a row-major 4 × 4 homogeneous matrix.
@@ -232,11 +199,7 @@ impl Inertia {
     #[inline(always)]
     pub fn from_com(m: f64, c: &Vec3, i_com: &Mat3) -> Self {
         let parallel = (Mat3::identity() * c.norm_squared() - c * c.transpose()) * m;
-        Self {
-            m,
-            h: c * m,
-            io: i_com + parallel,
-        }
+        Self { m, h: c * m, io: i_com + parallel }
     }
 
     /// Centre of mass (undefined for a massless body: returns the origin).
@@ -259,10 +222,7 @@ impl Inertia {
     /// Momentum `I · (w, v)`: angular `io w + h × v`, linear `m v + w × h`.
     #[inline(always)]
     pub fn apply(&self, m: &Motion) -> Force {
-        Force {
-            n: self.io * m.w + self.h.cross(&m.v),
-            f: m.v * self.m + m.w.cross(&self.h),
-        }
+        Force { n: self.io * m.w + self.h.cross(&m.v), f: m.v * self.m + m.w.cross(&self.h) }
     }
 
     /// This inertia (given in child coordinates) expressed in parent coordinates.
@@ -273,11 +233,7 @@ impl Inertia {
         let rot = x.e * self.io * x.e.transpose();
         let diag = 2.0 * eh.dot(&r) + self.m * r.norm_squared();
         let outer = eh * r.transpose() + r * eh.transpose() + r * r.transpose() * self.m;
-        Inertia {
-            m: self.m,
-            h: eh + r * self.m,
-            io: rot + Mat3::identity() * diag - outer,
-        }
+        Inertia { m: self.m, h: eh + r * self.m, io: rot + Mat3::identity() * diag - outer }
     }
 }
 
@@ -285,11 +241,7 @@ impl core::ops::Add for Inertia {
     type Output = Inertia;
     #[inline(always)]
     fn add(self, o: Inertia) -> Inertia {
-        Inertia {
-            m: self.m + o.m,
-            h: self.h + o.h,
-            io: self.io + o.io,
-        }
+        Inertia { m: self.m + o.m, h: self.h + o.h, io: self.io + o.io }
     }
 }
 

@@ -15,18 +15,12 @@ use crate::error::{Result, RobodynError};
 use crate::spatial::{Inertia, Transform};
 
 fn invalid(model: &str, reason: String) -> RobodynError {
-    RobodynError::InvalidModel {
-        model: model.to_owned(),
-        reason,
-    }
+    RobodynError::InvalidModel { model: model.to_owned(), reason }
 }
 
 fn pose(p: &urdf_rs::Pose) -> Transform {
     let [r, pi, y] = p.rpy.0;
-    Transform {
-        e: *Rotation3::from_euler_angles(r, pi, y).matrix(),
-        r: Vector3::from(p.xyz.0),
-    }
+    Transform { e: *Rotation3::from_euler_angles(r, pi, y).matrix(), r: Vector3::from(p.xyz.0) }
 }
 
 fn rotation(e: Matrix3<f64>) -> Transform {
@@ -79,10 +73,7 @@ fn parse(xml: &str) -> Result<urdf_rs::Robot> {
     }
     let depth = nesting_depth(xml);
     if depth > MAX_DEPTH {
-        return Err(invalid(
-            "urdf",
-            format!("elements nested {depth} deep: at most {MAX_DEPTH} levels are supported"),
-        ));
+        return Err(invalid("urdf", format!("elements nested {depth} deep: at most {MAX_DEPTH} levels are supported")));
     }
     urdf_rs::read_from_string(xml).map_err(|e| invalid("urdf", format!("malformed URDF: {e}")))
 }
@@ -94,10 +85,7 @@ fn nesting_depth(xml: &str) -> usize {
     let b = xml.as_bytes();
     let (mut i, mut depth, mut deepest) = (0usize, 0usize, 0usize);
     let skip_to = |from: usize, end: &[u8]| {
-        b[from..]
-            .windows(end.len())
-            .position(|w| w == end)
-            .map_or(b.len(), |p| from + p + end.len())
+        b[from..].windows(end.len()).position(|w| w == end).map_or(b.len(), |p| from + p + end.len())
     };
     while i < b.len() {
         if b[i] != b'<' {
@@ -203,10 +191,7 @@ fn check_joint(model: &str, j: &urdf_rs::Joint) -> Result<()> {
         ));
     }
     if j.mimic.is_some() {
-        return Err(invalid(
-            model,
-            format!("joint `{}`: mimic joints are not supported", j.name),
-        ));
+        return Err(invalid(model, format!("joint `{}`: mimic joints are not supported", j.name)));
     }
     let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
     if !finite(&j.origin.xyz.0) || !finite(&j.origin.rpy.0) {
@@ -231,38 +216,21 @@ fn check_joint(model: &str, j: &urdf_rs::Joint) -> Result<()> {
 
 fn check_link(model: &str, l: &urdf_rs::Link) -> Result<()> {
     let i = &l.inertial;
-    let values = [
-        i.mass.value,
-        i.inertia.ixx,
-        i.inertia.ixy,
-        i.inertia.ixz,
-        i.inertia.iyy,
-        i.inertia.iyz,
-        i.inertia.izz,
-    ];
+    let values =
+        [i.mass.value, i.inertia.ixx, i.inertia.ixy, i.inertia.ixz, i.inertia.iyy, i.inertia.iyz, i.inertia.izz];
     let origin = i.origin.xyz.0.iter().chain(&i.origin.rpy.0);
     if values.iter().chain(origin).any(|v| !v.is_finite()) {
-        return Err(invalid(
-            model,
-            format!("link `{}`: non-finite inertial parameter", l.name),
-        ));
+        return Err(invalid(model, format!("link `{}`: non-finite inertial parameter", l.name)));
     }
     if i.mass.value < 0.0 {
-        return Err(invalid(
-            model,
-            format!("link `{}`: negative mass {}", l.name, i.mass.value),
-        ));
+        return Err(invalid(model, format!("link `{}`: negative mass {}", l.name, i.mass.value)));
     }
     Ok(())
 }
 
 /// Follows the chain from the root; errors for anything that is not a serial chain.
 fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
-    let name = if robot.name.is_empty() {
-        "urdf"
-    } else {
-        robot.name.as_str()
-    };
+    let name = if robot.name.is_empty() { "urdf" } else { robot.name.as_str() };
     if robot.links.len() > MAX_LINKS || robot.joints.len() > MAX_LINKS {
         return Err(invalid(
             name,
@@ -282,28 +250,16 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
         children.entry(j.parent.link.as_str()).or_default().push(j);
     }
     let child_links: HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|l| !child_links.contains(l))
-        .collect();
+    let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !child_links.contains(l)).collect();
     let root = match roots.as_slice() {
         [r] => *r,
         [] => return Err(invalid(name, "no root link (every link is some joint's child)".into())),
         many => {
-            return Err(invalid(
-                name,
-                format!("not a single tree: root links {}", many.join(", ")),
-            ));
+            return Err(invalid(name, format!("not a single tree: root links {}", many.join(", "))));
         }
     };
     let moves_below = movable_subtrees(name, root, &children)?;
-    let tree = Tree {
-        name,
-        children,
-        moves_below,
-    };
+    let tree = Tree { name, children, moves_below };
     let mut path: Vec<Step> = Vec::new();
     let mut at = root.to_owned();
     loop {
@@ -325,10 +281,7 @@ fn walk(robot: &urdf_rs::Robot) -> Result<Walk> {
         match onward.as_slice() {
             [] => break,
             [j] => {
-                path.push(Step {
-                    joint: (*j).clone(),
-                    attached: Vec::new(),
-                });
+                path.push(Step { joint: (*j).clone(), attached: Vec::new() });
                 at = j.child.link.clone();
             }
             many => {
@@ -361,9 +314,7 @@ fn movable_subtrees<'a>(
     while let Some((link, expanded)) = stack.pop() {
         let kids = children.get(link).map(Vec::as_slice).unwrap_or_default();
         if expanded {
-            let moves = kids
-                .iter()
-                .any(|j| movable(j) || result.get(j.child.link.as_str()).copied().unwrap_or(false));
+            let moves = kids.iter().any(|j| movable(j) || result.get(j.child.link.as_str()).copied().unwrap_or(false));
             result.insert(link, moves);
             continue;
         }
@@ -373,10 +324,7 @@ fn movable_subtrees<'a>(
             if !seen.insert(child) {
                 return Err(invalid(
                     name,
-                    format!(
-                        "joint `{}`: the description has a cycle (link `{child}` reached twice)",
-                        j.name
-                    ),
+                    format!("joint `{}`: the description has a cycle (link `{child}` reached twice)", j.name),
                 ));
             }
             stack.push((child, false));
@@ -399,27 +347,14 @@ fn movable_subtrees<'a>(
 /// linear in the size of the description.
 pub fn chain_from_urdf<const N: usize>(xml: &str) -> Result<SerialChain<N>> {
     let robot = parse(xml)?;
-    let name = if robot.name.is_empty() {
-        "urdf".to_owned()
-    } else {
-        robot.name.clone()
-    };
+    let name = if robot.name.is_empty() { "urdf".to_owned() } else { robot.name.clone() };
     let path = walk(&robot)?.path;
     let count = path.iter().filter(|s| movable(&s.joint)).count();
     if count != N {
-        return Err(RobodynError::DimensionMismatch {
-            what: "URDF movable joints",
-            expected: N,
-            got: count,
-        });
+        return Err(RobodynError::DimensionMismatch { what: "URDF movable joints", expected: N, got: count });
     }
     let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    let link = |n: &str| {
-        links
-            .get(n)
-            .copied()
-            .ok_or_else(|| invalid(&name, format!("link `{n}` does not exist")))
-    };
+    let link = |n: &str| links.get(n).copied().ok_or_else(|| invalid(&name, format!("link `{n}` does not exist")));
     let mut bodies: Vec<Body> = Vec::with_capacity(N);
     // Pose of the current link frame in the current body frame (root: identity).
     let mut link_in_body = Transform::identity();
@@ -474,8 +409,7 @@ pub fn chain_from_urdf<const N: usize>(xml: &str) -> Result<SerialChain<N>> {
         Some(b) => b.distal.inverse().compose(&link_in_body),
         None => Transform::identity(),
     };
-    let array: [Body; N] = bodies
-        .try_into()
-        .map_err(|_| invalid(&name, "joint count changed while building".into()))?;
+    let array: [Body; N] =
+        bodies.try_into().map_err(|_| invalid(&name, "joint count changed while building".into()))?;
     Ok(SerialChain::new(name, array, [0.0, 0.0, -9.81])?.with_base_and_tool(Transform::identity(), tool))
 }

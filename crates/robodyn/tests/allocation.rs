@@ -40,10 +40,6 @@ fn algorithms_do_not_allocate() {
         sink += arm.aba(&q, &qd, &tau).unwrap()[3] + arm.forward_dynamics_cholesky(&q, &qd, &tau).unwrap()[4];
         sink += arm.coriolis_matrix(&q, &qd)[(1, 2)] + arm.end_frame(&q).r.x;
     }
-    assert_eq!(
-        ALLOCATIONS.load(Ordering::Relaxed) - before,
-        0,
-        "allocations during dynamics calls"
-    );
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "allocations during dynamics calls");
     assert!(sink.is_finite());
 }

@@ -17,39 +17,33 @@ fn random_chain() -> impl Strategy<Value = SerialChain<4>> {
         (prop::array::uniform3(0.01f64..1.0), prop::array::uniform3(-3.2f64..3.2)),
         (0.0f64..0.5, 0.0f64..2.0),
     )
-        .prop_map(
-            |((a, alpha, d, prismatic), (m, com), (principal, angles), (armature, viscous))| {
-                // I = R diag R^T with R from three angles.
-                let r = nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2]);
-                let i = r.matrix()
-                    * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(principal))
-                    * r.matrix().transpose();
-                let mut l = DhLink::revolute(a, alpha, d)
-                    .with_inertia(
-                        m,
-                        com,
-                        [
-                            [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
-                            [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
-                            [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
-                        ],
-                    )
-                    .with_motor(armature, 1.0, viscous, (0.0, 0.0));
-                if prismatic {
-                    l.joint = JointType::Prismatic;
-                    l.theta = alpha * 0.5;
-                }
-                l
-            },
-        );
+        .prop_map(|((a, alpha, d, prismatic), (m, com), (principal, angles), (armature, viscous))| {
+            // I = R diag R^T with R from three angles.
+            let r = nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2]);
+            let i = r.matrix()
+                * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(principal))
+                * r.matrix().transpose();
+            let mut l = DhLink::revolute(a, alpha, d)
+                .with_inertia(
+                    m,
+                    com,
+                    [
+                        [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
+                        [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
+                        [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
+                    ],
+                )
+                .with_motor(armature, 1.0, viscous, (0.0, 0.0));
+            if prismatic {
+                l.joint = JointType::Prismatic;
+                l.theta = alpha * 0.5;
+            }
+            l
+        });
     (prop::collection::vec(link, 4), any::<bool>()).prop_map(|(links, standard)| {
         DhTable {
             name: "random".into(),
-            convention: if standard {
-                DhConvention::Standard
-            } else {
-                DhConvention::Modified
-            },
+            convention: if standard { DhConvention::Standard } else { DhConvention::Modified },
             links,
             gravity: [0.3, -1.0, -9.81],
         }
@@ -84,10 +78,7 @@ fn check_laws<const N: usize>(
     let eps = 1e-6;
     let m_dot = (m.mass_matrix(&(q + qd * eps)) - m.mass_matrix(&(q - qd * eps))) / (2.0 * eps);
     let n = m_dot - m.coriolis_matrix(q, qd) * 2.0;
-    prop_assert!(
-        (n + n.transpose()).abs().max() < 1e-6 * (1.0 + mm.abs().max() * qd.abs().max()),
-        "{n}"
-    );
+    prop_assert!((n + n.transpose()).abs().max() < 1e-6 * (1.0 + mm.abs().max() * qd.abs().max()), "{n}");
     // C q̇ from the matrix equals the RNEA velocity product.
     prop_assert!(
         (m.coriolis_matrix(q, qd) * qd - m.coriolis_times_qd(q, qd)).abs().max()
@@ -102,10 +93,7 @@ fn check_laws<const N: usize>(
     let chol = m.forward_dynamics_cholesky(q, qd, &tau).unwrap();
     let cond = eigenvalues(&mm);
     let kappa = cond.max() / cond.min();
-    prop_assert!(
-        (aba - qdd).abs().max() < 1e-12 * kappa * (1.0 + qdd.abs().max()),
-        "ABA {aba} vs {qdd}"
-    );
+    prop_assert!((aba - qdd).abs().max() < 1e-12 * kappa * (1.0 + qdd.abs().max()), "ABA {aba} vs {qdd}");
     prop_assert!((aba - chol).abs().max() < 1e-12 * kappa * (1.0 + qdd.abs().max()));
     // G = ∂P/∂q.
     for j in 0..N {
@@ -137,10 +125,8 @@ fn energy_balance_along_a_simulated_motion() {
     let arm = puma560::rtb_6dof().unwrap().without_friction();
     let tau = Vector::<6>::new(3.0, -20.0, 2.0, 0.1, -0.05, 0.02);
     let energy = |q: &Vector<6>, qd: &Vector<6>| 0.5 * qd.dot(&(arm.mass_matrix(q) * qd)) + arm.potential_energy(q);
-    let (q0, qd0) = (
-        Vector::<6>::new(0.2, -0.4, 0.9, 0.3, 0.5, -0.2),
-        Vector::<6>::new(1.0, -0.5, 0.3, 0.2, -0.1, 0.4),
-    );
+    let (q0, qd0) =
+        (Vector::<6>::new(0.2, -0.4, 0.9, 0.3, 0.5, -0.2), Vector::<6>::new(1.0, -0.5, 0.3, 0.2, -0.1, 0.4));
     let e0 = energy(&q0, &qd0);
     let (q, qd) = common::simulate_constant_torque(&arm, &tau, (q0, qd0), 1e-4, 5_000);
     let work = tau.dot(&(q - q0));
@@ -169,17 +155,9 @@ fn two_link_closed_forms() {
         assert_relative_eq!(m[(1, 1)], m2 * lc2 * lc2 + i2, epsilon = 1e-13);
         let h = -m2 * l1 * lc2 * s2;
         let c = rods.coriolis_matrix(&q, &qd);
-        assert_relative_eq!(
-            c,
-            robodyn::Matrix::<2>::new(h * d2, h * (d1 + d2), -h * d1, 0.0),
-            epsilon = 1e-13
-        );
+        assert_relative_eq!(c, robodyn::Matrix::<2>::new(h * d2, h * (d1 + d2), -h * d1, 0.0), epsilon = 1e-13);
         let gv = rods.gravity(&q);
-        assert_relative_eq!(
-            gv[0],
-            (m1 * lc1 + m2 * l1) * g * q1.cos() + m2 * lc2 * g * c12,
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(gv[0], (m1 * lc1 + m2 * l1) * g * q1.cos() + m2 * lc2 * g * c12, epsilon = 1e-12);
         assert_relative_eq!(gv[1], m2 * lc2 * g * c12, epsilon = 1e-12);
 
         // Feng–Yu–Man: point masses m1 = 0.5, m2 = 1.5 at r1 = 1, r2 = 0.8, J1 = J2 = 5.
@@ -197,11 +175,7 @@ fn two_link_closed_forms() {
         assert_relative_eq!(b[0], -m2 * r1 * r2 * s2 * (d2 * d2 + 2.0 * d1 * d2), epsilon = 1e-13);
         assert_relative_eq!(b[1], m2 * r1 * r2 * s2 * d1 * d1, epsilon = 1e-13);
         let gv = fym.gravity(&q);
-        assert_relative_eq!(
-            gv[0],
-            (m1 + m2) * r1 * g * q1.cos() + m2 * r2 * g * c12,
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(gv[0], (m1 + m2) * r1 * g * q1.cos() + m2 * r2 * g * c12, epsilon = 1e-12);
         assert_relative_eq!(gv[1], m2 * r2 * g * c12, epsilon = 1e-12);
     }
 }

@@ -7,15 +7,8 @@ use robodyn::{Manipulator, RobodynError, Vector};
 fn forward_dynamics_that_overflows_is_an_error_not_nan() {
     // Case robodyn/286 of seed 2018: q = 1.8e308, q̇ = 1.8e308 gave q̈ = NaN as a success.
     let puma = Puma560AkbExplicit::new();
-    let (q, qd, tau) = (
-        Vector::<3>::new(0.1, -0.2, 0.3),
-        Vector::<3>::new(1e300, 5.0, -4.4),
-        Vector::<3>::zeros(),
-    );
-    for r in [
-        puma.forward_dynamics(&q, &qd, &tau),
-        puma.forward_dynamics_cholesky(&q, &qd, &tau),
-    ] {
+    let (q, qd, tau) = (Vector::<3>::new(0.1, -0.2, 0.3), Vector::<3>::new(1e300, 5.0, -4.4), Vector::<3>::zeros());
+    for r in [puma.forward_dynamics(&q, &qd, &tau), puma.forward_dynamics_cholesky(&q, &qd, &tau)] {
         assert!(matches!(r, Err(RobodynError::NonFinite { what: "qdd", .. })), "{r:?}");
     }
     // The recursive (ABA) path of a chain too (case robodyn/251).
@@ -27,8 +20,5 @@ fn forward_dynamics_that_overflows_is_an_error_not_nan() {
     );
     assert!(matches!(r, Err(RobodynError::NonFinite { .. })), "{r:?}");
     // Ordinary states are unaffected.
-    assert!(
-        puma.forward_dynamics(&q, &Vector::<3>::new(1.0, 2.0, 3.0), &tau)
-            .is_ok()
-    );
+    assert!(puma.forward_dynamics(&q, &Vector::<3>::new(1.0, 2.0, 3.0), &tau).is_ok());
 }

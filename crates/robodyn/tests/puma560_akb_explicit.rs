@@ -18,11 +18,7 @@ fn published_reference_values() {
     let m = a.mass_matrix(&Vector::zeros());
     let expect = Matrix::<3>::new(3.928, -0.1102, -0.134, -0.1102, 6.768, 0.322, -0.134, 0.322, 1.16);
     assert_abs_diff_eq!(m, expect, epsilon = 1e-12);
-    assert_abs_diff_eq!(
-        a.gravity(&Vector::zeros()),
-        Vector::<3>::new(0.0, -36.951, 0.249),
-        epsilon = 1e-12
-    );
+    assert_abs_diff_eq!(a.gravity(&Vector::zeros()), Vector::<3>::new(0.0, -36.951, 0.249), epsilon = 1e-12);
 
     // Printed to six or seven significant digits.
     let q = Vector::<3>::new(0.3, -0.7, 1.1);
@@ -34,11 +30,7 @@ fn published_reference_values() {
     assert_abs_diff_eq!(m[(1, 2)], 0.65954, epsilon = 5e-6);
     let b = a.coriolis_times_qd(&q, &qd);
     assert_abs_diff_eq!(b, Vector::<3>::new(-0.024754, -0.26652, -0.119768), epsilon = 5e-6);
-    assert_abs_diff_eq!(
-        a.gravity(&q),
-        Vector::<3>::new(0.0, -32.166578, -3.057347),
-        epsilon = 5e-7
-    );
+    assert_abs_diff_eq!(a.gravity(&q), Vector::<3>::new(0.0, -32.166578, -3.057347), epsilon = 5e-7);
 }
 
 /// AK&B's b(q, q̇) written out term by term (REFERENCES.md §3.2), an independent form of C q̇.
@@ -173,20 +165,12 @@ fn forward_dynamics_rejects_non_finite_state() {
     // q1 does not enter M, so only the explicit check can catch it.
     assert!(matches!(
         a.forward_dynamics(&q, &Vector::zeros(), &Vector::zeros()),
-        Err(robodyn::RobodynError::NonFinite {
-            what: "q",
-            index: 0,
-            ..
-        })
+        Err(robodyn::RobodynError::NonFinite { what: "q", index: 0, .. })
     ));
     let tau = Vector::<3>::new(0.0, 0.0, f64::INFINITY);
     assert!(matches!(
         a.forward_dynamics(&Vector::zeros(), &Vector::zeros(), &tau),
-        Err(robodyn::RobodynError::NonFinite {
-            what: "tau",
-            index: 2,
-            ..
-        })
+        Err(robodyn::RobodynError::NonFinite { what: "tau", index: 2, .. })
     ));
 }
 
@@ -218,29 +202,17 @@ fn akb_link_table_model_against_its_reference_values() {
     let cases: [Case; 3] = [
         (
             [0.0, 0.0, 0.0],
-            [
-                [4.27397, -0.11074, -0.13449],
-                [-0.11074, 6.79669, 0.30529],
-                [-0.13449, 0.30529, 1.17867],
-            ],
+            [[4.27397, -0.11074, -0.13449], [-0.11074, 6.79669, 0.30529], [-0.13449, 0.30529, 1.17867]],
             [0.0, -36.98581, 0.24893],
         ),
         (
             [0.0, 0.0, std::f64::consts::FRAC_PI_2],
-            [
-                [5.34359, 0.01994, -0.00381],
-                [0.01994, 7.56534, 0.68961],
-                [-0.00381, 0.68961, 1.17867],
-            ],
+            [[5.34359, 0.01994, -0.00381], [0.01994, 7.56534, 0.68961], [-0.00381, 0.68961, 1.17867]],
             [0.0, -45.7172, -8.48246],
         ),
         (
             [0.3, -0.7, 1.1],
-            [
-                [3.883, -0.55191, -0.12536],
-                [-0.55191, 7.47416, 0.64402],
-                [-0.12536, 0.64402, 1.17867],
-            ],
+            [[3.883, -0.55191, -0.12536], [-0.55191, 7.47416, 0.64402], [-0.12536, 0.64402, 1.17867]],
             [0.0, -32.21243, -3.07395],
         ),
     ];
@@ -280,11 +252,7 @@ fn published_constants_differ_from_the_link_table_in_i1_and_i3() {
     assert!((0.30..0.40).contains(&dm[(0, 0)]), "ΔM11 = {}", dm[(0, 0)]);
     let k = AkbConstants::default();
     let t = AkbConstants::toolbox_link_table();
-    assert_abs_diff_eq!(
-        dm[(0, 0)],
-        (t.im1_i1 - k.im1_i1) + (t.i3 - k.i3) + 2.0 * (t.i12 - k.i12),
-        epsilon = 2e-3
-    );
+    assert_abs_diff_eq!(dm[(0, 0)], (t.im1_i1 - k.im1_i1) + (t.i3 - k.i3) + 2.0 * (t.i12 - k.i12), epsilon = 2e-3);
     // The rigid variant removes the published rotor inertias.
     let rigid = Puma560AkbExplicit { constants: k.rigid() }.mass_matrix(&Vector::zeros());
     let full = published.mass_matrix(&Vector::zeros());
@@ -299,12 +267,6 @@ fn fused_forward_dynamics_rejects_an_indefinite_mass_matrix() {
     let mut a = arm();
     a.constants.im3_i6 = -1.0;
     let z = Vector::<3>::zeros();
-    assert!(matches!(
-        a.forward_dynamics(&z, &z, &z),
-        Err(robodyn::RobodynError::NotPositiveDefinite { dof: 3 })
-    ));
-    assert!(
-        a.forward_dynamics(&Vector::<3>::new(f64::NAN, 0.0, 0.0), &z, &z)
-            .is_err()
-    );
+    assert!(matches!(a.forward_dynamics(&z, &z, &z), Err(robodyn::RobodynError::NotPositiveDefinite { dof: 3 })));
+    assert!(a.forward_dynamics(&Vector::<3>::new(f64::NAN, 0.0, 0.0), &z, &z).is_err());
 }

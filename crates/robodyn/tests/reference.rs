@@ -22,19 +22,13 @@ fn matrix<const N: usize>(v: &Value) -> Matrix<N> {
 }
 
 fn close(what: &str, got: f64, want: f64, tol: f64) {
-    assert!(
-        (got - want).abs() <= tol,
-        "{what}: {got} vs {want} (diff {:e})",
-        (got - want).abs()
-    );
+    assert!((got - want).abs() <= tol, "{what}: {got} vs {want} (diff {:e})", (got - want).abs());
 }
 
 /// Checks one model against its cases; `fd_rel` is the relative tolerance of forward dynamics.
 fn check<const N: usize>(name: &str, model: &SerialChain<N>, fd_rel: f64) -> usize {
     let doc = reference();
-    let cases = doc["cases"][name]
-        .as_array()
-        .unwrap_or_else(|| panic!("no cases for {name}"));
+    let cases = doc["cases"][name].as_array().unwrap_or_else(|| panic!("no cases for {name}"));
     let mut checked = 0;
     for case in cases {
         let label = case["label"].as_str().unwrap();
@@ -48,19 +42,10 @@ fn check<const N: usize>(name: &str, model: &SerialChain<N>, fd_rel: f64) -> usi
         let t = model.end_frame(&q).to_homogeneous();
         for i in 0..4 {
             for j in 0..4 {
-                close(
-                    &format!("{name} {label} T0n[{i}][{j}]"),
-                    t[i][j],
-                    case["T0n"][i][j].as_f64().unwrap(),
-                    1e-12,
-                );
+                close(&format!("{name} {label} T0n[{i}][{j}]"), t[i][j], case["T0n"][i][j].as_f64().unwrap(), 1e-12);
             }
         }
-        for (variant, m) in [
-            ("rigid", model.rigid()),
-            ("motor", model.without_friction()),
-            ("full", model.clone()),
-        ] {
+        for (variant, m) in [("rigid", model.rigid()), ("motor", model.without_friction()), ("full", model.clone())] {
             let Some(r) = case.get(variant) else { continue };
             let tag = |field: &str| format!("{name} {label} {variant} {field}");
             let (mm, c, cqd, g, fr, tau) = (
@@ -79,12 +64,7 @@ fn check<const N: usize>(name: &str, model: &SerialChain<N>, fd_rel: f64) -> usi
                 }
                 close(&tag(&format!("Cqd[{i}]")), cqd[i], vector::<N>(&r["Cqd"])[i], 1e-12);
                 close(&tag(&format!("G[{i}]")), g[i], vector::<N>(&r["G"])[i], 1e-12);
-                close(
-                    &tag(&format!("friction[{i}]")),
-                    fr[i],
-                    vector::<N>(&r["friction"])[i],
-                    1e-12,
-                );
+                close(&tag(&format!("friction[{i}]")), fr[i], vector::<N>(&r["friction"])[i], 1e-12);
                 close(&tag(&format!("tau[{i}]")), tau[i], vector::<N>(&r["tau"])[i], 1e-12);
             }
             let want = vector::<N>(&r["qdd_fd"]);
@@ -94,12 +74,7 @@ fn check<const N: usize>(name: &str, model: &SerialChain<N>, fd_rel: f64) -> usi
             ] {
                 let scale = want.abs().max().max(1.0);
                 for i in 0..N {
-                    close(
-                        &tag(&format!("qdd_fd[{i}] ({label_fd})")),
-                        got[i],
-                        want[i],
-                        fd_rel * scale,
-                    );
+                    close(&tag(&format!("qdd_fd[{i}] ({label_fd})")), got[i], want[i], fd_rel * scale);
                 }
             }
             checked += 1;
@@ -111,31 +86,14 @@ fn check<const N: usize>(name: &str, model: &SerialChain<N>, fd_rel: f64) -> usi
 #[test]
 fn puma560_rtb_consensus() {
     assert_eq!(check("puma560_6dof", &puma560::rtb_6dof().unwrap(), 1e-9), 9);
-    assert_eq!(
-        check("puma560_3dof_links123", &puma560::rtb_3dof_links123().unwrap(), 1e-12),
-        9
-    );
-    assert_eq!(
-        check(
-            "puma560_3dof_wrist_locked",
-            &puma560::rtb_3dof_wrist_locked().unwrap(),
-            1e-12
-        ),
-        9
-    );
+    assert_eq!(check("puma560_3dof_links123", &puma560::rtb_3dof_links123().unwrap(), 1e-12), 9);
+    assert_eq!(check("puma560_3dof_wrist_locked", &puma560::rtb_3dof_wrist_locked().unwrap(), 1e-12), 9);
 }
 
 #[test]
 fn puma560_akb_link_table() {
     assert_eq!(check("puma560akb_mdh_6dof", &puma560::akb_mdh_6dof().unwrap(), 1e-9), 6);
-    assert_eq!(
-        check(
-            "puma560akb_mdh_3dof_wrist_locked",
-            &puma560::akb_mdh_3dof_wrist_locked().unwrap(),
-            1e-12
-        ),
-        6
-    );
+    assert_eq!(check("puma560akb_mdh_3dof_wrist_locked", &puma560::akb_mdh_3dof_wrist_locked().unwrap(), 1e-12), 6);
 }
 
 #[test]
@@ -149,10 +107,7 @@ fn wrist_locked_lumped_link() {
     let doc = reference();
     for (key, model) in [
         ("puma560_3dof_wrist_locked", puma560::rtb_3dof_wrist_locked().unwrap()),
-        (
-            "puma560akb_mdh_3dof_wrist_locked",
-            puma560::akb_mdh_3dof_wrist_locked().unwrap(),
-        ),
+        ("puma560akb_mdh_3dof_wrist_locked", puma560::akb_mdh_3dof_wrist_locked().unwrap()),
     ] {
         let want = &doc["lumped_link3_wrist_locked"][key];
         let body = &model.bodies()[2];
@@ -164,12 +119,7 @@ fn wrist_locked_lumped_link() {
         for i in 0..3 {
             close(&format!("{key} r[{i}]"), c[i], want["r"][i].as_f64().unwrap(), 1e-12);
             for j in 0..3 {
-                close(
-                    &format!("{key} I[{i}][{j}]"),
-                    ic[(i, j)],
-                    want["I_about_com"][i][j].as_f64().unwrap(),
-                    1e-12,
-                );
+                close(&format!("{key} I[{i}][{j}]"), ic[(i, j)], want["I_about_com"][i][j].as_f64().unwrap(), 1e-12);
             }
         }
     }

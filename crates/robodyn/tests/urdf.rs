@@ -32,10 +32,7 @@ fn inertial(i: &Inertia) -> String {
 }
 
 fn rot(angles: [f64; 3]) -> Transform {
-    Transform {
-        e: *Rotation3::from_euler_angles(angles[0], angles[1], angles[2]).matrix(),
-        r: Vector3::zeros(),
-    }
+    Transform { e: *Rotation3::from_euler_angles(angles[0], angles[1], angles[2]).matrix(), r: Vector3::zeros() }
 }
 
 /// Writes a chain as URDF with each link frame rotated by `twist[j]` (so joint axes are not
@@ -48,18 +45,11 @@ fn to_urdf<const N: usize>(chain: &SerialChain<N>, twist: &[[f64; 3]]) -> String
     for (j, b) in chain.bodies().iter().enumerate() {
         let q = rot(twist[j]);
         // Child frame = body frame · Q; origin = Q_parentᵀ · pre · Tz(d) · Q.
-        let tz = Transform {
-            e: Matrix3::identity(),
-            r: Vector3::new(0.0, 0.0, b.fixed),
-        };
+        let tz = Transform { e: Matrix3::identity(), r: Vector3::new(0.0, 0.0, b.fixed) };
         let o = parent_q.inverse().compose(&b.pre).compose(&tz).compose(&q);
         let axis = q.e.transpose() * Vector3::z();
         let name = format!("link{}", j + 1);
-        let kind = if b.joint == JointType::Revolute {
-            "revolute"
-        } else {
-            "prismatic"
-        };
+        let kind = if b.joint == JointType::Revolute { "revolute" } else { "prismatic" };
         let inertia = b.inertia.to_parent(&q.inverse());
         let (own, split) = if j == 1 {
             let piece = Inertia::from_com(
@@ -67,14 +57,7 @@ fn to_urdf<const N: usize>(chain: &SerialChain<N>, twist: &[[f64; 3]]) -> String
                 &Vector3::new(0.1, -0.05, 0.2),
                 &Matrix3::from_diagonal(&Vector3::new(0.01, 0.02, 0.03)),
             );
-            (
-                Inertia {
-                    m: inertia.m - piece.m,
-                    h: inertia.h - piece.h,
-                    io: inertia.io - piece.io,
-                },
-                Some(piece),
-            )
+            (Inertia { m: inertia.m - piece.m, h: inertia.h - piece.h, io: inertia.io - piece.io }, Some(piece))
         } else {
             (inertia, None)
         };
@@ -102,10 +85,8 @@ fn to_urdf<const N: usize>(chain: &SerialChain<N>, twist: &[[f64; 3]]) -> String
         }
         parent_q = q;
         if j == 2 {
-            let flange = Transform {
-                e: *Rotation3::from_euler_angles(0.5, 0.1, -0.4).matrix(),
-                r: Vector3::new(0.0, 0.1, 0.0),
-            };
+            let flange =
+                Transform { e: *Rotation3::from_euler_angles(0.5, 0.1, -0.4).matrix(), r: Vector3::new(0.0, 0.1, 0.0) };
             xml += &format!(
                 r#"<joint name="flange" type="fixed"><parent link="{name}"/><child link="flange"/>{}</joint><link name="flange"/>"#,
                 origin(&flange)
@@ -157,20 +138,12 @@ fn urdf_two_link_equals_closed_form_model() {
       <link name="fore"><inertial><origin xyz="0.4 0 0"/><mass value="1.5"/>
         <inertia ixx="0" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.08"/></inertial></link>
     </robot>"#;
-    let urdf = chain_from_urdf::<2>(xml)
-        .unwrap()
-        .with_gravity([0.0, -9.81, 0.0])
-        .unwrap();
+    let urdf = chain_from_urdf::<2>(xml).unwrap().with_gravity([0.0, -9.81, 0.0]).unwrap();
     let rods = twolink::planar_rods().unwrap();
     for (q, qd) in [([0.3, -1.2], [0.7, -0.4]), ([2.0, 0.4], [-1.5, 2.2])] {
         let (q, qd) = (Vector::<2>::from(q), Vector::<2>::from(qd));
         assert!((urdf.mass_matrix(&q) - rods.mass_matrix(&q)).abs().max() < 1e-13);
-        assert!(
-            (urdf.coriolis_matrix(&q, &qd) - rods.coriolis_matrix(&q, &qd))
-                .abs()
-                .max()
-                < 1e-13
-        );
+        assert!((urdf.coriolis_matrix(&q, &qd) - rods.coriolis_matrix(&q, &qd)).abs().max() < 1e-13);
         assert!((urdf.gravity(&q) - rods.gravity(&q)).abs().max() < 1e-12);
     }
     assert_eq!(urdf.bodies()[1].limits, Some((-3.0, 3.0)));
@@ -201,14 +174,7 @@ fn errors_say_what_and_where() {
 
     let one = r#"<robot name="one"><link name="a"/><link name="b"/>
       <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/></joint></robot>"#;
-    assert!(matches!(
-        chain_from_urdf::<2>(one),
-        Err(RobodynError::DimensionMismatch {
-            expected: 2,
-            got: 1,
-            ..
-        })
-    ));
+    assert!(matches!(chain_from_urdf::<2>(one), Err(RobodynError::DimensionMismatch { expected: 2, got: 1, .. })));
     assert!(chain_from_urdf::<1>(one).is_ok());
 
     let cycle = r#"<robot name="c"><link name="r"/><link name="a"/><link name="b"/>
@@ -285,9 +251,7 @@ fn long_fixed_tails_load_and_merge() {
 
     let too_many = format!(
         "<robot name='big'>{}</robot>",
-        (0..=robodyn::urdf::MAX_LINKS)
-            .map(|k| format!("<link name='l{k}'/>"))
-            .collect::<String>()
+        (0..=robodyn::urdf::MAX_LINKS).map(|k| format!("<link name='l{k}'/>")).collect::<String>()
     );
     assert!(reason(chain_from_urdf::<1>(&too_many).unwrap_err()).contains("at most"));
 }
@@ -303,9 +267,7 @@ fn deep_nesting_is_rejected_before_parsing() {
         Err(robodyn::RobodynError::InvalidModel { reason, .. }) => assert!(reason.contains("nested"), "{reason}"),
         other => panic!("expected a nesting error, got {other:?}"),
     }
-    let commented = format!(
-        r#"<!-- {} --><robot name="r" note="a > b"><link name="base"/></robot>"#,
-        "<x>".repeat(1000)
-    );
+    let commented =
+        format!(r#"<!-- {} --><robot name="r" note="a > b"><link name="base"/></robot>"#, "<x>".repeat(1000));
     assert_eq!(robodyn::urdf::urdf_dof(&commented).unwrap(), 0);
 }

@@ -66,19 +66,13 @@ fn implausible_bodies_are_reported_not_rejected() {
     // tables is massless.
     let rtb = puma560::rtb_6dof().unwrap();
     let issues = rtb.physical_issues();
-    assert!(
-        issues.contains(&PhysicalIssue::ZeroMass { body: "link1".into() }),
-        "{issues:?}"
-    );
+    assert!(issues.contains(&PhysicalIssue::ZeroMass { body: "link1".into() }), "{issues:?}");
     let link3 = issues.iter().find_map(|i| match i {
         PhysicalIssue::TriangleInequality { body, moments } if body == "link3" => Some(*moments),
         _ => None,
     });
     let m = link3.expect("consensus link 3 breaks the triangle inequality");
-    assert!(
-        (m[0] + m[1] - 0.0785).abs() < 1e-9 && (m[2] - 0.086).abs() < 1e-9,
-        "{m:?}"
-    );
+    assert!((m[0] + m[1] - 0.0785).abs() < 1e-9 && (m[2] - 0.086).abs() < 1e-9, "{m:?}");
     assert_eq!(issues.len(), 2, "{issues:?}");
 
     let akb = puma560::akb_mdh_6dof().unwrap().physical_issues();
@@ -107,12 +101,7 @@ fn mismatch_scalings() {
     rigid_heavy[(0, 0)] -= armature;
     assert!((rigid_heavy - rigid * 2.0).abs().max() < 1e-12);
     assert!((heavy.gravity(&q) - chain.gravity(&q) * 2.0).abs().max() < 1e-12);
-    assert!(
-        (heavy.coriolis_times_qd(&q, &qd) - chain.coriolis_times_qd(&q, &qd) * 2.0)
-            .abs()
-            .max()
-            < 1e-12
-    );
+    assert!((heavy.coriolis_times_qd(&q, &qd) - chain.coriolis_times_qd(&q, &qd) * 2.0).abs().max() < 1e-12);
     // Armature and friction scale on their own.
     let no_motor = chain.clone().with_armature_scale(&[0.0, 1.0]).unwrap();
     assert!((m[(0, 0)] - no_motor.mass_matrix(&q)[(0, 0)] - armature).abs() < 1e-12);
@@ -121,11 +110,7 @@ fn mismatch_scalings() {
     // Bad scales are typed errors.
     assert!(matches!(
         chain.clone().with_inertia_scale(&[1.0]),
-        Err(RobodynError::DimensionMismatch {
-            expected: 2,
-            got: 1,
-            ..
-        })
+        Err(RobodynError::DimensionMismatch { expected: 2, got: 1, .. })
     ));
     for bad in [0.0, -1.0, f64::NAN] {
         assert!(chain.clone().with_inertia_scale(&[1.0, bad]).is_err());
@@ -143,12 +128,7 @@ fn catalog_descriptions_name_their_physical_issues() {
             AnyModel::Dof3(m) => m.physical_issues(),
             AnyModel::Dof6(m) => m.physical_issues(),
         };
-        assert_eq!(
-            !issues.is_empty(),
-            info.description.contains("physical_issues"),
-            "{}: {issues:?}",
-            info.name
-        );
+        assert_eq!(!issues.is_empty(), info.description.contains("physical_issues"), "{}: {issues:?}", info.name);
     }
 }
 
@@ -167,32 +147,15 @@ fn closed_form_adjustments() {
     let qd = Vector::<3>::new(0.3, 0.1, -0.4);
     let base = m3(Variant::Full, &Adjustments::default());
     let rigid = m3(Variant::Rigid, &Adjustments::default());
-    let heavy = m3(
-        Variant::Full,
-        &Adjustments {
-            inertia_scale: Some(vec![1.5; 3]),
-            ..Adjustments::default()
-        },
-    );
+    let heavy = m3(Variant::Full, &Adjustments { inertia_scale: Some(vec![1.5; 3]), ..Adjustments::default() });
     // Links 1.5× heavier: the rigid part of M, b and G scale by 1.5, the armature does not.
     let armature = base.mass_matrix(&q) - rigid.mass_matrix(&q);
     let expected = rigid.mass_matrix(&q) * 1.5 + armature;
     assert!((heavy.mass_matrix(&q) - expected).abs().max() < 1e-12);
     assert!((heavy.gravity(&q) - base.gravity(&q) * 1.5).abs().max() < 1e-12);
-    assert!(
-        (heavy.coriolis_times_qd(&q, &qd) - base.coriolis_times_qd(&q, &qd) * 1.5)
-            .abs()
-            .max()
-            < 1e-12
-    );
+    assert!((heavy.coriolis_times_qd(&q, &qd) - base.coriolis_times_qd(&q, &qd) * 1.5).abs().max() < 1e-12);
     // Doubling the rotors adds the published armature once more to the diagonal.
-    let rotors = m3(
-        Variant::Full,
-        &Adjustments {
-            armature_scale: Some(vec![2.0; 3]),
-            ..Adjustments::default()
-        },
-    );
+    let rotors = m3(Variant::Full, &Adjustments { armature_scale: Some(vec![2.0; 3]), ..Adjustments::default() });
     let d = rotors.mass_matrix(&q) - base.mass_matrix(&q);
     for j in 0..3 {
         assert!((d[(j, j)] - AkbConstants::ARMATURE[j]).abs() < 1e-12);
@@ -200,47 +163,23 @@ fn closed_form_adjustments() {
     // A named constant.
     let mut constants = std::collections::BTreeMap::new();
     constants.insert("i3".to_owned(), 1.602);
-    let toolbox_i3 = m3(
-        Variant::Full,
-        &Adjustments {
-            constants,
-            ..Adjustments::default()
-        },
-    );
+    let toolbox_i3 = m3(Variant::Full, &Adjustments { constants, ..Adjustments::default() });
     let c2 = q[1].cos();
     assert!(
         (toolbox_i3.mass_matrix(&q)[(0, 0)] - base.mass_matrix(&q)[(0, 0)] - (1.602 - 1.38) * c2 * c2).abs() < 1e-12
     );
     // What the closed form cannot do.
     for adj in [
-        Adjustments {
-            inertia_scale: Some(vec![1.0, 2.0, 1.0]),
-            ..Adjustments::default()
-        },
-        Adjustments {
-            friction_scale: Some(vec![1.0; 3]),
-            ..Adjustments::default()
-        },
-        Adjustments {
-            gravity: Some([0.0, 0.0, -1.6]),
-            ..Adjustments::default()
-        },
-        Adjustments {
-            constants: [("i99".to_owned(), 1.0)].into_iter().collect(),
-            ..Adjustments::default()
-        },
+        Adjustments { inertia_scale: Some(vec![1.0, 2.0, 1.0]), ..Adjustments::default() },
+        Adjustments { friction_scale: Some(vec![1.0; 3]), ..Adjustments::default() },
+        Adjustments { gravity: Some([0.0, 0.0, -1.6]), ..Adjustments::default() },
+        Adjustments { constants: [("i99".to_owned(), 1.0)].into_iter().collect(), ..Adjustments::default() },
     ] {
         assert!(build("puma560-akb-explicit", &adj).is_err(), "{adj:?}");
     }
-    let rotor_of_rigid = Adjustments {
-        armature_scale: Some(vec![2.0; 3]),
-        ..Adjustments::default()
-    };
+    let rotor_of_rigid = Adjustments { armature_scale: Some(vec![2.0; 3]), ..Adjustments::default() };
     assert!(build("puma560-akb-explicit", &with(Variant::Rigid, &rotor_of_rigid)).is_err());
     // Link-table models take no named constants.
-    let named = Adjustments {
-        constants: [("i3".to_owned(), 1.0)].into_iter().collect(),
-        ..Adjustments::default()
-    };
+    let named = Adjustments { constants: [("i3".to_owned(), 1.0)].into_iter().collect(), ..Adjustments::default() };
     assert!(build("puma560-rtb-6dof", &named).is_err());
 }

@@ -132,11 +132,7 @@ impl FtcBackend {
             high: 0.0,
         };
         match b {
-            FractionalBackend::Soe {
-                tolerance,
-                window,
-                horizon,
-            } => {
+            FractionalBackend::Soe { tolerance, window, horizon } => {
                 out.tolerance = tolerance;
                 out.window = window as u64;
                 out.horizon = horizon;
@@ -168,22 +164,15 @@ impl FtcBackend {
                 window: usize_of("backend.window", self.window)?,
                 horizon: self.horizon,
             },
-            FTC_BACKEND_FULL => FractionalBackend::Full {
-                capacity: usize_of("backend.capacity", self.capacity)?,
-            },
-            FTC_BACKEND_SHORT_MEMORY => FractionalBackend::ShortMemory {
-                window: usize_of("backend.window", self.window)?,
-            },
-            FTC_BACKEND_OUSTALOUP => FractionalBackend::Oustaloup {
-                low: self.low,
-                high: self.high,
-                order: self.order as usize,
-            },
+            FTC_BACKEND_FULL => FractionalBackend::Full { capacity: usize_of("backend.capacity", self.capacity)? },
+            FTC_BACKEND_SHORT_MEMORY => {
+                FractionalBackend::ShortMemory { window: usize_of("backend.window", self.window)? }
+            }
+            FTC_BACKEND_OUSTALOUP => {
+                FractionalBackend::Oustaloup { low: self.low, high: self.high, order: self.order as usize }
+            }
             other => {
-                return Err(BadCode {
-                    field: "backend.kind",
-                    value: other.into(),
-                });
+                return Err(BadCode { field: "backend.kind", value: other.into() });
             }
         })
     }
@@ -220,10 +209,7 @@ impl FtcFonftsmConfig {
     /// controller is built; here only the codes).
     pub(crate) fn to_config(self, dof: usize) -> Result<FonftsmConfig, BadCode> {
         let per_joint = |v: &[f64; FTC_MAX_JOINTS]| Gain::PerJoint(v[..dof.min(FTC_MAX_JOINTS)].to_vec());
-        let code = |field: &'static str, value: u32| BadCode {
-            field,
-            value: value.into(),
-        };
+        let code = |field: &'static str, value: u32| BadCode { field, value: value.into() };
         let surface = match self.surface {
             FTC_SURFACE_RIEMANN_LIOUVILLE => SurfaceDerivative::RiemannLiouville,
             FTC_SURFACE_CAPUTO => SurfaceDerivative::Caputo,
@@ -236,12 +222,8 @@ impl FtcFonftsmConfig {
         };
         let adaptation = match self.adaptation {
             FTC_ADAPTATION_NONE => AdaptiveModification::None,
-            FTC_ADAPTATION_SIGMA => AdaptiveModification::Sigma {
-                sigma: self.adaptation_parameter,
-            },
-            FTC_ADAPTATION_DEAD_ZONE => AdaptiveModification::DeadZone {
-                width: self.adaptation_parameter,
-            },
+            FTC_ADAPTATION_SIGMA => AdaptiveModification::Sigma { sigma: self.adaptation_parameter },
+            FTC_ADAPTATION_DEAD_ZONE => AdaptiveModification::DeadZone { width: self.adaptation_parameter },
             FTC_ADAPTATION_FROZEN => AdaptiveModification::Frozen,
             v => return Err(code("adaptation", v)),
         };

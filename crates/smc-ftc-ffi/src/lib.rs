@@ -177,10 +177,7 @@ unsafe fn live<'a>(c: *mut FtcController) -> Result<&'a mut FtcController, FtcSt
     // SAFETY: non-null and live by contract.
     let c = unsafe { &mut *c };
     if c.poisoned {
-        return Err(fail(
-            FtcStatus::Poisoned,
-            format_args!("the controller panicked earlier: free it"),
-        ));
+        return Err(fail(FtcStatus::Poisoned, format_args!("the controller panicked earlier: free it")));
     }
     Ok(c)
 }
@@ -251,12 +248,9 @@ pub unsafe extern "C" fn ftc_controller_new_fonftsm(
         // SAFETY: by contract.
         let name = unsafe { text(model, "model") }?;
         let m = self::model(name)?;
-        let config = config.to_config(m.dof()).map_err(|b| {
-            fail(
-                FtcStatus::InvalidArgument,
-                format_args!("`{}` = {}: unknown code", b.field, b.value),
-            )
-        })?;
+        let config = config
+            .to_config(m.dof())
+            .map_err(|b| fail(FtcStatus::InvalidArgument, format_args!("`{}` = {}: unknown code", b.field, b.value)))?;
         build(m, &ControllerSpec::FonftsmFtc(config), ts)
     };
     // SAFETY: `out` is null or valid for a write by contract.
@@ -317,11 +311,7 @@ unsafe fn step_n<const N: usize>(
     // SAFETY: each pointer is non-null (checked by the caller) and valid for N reads.
     let read = |p: *const f64| Vector::<N>::from_iterator((0..N).map(|i| unsafe { p.add(i).read() }));
     let [q, qd, q_ref, qd_ref, qdd_ref] = inputs.map(read);
-    let reference = smc_ftc::reference::ReferenceSample {
-        q: q_ref,
-        qd: qd_ref,
-        qdd: qdd_ref,
-    };
+    let reference = smc_ftc::reference::ReferenceSample { q: q_ref, qd: qd_ref, qdd: qdd_ref };
     match c.control(k, &q, &qd, &reference) {
         Ok(t) => {
             for (i, x) in t.iter().enumerate() {
@@ -365,16 +355,10 @@ pub unsafe extern "C" fn ftc_controller_step(
     };
     let inputs = [q, qd, q_ref, qd_ref, qdd_ref];
     if inputs.iter().any(|p| p.is_null()) || tau.is_null() {
-        return fail(
-            FtcStatus::NullPointer,
-            format_args!("an array argument of the step is null"),
-        );
+        return fail(FtcStatus::NullPointer, format_args!("an array argument of the step is null"));
     }
     if n != c.dof() {
-        return fail(
-            FtcStatus::InvalidArgument,
-            format_args!("`n` = {n}, the controller has {} joints", c.dof()),
-        );
+        return fail(FtcStatus::InvalidArgument, format_args!("`n` = {n}, the controller has {} joints", c.dof()));
     }
     let status = guard(|| match &mut c.inner {
         // SAFETY: pointers non-null and valid for n = N entries (checked above).
@@ -460,10 +444,7 @@ pub unsafe extern "C" fn ftc_reference_paper(
             0 => TimeScaleReading::PiTOverFive,
             1 => TimeScaleReading::TOverFivePi,
             v => {
-                return fail(
-                    FtcStatus::InvalidArgument,
-                    format_args!("`reading` = {v}: unknown code"),
-                );
+                return fail(FtcStatus::InvalidArgument, format_args!("`reading` = {v}: unknown code"));
             }
         };
         let r = PaperTrajectory3 { reading }.sample(t);
@@ -496,10 +477,7 @@ pub extern "C" fn ftc_status_name(status: i32) -> *const c_char {
         c"FTC_STATUS_POISONED",
         c"FTC_STATUS_PANIC",
     ];
-    usize::try_from(status)
-        .ok()
-        .and_then(|i| NAMES.get(i))
-        .map_or(c"FTC_STATUS_UNKNOWN".as_ptr(), |s| s.as_ptr())
+    usize::try_from(status).ok().and_then(|i| NAMES.get(i)).map_or(c"FTC_STATUS_UNKNOWN".as_ptr(), |s| s.as_ptr())
 }
 
 /// The library's version, a static NUL-terminated string.

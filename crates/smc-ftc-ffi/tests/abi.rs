@@ -52,10 +52,7 @@ fn last_error() -> String {
 fn paper_config(alpha: f64) -> FtcFonftsmConfig {
     let mut c = std::mem::MaybeUninit::<FtcFonftsmConfig>::uninit();
     // SAFETY: a valid out pointer.
-    assert_eq!(
-        unsafe { ftc_fonftsm_config_paper(alpha, c.as_mut_ptr()) },
-        FtcStatus::Ok
-    );
+    assert_eq!(unsafe { ftc_fonftsm_config_paper(alpha, c.as_mut_ptr()) }, FtcStatus::Ok);
     // SAFETY: written by the call.
     unsafe { c.assume_init() }
 }
@@ -152,9 +149,7 @@ fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
     for k in 0..1000u64 {
         let t = k as f64 * ts;
         let (q, qd, r) = measured(t);
-        let want = rust
-            .control(k, &Vector::<3>::from(q), &Vector::<3>::from(qd), &r)
-            .unwrap();
+        let want = rust.control(k, &Vector::<3>::from(q), &Vector::<3>::from(qd), &r).unwrap();
         let before = allocations();
         let got = [
             step_n(3, by_struct, k, &q, &qd, &r).unwrap(),
@@ -229,10 +224,7 @@ fn misuse_is_a_status_with_a_message() {
         unsafe { ftc_controller_new_fonftsm(&cfg, PUMA.as_ptr(), 1e-3, ptr::null_mut()) },
         FtcStatus::NullPointer
     );
-    assert_eq!(
-        unsafe { ftc_fonftsm_config_paper(0.1, ptr::null_mut()) },
-        FtcStatus::NullPointer
-    );
+    assert_eq!(unsafe { ftc_fonftsm_config_paper(0.1, ptr::null_mut()) }, FtcStatus::NullPointer);
     // Unknown model, bad code, bad value.
     assert_eq!(from_config(&cfg, c"nope", 1e-3).unwrap_err().0, FtcStatus::UnknownModel);
     let mut bad = cfg;
@@ -290,19 +282,12 @@ fn misuse_is_a_status_with_a_message() {
     assert_eq!(step_n(3, c, 5, &q, &qd, &r), Err(FtcStatus::SampleOutOfOrder));
     assert_eq!(step_n(3, c, 0, &[f64::NAN, 0.0, 0.0], &qd, &r), Err(FtcStatus::Diverged));
     assert!(last_error().contains("non-finite"), "{}", last_error());
-    assert_eq!(
-        step_n(3, c, 0, &[1e300, 0.0, 0.0], &[1e300; 3], &r),
-        Err(FtcStatus::Diverged)
-    );
+    assert_eq!(step_n(3, c, 0, &[1e300, 0.0, 0.0], &[1e300; 3], &r), Err(FtcStatus::Diverged));
     for k in 0..50u64 {
         let (q, qd, r) = measured(k as f64 * 1e-3);
         let a = step_n(3, c, k, &q, &qd, &r).unwrap();
         let b = step_n(3, twin, k, &q, &qd, &r).unwrap();
-        assert_eq!(
-            a.map(f64::to_bits),
-            b.map(f64::to_bits),
-            "k = {k}: failed steps left no trace"
-        );
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "k = {k}: failed steps left no trace");
     }
     // Reset starts again at sample 0, with the same bits.
     // SAFETY: live handle.

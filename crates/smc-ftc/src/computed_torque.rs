@@ -22,10 +22,7 @@ impl ComputedTorqueConfig {
     /// Critically damped gains for a closed-loop natural frequency `omega` (rad/s):
     /// `Kp = ω²`, `Kd = 2ω`.
     pub fn critically_damped(omega: f64) -> Self {
-        Self {
-            kp: Gain::Uniform(omega * omega),
-            kd: Gain::Uniform(2.0 * omega),
-        }
+        Self { kp: Gain::Uniform(omega * omega), kd: Gain::Uniform(2.0 * omega) }
     }
 }
 

@@ -74,10 +74,7 @@ pub trait Controller<const N: usize> {
     /// a law without an exposed memory.
     fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
         let _ = k;
-        Err(crate::ControlError::StateLength {
-            expected: self.memory_len().unwrap_or(0),
-            got: x.len(),
-        })
+        Err(crate::ControlError::StateLength { expected: self.memory_len().unwrap_or(0), got: x.len() })
     }
 }
 
@@ -158,11 +155,7 @@ pub trait ContinuousController<const N: usize> {
 
 /// Checks a continuous controller's state slice length.
 pub(crate) fn state_length(expected: usize, got: usize) -> Result<()> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(crate::ControlError::StateLength { expected, got })
-    }
+    if expected == got { Ok(()) } else { Err(crate::ControlError::StateLength { expected, got }) }
 }
 
 /// The sample counter of a controller: which sample index comes next.
@@ -172,14 +165,7 @@ pub(crate) struct SampleIndex(u64);
 impl SampleIndex {
     /// Checks that `k` is the next sample (nothing is advanced: see [`SampleIndex::advance`]).
     pub(crate) fn check(&self, k: u64) -> Result<()> {
-        if k == self.0 {
-            Ok(())
-        } else {
-            Err(crate::ControlError::SampleOutOfOrder {
-                got: k,
-                expected: self.0,
-            })
-        }
+        if k == self.0 { Ok(()) } else { Err(crate::ControlError::SampleOutOfOrder { got: k, expected: self.0 }) }
     }
 
     /// The common start of a control step: `k` is the next sample, and the measured state

@@ -109,12 +109,7 @@ impl core::fmt::Display for ParameterName {
 
 /// `Err(InvalidParameter)` for `name` (entry `index`).
 pub(crate) fn invalid<T>(name: &'static str, index: Option<usize>, value: f64, reason: &'static str) -> Result<T> {
-    Err(ControlError::InvalidParameter {
-        name,
-        index,
-        value,
-        reason,
-    })
+    Err(ControlError::InvalidParameter { name, index, value, reason })
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
@@ -122,27 +117,16 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
 }
 
 pub(crate) fn positive_at(name: &'static str, index: Option<usize>, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        invalid(name, index, value, "must be finite and > 0")
-    }
+    if value.is_finite() && value > 0.0 { Ok(()) } else { invalid(name, index, value, "must be finite and > 0") }
 }
 
 pub(crate) fn positive_entries<const N: usize>(name: &'static str, v: &robodyn::Vector<N>) -> Result<()> {
-    v.iter()
-        .enumerate()
-        .try_for_each(|(i, &x)| positive_at(name, Some(i), x))
+    v.iter().enumerate().try_for_each(|(i, &x)| positive_at(name, Some(i), x))
 }
 
 pub(crate) fn finite_entries<const N: usize>(what: &'static str, v: &robodyn::Vector<N>, t: f64) -> Result<()> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(ControlError::NonFinite {
-            what,
-            index,
-            value: v[index],
-            t,
-        }),
+        Some(index) => Err(ControlError::NonFinite { what, index, value: v[index], t }),
         None => Ok(()),
     }
 }

@@ -26,11 +26,7 @@ impl Gain {
         match self {
             Gain::Uniform(g) => Ok(Vector::repeat(*g)),
             Gain::PerJoint(v) if v.len() == N => Ok(Vector::from_column_slice(v)),
-            Gain::PerJoint(v) => Err(ControlError::DimensionMismatch {
-                name,
-                expected: N,
-                got: v.len(),
-            }),
+            Gain::PerJoint(v) => Err(ControlError::DimensionMismatch { name, expected: N, got: v.len() }),
         }
     }
 }

@@ -79,11 +79,7 @@ pub struct SetPoint<const N: usize>(pub Vector<N>);
 
 impl<const N: usize> Trajectory<N> for SetPoint<N> {
     fn sample(&self, _t: f64) -> ReferenceSample<N> {
-        ReferenceSample {
-            q: self.0,
-            qd: Vector::zeros(),
-            qdd: Vector::zeros(),
-        }
+        ReferenceSample { q: self.0, qd: Vector::zeros(), qdd: Vector::zeros() }
     }
 }
 
@@ -145,11 +141,7 @@ mod tests {
         for i in 0..200 {
             let t = 0.05 * f64::from(i);
             let r = traj.sample(t);
-            let printed = [
-                (w * t).cos() - 1.0,
-                (w * t + half_pi).cos(),
-                (w * t + half_pi).sin() - 1.0,
-            ];
+            let printed = [(w * t).cos() - 1.0, (w * t + half_pi).cos(), (w * t + half_pi).sin() - 1.0];
             for (a, b) in r.q.iter().zip(printed) {
                 assert!((a - b).abs() < 1e-15, "t {t}: {a} vs {b}");
             }

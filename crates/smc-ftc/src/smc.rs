@@ -42,12 +42,7 @@ impl<M: Manipulator<N>, const N: usize> SmcLaw<M, N> {
         positive_entries("lambda", &lambda)?;
         positive_entries("k", &k)?;
         positive("boundary", config.boundary)?;
-        Ok(Self {
-            model,
-            lambda,
-            k,
-            boundary: config.boundary,
-        })
+        Ok(Self { model, lambda, k, boundary: config.boundary })
     }
 
     /// `(τ, s)` at time `t` (checked finite).

@@ -50,10 +50,7 @@ impl<L: StatelessLaw<N>, const N: usize> ContinuousController<N> for L {
         state_length(0, x.len())?;
         state_length(0, dx.len())?;
         let (tau, s) = self.law(t, q, qd, r)?;
-        Ok(ContinuousOutput {
-            tau,
-            surface: L::HAS_SURFACE.then_some(s),
-        })
+        Ok(ContinuousOutput { tau, surface: L::HAS_SURFACE.then_some(s) })
     }
     fn decay_rates(&self, out: &mut [f64]) -> Result<()> {
         state_length(0, out.len())
@@ -77,12 +74,7 @@ impl<L: StatelessLaw<N>, const N: usize> Sampled<L, N> {
     /// A `ts` that is not finite and positive.
     pub fn with_period(law: L, ts: f64) -> Result<Self> {
         positive("ts", ts)?;
-        Ok(Self {
-            law,
-            ts,
-            index: SampleIndex::default(),
-            surface: Vector::zeros(),
-        })
+        Ok(Self { law, ts, index: SampleIndex::default(), surface: Vector::zeros() })
     }
 
     /// The law itself (its continuous form).

@@ -51,15 +51,10 @@ fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
 
 #[test]
 fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
-    for backend in [
-        fracal::Backend::SOE_DEFAULT,
-        fracal::Backend::full(600),
-        fracal::Backend::ShortMemory { window: 100 },
-    ] {
-        let config = FonftsmConfig {
-            backend,
-            ..FonftsmConfig::paper_section_6_2(0.1)
-        };
+    for backend in
+        [fracal::Backend::SOE_DEFAULT, fracal::Backend::full(600), fracal::Backend::ShortMemory { window: 100 }]
+    {
+        let config = FonftsmConfig { backend, ..FonftsmConfig::paper_section_6_2(0.1) };
         let mut fonftsm = FonftsmFtc::<_, 3>::new(config, Puma560AkbExplicit::new(), 1e-3).unwrap();
         let (first, allocs) = run(&mut fonftsm);
         assert_eq!(allocs, 0, "FONFTSM-FTC ({backend:?}) allocated during control steps");
@@ -90,12 +85,9 @@ fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
     let mut ctc = spec.build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).unwrap();
     let (_, allocs) = run(&mut ctc);
     assert_eq!(allocs, 0, "computed torque allocated");
-    let mut direct = ComputedTorque::<_, 3>::new(
-        &ComputedTorqueConfig::critically_damped(20.0),
-        Puma560AkbExplicit::new(),
-        1e-3,
-    )
-    .unwrap();
+    let mut direct =
+        ComputedTorque::<_, 3>::new(&ComputedTorqueConfig::critically_damped(20.0), Puma560AkbExplicit::new(), 1e-3)
+            .unwrap();
     ctc.reset();
     assert_eq!(run(&mut ctc).0, run(&mut direct).0);
 }

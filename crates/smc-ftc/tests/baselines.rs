@@ -12,11 +12,7 @@ use smc_ftc::{ComputedTorqueConfig, ControlError, Controller, ControllerSpec, Ga
 const TS: f64 = 1e-3;
 
 fn smc() -> SmcConfig {
-    SmcConfig {
-        lambda: Gain::Uniform(20.0),
-        k: Gain::Uniform(5.0),
-        boundary: 0.05,
-    }
+    SmcConfig { lambda: Gain::Uniform(20.0), k: Gain::Uniform(5.0), boundary: 0.05 }
 }
 
 fn every_law() -> Vec<ControllerSpec> {
@@ -87,11 +83,7 @@ fn time_delay_estimate_recovers_a_constant_disturbance_after_one_sample() {
     for k in 0..5u64 {
         let tau = c.control(k, &q, &qd, &reference.sample(k as f64 * TS)).unwrap();
         if k == 0 {
-            assert_eq!(
-                c.disturbance_estimate(),
-                Vector::<2>::zeros(),
-                "no estimate without a past sample"
-            );
+            assert_eq!(c.disturbance_estimate(), Vector::<2>::zeros(), "no estimate without a past sample");
         } else {
             assert_relative_eq!(c.disturbance_estimate(), d, max_relative = 1e-9);
         }
@@ -150,10 +142,7 @@ fn smc_first_sample_by_hand() {
     let (e, ed) = (q - target, qd);
     let s = ed + e * 20.0;
     let sat = (s / 0.05).map(|x| x.clamp(-1.0, 1.0));
-    assert!(
-        sat[0].abs() < 1.0 && sat[2] == -1.0,
-        "one joint inside the layer, one outside: {sat}"
-    );
+    assert!(sat[0].abs() < 1.0 && sat[2] == -1.0, "one joint inside the layer, one outside: {sat}");
     let v = -ed * 20.0 - sat * 5.0;
     let expected = arm.nonlinear_effects(&q, &qd) + arm.mass_matrix(&q) * v;
     assert_relative_eq!(tau, expected, max_relative = 1e-12);
@@ -169,44 +158,20 @@ fn baseline_parameters_are_validated_by_name() {
         Ok(_) => "accepted".to_owned(),
     };
     let nftsm = NftsmConfig::default_gains;
+    assert_eq!(name_of(ControllerSpec::NftsmcFtc(NftsmConfig { gamma2: 2.0, ..nftsm() })), "gamma2");
+    assert_eq!(name_of(ControllerSpec::Nftsm(NftsmConfig { gamma1: 1.5, ..nftsm() })), "gamma1");
     assert_eq!(
-        name_of(ControllerSpec::NftsmcFtc(NftsmConfig { gamma2: 2.0, ..nftsm() })),
-        "gamma2"
-    );
-    assert_eq!(
-        name_of(ControllerSpec::Nftsm(NftsmConfig { gamma1: 1.5, ..nftsm() })),
-        "gamma1"
-    );
-    assert_eq!(
-        name_of(ControllerSpec::NftsmcFtc(NftsmConfig {
-            ka: Gain::PerJoint(vec![1.0, 0.0, 1.0]),
-            ..nftsm()
-        })),
+        name_of(ControllerSpec::NftsmcFtc(NftsmConfig { ka: Gain::PerJoint(vec![1.0, 0.0, 1.0]), ..nftsm() })),
         "ka[1]"
     );
+    assert_eq!(name_of(ControllerSpec::Nftsm(NftsmConfig { kb: Gain::Uniform(-1.0), ..nftsm() })), "kb[0]");
+    assert_eq!(name_of(ControllerSpec::SmcBoundaryLayer(SmcConfig { boundary: 0.0, ..smc() })), "boundary");
     assert_eq!(
-        name_of(ControllerSpec::Nftsm(NftsmConfig {
-            kb: Gain::Uniform(-1.0),
-            ..nftsm()
-        })),
-        "kb[0]"
-    );
-    assert_eq!(
-        name_of(ControllerSpec::SmcBoundaryLayer(SmcConfig { boundary: 0.0, ..smc() })),
-        "boundary"
-    );
-    assert_eq!(
-        name_of(ControllerSpec::SmcBoundaryLayer(SmcConfig {
-            lambda: Gain::PerJoint(vec![1.0; 2]),
-            ..smc()
-        })),
+        name_of(ControllerSpec::SmcBoundaryLayer(SmcConfig { lambda: Gain::PerJoint(vec![1.0; 2]), ..smc() })),
         "lambda"
     );
     assert_eq!(
-        name_of(ControllerSpec::Afontsm(AfontsmConfig {
-            mu: 1.0,
-            ..AfontsmConfig::paper_section_6_3(0.1)
-        })),
+        name_of(ControllerSpec::Afontsm(AfontsmConfig { mu: 1.0, ..AfontsmConfig::paper_section_6_3(0.1) })),
         "mu"
     );
     for spec in every_law() {
@@ -218,10 +183,7 @@ fn baseline_parameters_are_validated_by_name() {
 #[test]
 fn frozen_adaptation_keeps_the_initial_estimates() {
     let arm = Puma560AkbExplicit::new();
-    let cfg = FonftsmConfig {
-        adaptation: AdaptiveModification::Frozen,
-        ..FonftsmConfig::paper_section_6_2(0.1)
-    };
+    let cfg = FonftsmConfig { adaptation: AdaptiveModification::Frozen, ..FonftsmConfig::paper_section_6_2(0.1) };
     let mut c = FonftsmFtc::<_, 3>::new(cfg, arm, TS).unwrap();
     let r = PaperTrajectory3::default().sample(0.0);
     c.control(0, &(r.q + Vector::<3>::repeat(0.01)), &r.qd, &r).unwrap();

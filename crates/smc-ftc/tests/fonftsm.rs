@@ -48,11 +48,8 @@ fn by_hand(
         let mut s = Vector::<3>::zeros();
         let mut bracket = Vector::<3>::zeros();
         for i in 0..3 {
-            let d_alpha = if k == 0 {
-                h.powf(-a) * e_hist[0][i]
-            } else {
-                h.powf(-a) * (e_hist[1][i] - a * e_hist[0][i])
-            };
+            let d_alpha =
+                if k == 0 { h.powf(-a) * e_hist[0][i] } else { h.powf(-a) * (e_hist[1][i] - a * e_hist[0][i]) };
             s[i] = d_alpha + k1[i] * sig(e[i], cfg.phi) + k2[i] * sig(e[i], cfg.r);
             let reach = kk[i] * (s[i] + sig(s[i], cfg.mu)) * s[i].abs();
             bracket[i] = reach
@@ -64,11 +61,7 @@ fn by_hand(
         nom_hist.push(m * bracket);
         f_hist.push(m * s * ((beta[0] + beta[1] * qn) + beta[2] * (1.0 + qn)));
         let integral = |hist: &[Vector<3>]| {
-            if k == 0 {
-                hist[0] * h.powf(a)
-            } else {
-                (hist[1] + hist[0] * a) * h.powf(a)
-            }
+            if k == 0 { hist[0] * h.powf(a) } else { (hist[1] + hist[0] * a) * h.powf(a) }
         };
         out[k] = arm.coriolis_times_qd(&q, &qd) + arm.gravity(&q) + m * r.qdd - integral(&nom_hist) - integral(&f_hist);
         let s2 = s.norm_squared();
@@ -120,23 +113,14 @@ fn readings_are_distinct_options() {
     let q = Vector::<3>::new(-0.1, 0.05, 0.02);
     let torque = |cfg: FonftsmConfig| controller(cfg).control(0, &q, &Vector::zeros(), &r).unwrap();
     let paper = torque(config(0.3));
-    let standard = torque(FonftsmConfig {
-        reaching_law: ReachingLaw::Standard,
-        ..config(0.3)
-    });
-    let caputo = torque(FonftsmConfig {
-        surface: SurfaceDerivative::Caputo,
-        ..config(0.3)
-    });
+    let standard = torque(FonftsmConfig { reaching_law: ReachingLaw::Standard, ..config(0.3) });
+    let caputo = torque(FonftsmConfig { surface: SurfaceDerivative::Caputo, ..config(0.3) });
     assert!((paper - standard).norm() > 1e-3);
     assert!((paper - caputo).norm() > 1e-3, "Caputo drops the e(0) t^-α term");
 
     // Starting on the reference, RL and Caputo coincide.
     let mut rl = controller(config(0.3));
-    let mut cap = controller(FonftsmConfig {
-        surface: SurfaceDerivative::Caputo,
-        ..config(0.3)
-    });
+    let mut cap = controller(FonftsmConfig { surface: SurfaceDerivative::Caputo, ..config(0.3) });
     let traj = PaperTrajectory3::default();
     for k in 0..50 {
         let t = k as f64 * TS;
@@ -153,22 +137,15 @@ fn adaptive_modifications() {
     let r = PaperTrajectory3::default().sample(0.0);
     let q = Vector::<3>::new(-0.01, 0.0, 0.0);
     let run = |adaptation| {
-        let mut c = controller(FonftsmConfig {
-            adaptation,
-            ..config(0.1)
-        });
+        let mut c = controller(FonftsmConfig { adaptation, ..config(0.1) });
         c.control(0, &q, &Vector::zeros(), &r).unwrap();
-        c.control(1, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS))
-            .unwrap();
+        c.control(1, &q, &Vector::zeros(), &PaperTrajectory3::default().sample(TS)).unwrap();
         c.adaptive_estimates().to_vec()
     };
     let plain = run(AdaptiveModification::None);
     assert!(plain.iter().all(|&b| b > 1.0), "the paper's laws only grow: {plain:?}");
     let dead = run(AdaptiveModification::DeadZone { width: 1e3 });
-    assert!(
-        dead.iter().all(|&b| (b - 1.0).abs() < 1e-15),
-        "inside the dead zone nothing adapts"
-    );
+    assert!(dead.iter().all(|&b| (b - 1.0).abs() < 1e-15), "inside the dead zone nothing adapts");
     let leaky = run(AdaptiveModification::Sigma { sigma: 10.0 });
     for (l, p) in leaky.iter().zip(&plain) {
         assert!(l < p);
@@ -178,58 +155,16 @@ fn adaptive_modifications() {
 #[test]
 fn invalid_parameters_are_rejected_by_name() {
     let cases: Vec<(FonftsmConfig, &str)> = vec![
-        (
-            FonftsmConfig {
-                alpha: 1.0,
-                ..config(0.1)
-            },
-            "alpha",
-        ),
-        (
-            FonftsmConfig {
-                alpha: 0.0,
-                ..config(0.1)
-            },
-            "alpha",
-        ),
+        (FonftsmConfig { alpha: 1.0, ..config(0.1) }, "alpha"),
+        (FonftsmConfig { alpha: 0.0, ..config(0.1) }, "alpha"),
         (FonftsmConfig { r: 2.0, ..config(0.1) }, "r"),
         (FonftsmConfig { r: 1.0, ..config(0.1) }, "r"),
-        (
-            FonftsmConfig {
-                phi: 1.0,
-                ..config(0.1)
-            },
-            "phi",
-        ),
+        (FonftsmConfig { phi: 1.0, ..config(0.1) }, "phi"),
         (FonftsmConfig { mu: 1.2, ..config(0.1) }, "mu"),
-        (
-            FonftsmConfig {
-                k1: Gain::PerJoint(vec![1.0, -1.0, 1.0]),
-                ..config(0.1)
-            },
-            "k1[1]",
-        ),
-        (
-            FonftsmConfig {
-                k: Gain::PerJoint(vec![1.0, 1.0, 0.0]),
-                ..config(0.1)
-            },
-            "k[2]",
-        ),
-        (
-            FonftsmConfig {
-                gamma: [5.0, f64::NAN, 5.0],
-                ..config(0.1)
-            },
-            "gamma[1]",
-        ),
-        (
-            FonftsmConfig {
-                adaptation: AdaptiveModification::Sigma { sigma: -1.0 },
-                ..config(0.1)
-            },
-            "adaptation.sigma",
-        ),
+        (FonftsmConfig { k1: Gain::PerJoint(vec![1.0, -1.0, 1.0]), ..config(0.1) }, "k1[1]"),
+        (FonftsmConfig { k: Gain::PerJoint(vec![1.0, 1.0, 0.0]), ..config(0.1) }, "k[2]"),
+        (FonftsmConfig { gamma: [5.0, f64::NAN, 5.0], ..config(0.1) }, "gamma[1]"),
+        (FonftsmConfig { adaptation: AdaptiveModification::Sigma { sigma: -1.0 }, ..config(0.1) }, "adaptation.sigma"),
     ];
     for (cfg, name) in cases {
         match FonftsmFtc::<_, 3>::new(cfg, Puma560AkbExplicit::new(), TS) {
@@ -246,57 +181,31 @@ fn invalid_parameters_are_rejected_by_name() {
             Err(ControlError::InvalidParameter { name: "ts", .. })
         ));
     }
-    let two_gains = FonftsmConfig {
-        k2: Gain::PerJoint(vec![200.0, 200.0]),
-        ..config(0.1)
-    };
+    let two_gains = FonftsmConfig { k2: Gain::PerJoint(vec![200.0, 200.0]), ..config(0.1) };
     assert_eq!(
         FonftsmFtc::<_, 3>::new(two_gains, Puma560AkbExplicit::new(), TS).err(),
-        Some(ControlError::DimensionMismatch {
-            name: "k2",
-            expected: 3,
-            got: 2
-        })
+        Some(ControlError::DimensionMismatch { name: "k2", expected: 3, got: 2 })
     );
 }
 
 #[test]
 fn misuse_is_a_typed_error() {
-    let cfg = FonftsmConfig {
-        backend: fracal::Backend::full(4),
-        ..config(0.1)
-    };
+    let cfg = FonftsmConfig { backend: fracal::Backend::full(4), ..config(0.1) };
     let mut c = controller(cfg);
     let r = PaperTrajectory3::default().sample(0.0);
     let z = Vector::<3>::zeros();
-    assert_eq!(
-        c.control(1, &z, &z, &r).err(),
-        Some(ControlError::SampleOutOfOrder { got: 1, expected: 0 })
-    );
+    assert_eq!(c.control(1, &z, &z, &r).err(), Some(ControlError::SampleOutOfOrder { got: 1, expected: 0 }));
     c.control(0, &z, &z, &r).unwrap();
     let nan = Vector::<3>::new(0.0, f64::NAN, 0.0);
-    assert!(matches!(
-        c.control(1, &nan, &z, &r),
-        Err(ControlError::NonFinite {
-            what: "q",
-            index: 1,
-            ..
-        })
-    ));
+    assert!(matches!(c.control(1, &nan, &z, &r), Err(ControlError::NonFinite { what: "q", index: 1, .. })));
     assert!(c.control(1, &nan, &z, &r).unwrap_err().is_divergence());
     c.control(1, &z, &z, &r).unwrap();
     c.control(2, &z, &z, &r).unwrap();
     // The full history was built for 4 samples.
     c.control(3, &z, &z, &r).unwrap();
     let full = c.control(4, &z, &z, &r).unwrap_err();
-    assert!(matches!(
-        full,
-        ControlError::Fractional(fracal::FracalError::HistoryFull { capacity: 4 })
-    ));
-    assert!(
-        !full.is_divergence(),
-        "a full history is a setup error, not a divergence"
-    );
+    assert!(matches!(full, ControlError::Fractional(fracal::FracalError::HistoryFull { capacity: 4 })));
+    assert!(!full.is_divergence(), "a full history is a setup error, not a divergence");
 }
 
 /// The visible state as bits: the surface, the estimates and the sample index (the
@@ -316,19 +225,8 @@ fn a_failed_step_leaves_the_controller_as_it_was() {
     let traj = PaperTrajectory3::default();
     for cfg in [
         config(0.3),
-        FonftsmConfig {
-            surface: SurfaceDerivative::Caputo,
-            backend: fracal::Backend::full(100),
-            ..config(0.6)
-        },
-        FonftsmConfig {
-            backend: fracal::Backend::Oustaloup {
-                low: 0.1,
-                high: 300.0,
-                order: 4,
-            },
-            ..config(0.1)
-        },
+        FonftsmConfig { surface: SurfaceDerivative::Caputo, backend: fracal::Backend::full(100), ..config(0.6) },
+        FonftsmConfig { backend: fracal::Backend::Oustaloup { low: 0.1, high: 300.0, order: 4 }, ..config(0.1) },
     ] {
         let mut clean = controller(cfg.clone());
         let mut faulty = controller(cfg);

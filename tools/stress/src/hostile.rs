@@ -35,11 +35,7 @@ pub fn plausible_f64(rng: &mut StdRng, lo: f64, hi: f64) -> f64 {
 
 /// Usually plausible in `lo..hi`, sometimes nasty (probability `p_nasty`).
 pub fn f64_in(rng: &mut StdRng, lo: f64, hi: f64, p_nasty: f64) -> f64 {
-    if rng.random_bool(p_nasty) {
-        nasty_f64(rng)
-    } else {
-        plausible_f64(rng, lo, hi)
-    }
+    if rng.random_bool(p_nasty) { nasty_f64(rng) } else { plausible_f64(rng, lo, hi) }
 }
 
 /// A count: usually `typical`, sometimes 0, 1, huge or random.
@@ -56,11 +52,7 @@ pub fn count(rng: &mut StdRng, typical: usize) -> usize {
 
 /// A length for an input slice: the expected one, mostly.
 pub fn len(rng: &mut StdRng, expected: usize) -> usize {
-    if rng.random_bool(0.85) {
-        expected
-    } else {
-        rng.random_range(0..=expected + 3)
-    }
+    if rng.random_bool(0.85) { expected } else { rng.random_range(0..=expected + 3) }
 }
 
 /// A vector of `n` floats, each nasty with probability `p_nasty`, else in `lo..hi`.
@@ -178,9 +170,8 @@ pub fn mutate_text(rng: &mut StdRng, text: &str, tokens: &[&str]) -> String {
                 lines[i].truncate(cut);
             }
             _ => {
-                let junk: String = (0..rng.random_range(1..8))
-                    .map(|_| char::from(rng.random_range(0x20u8..0x7f)))
-                    .collect();
+                let junk: String =
+                    (0..rng.random_range(1..8)).map(|_| char::from(rng.random_range(0x20u8..0x7f))).collect();
                 let at = rng.random_range(0..=lines[i].len());
                 let at = (0..=at).rev().find(|&c| lines[i].is_char_boundary(c)).unwrap_or(0);
                 lines[i].insert_str(at, &junk);

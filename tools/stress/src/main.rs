@@ -81,10 +81,7 @@ fn case(family: &str, seed: u64, case: u64) -> Option<(String, Box<dyn FnOnce() 
         ($m:ident) => {{
             let input = families::$m::generate(&mut rng);
             let shown = format!("{input:?}");
-            Some((
-                shown,
-                Box::new(move || families::$m::execute(&input)) as Box<dyn FnOnce() -> Outcome>,
-            ))
+            Some((shown, Box::new(move || families::$m::execute(&input)) as Box<dyn FnOnce() -> Outcome>))
         }};
     }
     match family {
@@ -127,11 +124,7 @@ fn worker(family: &str, seed: u64, from: u64, to: u64) -> ExitCode {
             Ok(Outcome::Violation(v)) => format!("violation {i} {} | input: {}", one_line(&v), one_line(&shown)),
             Err(p) => {
                 let at = location.lock().map(|l| l.clone()).unwrap_or_default();
-                format!(
-                    "panic {i} {} at {at} | input: {}",
-                    one_line(&panic_message(&*p)),
-                    one_line(&shown)
-                )
+                format!("panic {i} {} at {at} | input: {}", one_line(&panic_message(&*p)), one_line(&shown))
             }
         };
         let _ = writeln!(out, "{line}");
@@ -177,13 +170,7 @@ fn supervise(family: &str, seed: u64, cases: u64, limit: Duration) -> Result<Tal
     let mut next = 0u64;
     while next < cases {
         let mut child = Command::new(&exe)
-            .args([
-                "worker",
-                family,
-                &seed.to_string(),
-                &next.to_string(),
-                &cases.to_string(),
-            ])
+            .args(["worker", family, &seed.to_string(), &next.to_string(), &cases.to_string()])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -203,10 +190,7 @@ fn supervise(family: &str, seed: u64, cases: u64, limit: Duration) -> Result<Tal
             match rx.recv_timeout(limit) {
                 Ok(line) => {
                     let mut parts = line.splitn(3, ' ');
-                    let (what, i) = (
-                        parts.next().unwrap_or(""),
-                        parts.next().and_then(|s| s.parse::<u64>().ok()),
-                    );
+                    let (what, i) = (parts.next().unwrap_or(""), parts.next().and_then(|s| s.parse::<u64>().ok()));
                     let rest = parts.next().unwrap_or("");
                     let Some(i) = i else { continue };
                     if what == "start" {
@@ -411,9 +395,5 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let broken: usize = tallies.iter().map(|(_, t)| t.broken.len()).sum();
-    if broken == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    }
+    if broken == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }

@@ -46,38 +46,22 @@ pub const BETA_RANGE: (f64, f64) = (-0.5, 5.0);
 /// ```
 pub fn mittag_leffler(alpha: f64, beta: f64, z: Complex64) -> Result<Complex64> {
     if !(alpha.is_finite() && alpha > 0.0 && alpha <= MAX_ALPHA) {
-        return Err(FracalError::InvalidParameter {
-            name: "alpha",
-            value: alpha,
-            reason: "must be in (0, 2]",
-        });
+        return Err(FracalError::InvalidParameter { name: "alpha", value: alpha, reason: "must be in (0, 2]" });
     }
     if !(beta >= BETA_RANGE.0 && beta <= BETA_RANGE.1) {
-        return Err(FracalError::InvalidParameter {
-            name: "beta",
-            value: beta,
-            reason: "must be in [-0.5, 5]",
-        });
+        return Err(FracalError::InvalidParameter { name: "beta", value: beta, reason: "must be in [-0.5, 5]" });
     }
     for (name, value) in [("z.re", z.re), ("z.im", z.im)] {
         if !value.is_finite() {
-            return Err(FracalError::InvalidParameter {
-                name,
-                value,
-                reason: "must be finite",
-            });
+            return Err(FracalError::InvalidParameter { name, value, reason: "must be finite" });
         }
     }
-    let v = series(alpha, beta, z)
-        .or_else(|| asymptotic(alpha, beta, z))
-        .unwrap_or_else(|| contour(alpha, beta, z));
+    let v = series(alpha, beta, z).or_else(|| asymptotic(alpha, beta, z)).unwrap_or_else(|| contour(alpha, beta, z));
     let value = if z.im == 0.0 { Complex64::new(v.re, 0.0) } else { v };
     if value.re.is_finite() && value.im.is_finite() {
         Ok(value)
     } else {
-        Err(FracalError::NotComputable {
-            what: "Mittag-Leffler function (the value overflows)",
-        })
+        Err(FracalError::NotComputable { what: "Mittag-Leffler function (the value overflows)" })
     }
 }
 
@@ -213,11 +197,7 @@ fn contour(alpha: f64, beta: f64, lambda: Complex64) -> Complex64 {
     phi[j1] = f64::INFINITY;
     // Strengths of the singularities (Garrappa's p_j, q_j).
     let p = |j: usize| {
-        if j == 0 {
-            (-2.0 * (alpha - beta + 1.0)).max(0.0)
-        } else {
-            1.0
-        }
+        if j == 0 { (-2.0 * (alpha - beta + 1.0)).max(0.0) } else { 1.0 }
     };
     let q = |j: usize| if j + 1 < j1 { 1.0 } else { f64::INFINITY };
 
@@ -276,11 +256,7 @@ fn optimal_bounded(phi_j: f64, phi_j1: f64, pj: f64, qj: f64, log_epsilon: f64) 
     let (f_bar, sqbar_j, sqbar_j1) = if pj < tiny && qj < tiny {
         (1.0, sq_j, sq_j1)
     } else if pj < tiny {
-        let f_min = if sq_j > 0.0 {
-            fac * (sq_j / (sq_j1 - sq_j)).powf(qj)
-        } else {
-            fac
-        };
+        let f_min = if sq_j > 0.0 { fac * (sq_j / (sq_j1 - sq_j)).powf(qj) } else { fac };
         if f_min >= f_max {
             return (0.0, 0.0, f64::INFINITY);
         }
@@ -317,11 +293,7 @@ fn optimal_bounded(phi_j: f64, phi_j1: f64, pj: f64, qj: f64, log_epsilon: f64) 
     let mu = (((1.0 + w) * sqbar_j + sqbar_j1) / (2.0 + w)).powi(2);
     let h = -2.0 * PI / log_eps_bar * (sqbar_j1 - sqbar_j) / ((1.0 + w) * sqbar_j + sqbar_j1);
     let n = ((1.0 - log_eps_bar / mu).sqrt() / h).ceil();
-    if mu > 0.0 && h > 0.0 && n.is_finite() {
-        (mu, h, n)
-    } else {
-        (0.0, 0.0, f64::INFINITY)
-    }
+    if mu > 0.0 && h > 0.0 && n.is_finite() { (mu, h, n) } else { (0.0, 0.0, f64::INFINITY) }
 }
 
 /// Optimal `(μ, h, N)` for the region to the right of the last singular point, as in
@@ -352,11 +324,7 @@ fn optimal_unbounded(phi_j: f64, pj: f64, log_epsilon: f64) -> (f64, f64, f64) {
     // Keep the round-off under control (μ beyond the threshold amplifies it).
     let threshold = log_epsilon - LOG_EPS;
     if mu > threshold {
-        let qq = if pj.abs() < 1e-14 {
-            0.0
-        } else {
-            f_tar.powf(-1.0 / pj) * mu.sqrt()
-        };
+        let qq = if pj.abs() < 1e-14 { 0.0 } else { f_tar.powf(-1.0 / pj) * mu.sqrt() };
         let phibar = (qq + phi_j.sqrt()).powi(2);
         if phibar < threshold {
             let w = (LOG_EPS / (LOG_EPS - log_epsilon)).sqrt();
@@ -368,9 +336,5 @@ fn optimal_unbounded(phi_j: f64, pj: f64, log_epsilon: f64) -> (f64, f64, f64) {
             return (0.0, 0.0, f64::INFINITY);
         }
     }
-    if mu > 0.0 && h > 0.0 && n.is_finite() && n > 0.0 {
-        (mu, h, n)
-    } else {
-        (0.0, 0.0, f64::INFINITY)
-    }
+    if mu > 0.0 && h > 0.0 && n.is_finite() && n > 0.0 { (mu, h, n) } else { (0.0, 0.0, f64::INFINITY) }
 }

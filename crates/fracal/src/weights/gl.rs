@@ -31,11 +31,7 @@ struct Asymptotic {
 
 impl Asymptotic {
     fn new(nu: f64) -> Self {
-        Self {
-            nu,
-            sign: gamma(-nu).signum(),
-            ln_abs_gamma: ln_gamma(-nu),
-        }
+        Self { nu, sign: gamma(-nu).signum(), ln_abs_gamma: ln_gamma(-nu) }
     }
 
     fn weight(&self, k: usize) -> f64 {
@@ -63,19 +59,13 @@ impl Asymptotic {
 /// ```
 pub fn gl_weight(order: f64, k: usize) -> Result<f64> {
     if !order.is_finite() {
-        return Err(FracalError::InvalidParameter {
-            name: "order",
-            value: order,
-            reason: "must be finite",
-        });
+        return Err(FracalError::InvalidParameter { name: "order", value: order, reason: "must be finite" });
     }
     let w = gl_weight_unchecked(order, k);
     if w.is_finite() {
         Ok(w)
     } else {
-        Err(FracalError::NotComputable {
-            what: "Grünwald–Letnikov weight (it overflows f64 for this order)",
-        })
+        Err(FracalError::NotComputable { what: "Grünwald–Letnikov weight (it overflows f64 for this order)" })
     }
 }
 
@@ -124,11 +114,7 @@ pub(crate) fn gl_weight_unchecked(nu: f64, k: usize) -> f64 {
 /// ```
 pub fn gl_weights(order: f64, out: &mut [f64]) -> Result<()> {
     if !order.is_finite() {
-        return Err(FracalError::InvalidParameter {
-            name: "order",
-            value: order,
-            reason: "must be finite",
-        });
+        return Err(FracalError::InvalidParameter { name: "order", value: order, reason: "must be finite" });
     }
     let exact = is_nonnegative_integer(order);
     let asymptotic = (!exact && out.len() > RECURRENCE_LIMIT).then(|| Asymptotic::new(order));
@@ -147,9 +133,7 @@ pub fn gl_weights(order: f64, out: &mut [f64]) -> Result<()> {
     if out.iter().all(|w| w.is_finite()) {
         Ok(())
     } else {
-        Err(FracalError::NotComputable {
-            what: "Grünwald–Letnikov weights (they overflow f64 for this order)",
-        })
+        Err(FracalError::NotComputable { what: "Grünwald–Letnikov weights (they overflow f64 for this order)" })
     }
 }
 

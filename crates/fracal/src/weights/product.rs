@@ -126,10 +126,7 @@ pub(crate) enum Interp {
 }
 
 const RECTANGLE: [Piece; 1] = [Piece::new(-1.0, 0.0, [1.0, 0.0, 0.0])];
-const LINEAR: [Piece; 2] = [
-    Piece::new(-1.0, 0.0, [1.0, 1.0, 0.0]),
-    Piece::new(0.0, 1.0, [1.0, -1.0, 0.0]),
-];
+const LINEAR: [Piece; 2] = [Piece::new(-1.0, 0.0, [1.0, 1.0, 0.0]), Piece::new(0.0, 1.0, [1.0, -1.0, 0.0])];
 const QUADRATIC: [Piece; 3] = [
     Piece::new(-2.0, -1.0, [1.0, 1.5, 0.5]),
     Piece::new(-1.0, 0.0, [1.0, 0.0, -1.0]),
@@ -192,13 +189,7 @@ pub(crate) struct ProductRule {
 
 impl ProductRule {
     pub(crate) fn integral(interp: Interp, alpha: f64) -> Self {
-        Self {
-            interp,
-            kind: Kind::Integral,
-            alpha,
-            c_direct: 1.0 / gamma(alpha),
-            c_interior: 1.0 / gamma(alpha),
-        }
+        Self { interp, kind: Kind::Integral, alpha, c_direct: 1.0 / gamma(alpha), c_interior: 1.0 / gamma(alpha) }
     }
 
     pub(crate) fn caputo(interp: Interp, alpha: f64) -> Self {
@@ -222,12 +213,9 @@ impl ProductRule {
     /// The interior weight `ω_m` (no start correction).
     pub(crate) fn weight(&self, m: usize) -> f64 {
         match self.kind {
-            Kind::Derivative if m >= 8 => self
-                .interp
-                .basis()
-                .iter()
-                .map(|p| self.c_interior * moment_about(-self.alpha - 1.0, m as f64, p))
-                .sum(),
+            Kind::Derivative if m >= 8 => {
+                self.interp.basis().iter().map(|p| self.c_interior * moment_about(-self.alpha - 1.0, m as f64, p)).sum()
+            }
             _ => self.interp.basis().iter().map(|p| self.direct(m, p)).sum(),
         }
     }
@@ -245,11 +233,8 @@ impl ProductRule {
                 }
                 let a = k as f64 - 1.0 - m as f64;
                 let generic = self.interp.basis_piece(a).map_or(0.0, |p| self.direct(m, &p));
-                let actual = if k == n {
-                    self.interp.first_step_piece(n, m).map_or(0.0, |p| self.direct(m, &p))
-                } else {
-                    0.0
-                };
+                let actual =
+                    if k == n { self.interp.first_step_piece(n, m).map_or(0.0, |p| self.direct(m, &p)) } else { 0.0 };
                 *slot += actual - generic;
             }
         }

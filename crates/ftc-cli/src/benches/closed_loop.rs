@@ -66,9 +66,7 @@ fn model_rows() -> Vec<Row> {
 /// One control step of `spec` on the paper's trajectory after `warmup` steps, the state a
 /// small error off the reference.
 fn step_row(name: &str, spec: &ControllerSpec, warmup: u64) -> Result<Row, String> {
-    let mut c = spec
-        .build::<_, 3>(Puma560AkbExplicit::new(), 1e-3)
-        .map_err(|e| e.to_string())?;
+    let mut c = spec.build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).map_err(|e| e.to_string())?;
     let traj = PaperTrajectory3::default();
     let mut k = 0u64;
     let mut step = |c: &mut smc_ftc::AnyController<Puma560AkbExplicit, 3>| {
@@ -121,17 +119,12 @@ pub fn closed_loop_rows() -> Result<Vec<Row>, String> {
 
     let scenario = section_6_4();
     let samples = scenario.samples().map_err(|e| e.to_string())? as f64;
-    let run = wall(3, || {
-        scenario.run(Recording::default()).map(drop).map_err(|e| e.to_string())
-    })?;
+    let run = wall(3, || scenario.run(Recording::default()).map(drop).map_err(|e| e.to_string()))?;
     rows.push(Row {
         per_minute: Some(60.0 / run.median),
         ..Row::timed(
             "bench-sims/control-period/section-6-4",
-            Timing {
-                median: run.median * 1e9 / samples,
-                spread: run.spread.map(|s| s * 1e9 / samples),
-            },
+            Timing { median: run.median * 1e9 / samples, spread: run.spread.map(|s| s * 1e9 / samples) },
         )
     });
 
@@ -153,18 +146,13 @@ pub fn closed_loop_rows() -> Result<Vec<Row>, String> {
     let threads = Runner::available_threads();
     let sweep = wall(1, || {
         let runner = Runner::new(threads).map_err(|e| e.to_string())?;
-        ftc_runner::campaign::run(runner, &campaign, None, Shard::WHOLE)
-            .map(drop)
-            .map_err(|e| e.to_string())
+        ftc_runner::campaign::run(runner, &campaign, None, Shard::WHOLE).map(drop).map_err(|e| e.to_string())
     })?;
     rows.push(Row {
         per_minute: Some(runs as f64 * 60.0 / sweep.median),
         ..Row::timed(
             format!("bench-sims/campaign/section-6-4-{threads}-threads"),
-            Timing {
-                median: sweep.median * 1e9 / runs as f64,
-                spread: sweep.spread.map(|s| s * 1e9 / runs as f64),
-            },
+            Timing { median: sweep.median * 1e9 / runs as f64, spread: sweep.spread.map(|s| s * 1e9 / runs as f64) },
         )
     });
     Ok(rows)

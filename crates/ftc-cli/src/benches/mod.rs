@@ -54,10 +54,7 @@ impl Timing {
     pub fn of(mut samples: Vec<f64>) -> Self {
         samples.sort_by(f64::total_cmp);
         let n = samples.len();
-        Timing {
-            median: samples[n / 2],
-            spread: [samples[(n - 1) / 4], samples[(3 * (n - 1)).div_ceil(4)]],
-        }
+        Timing { median: samples[n / 2], spread: [samples[(n - 1) / 4], samples[(3 * (n - 1)).div_ceil(4)]] }
     }
 }
 
@@ -108,11 +105,7 @@ fn stream_row(op_name: &str, operation: Operation, history_kind: History, histor
         History::Full => (Backend::full(history + 4096), "full".to_owned()),
         History::Soe(horizon, _) if horizon == Backend::SOE_HORIZON => (Backend::SOE_DEFAULT, "soe".to_owned()),
         History::Soe(horizon, quadrature) => (
-            Backend::Soe {
-                tolerance: 1e-12,
-                window: 64,
-                horizon,
-            },
+            Backend::Soe { tolerance: 1e-12, window: 64, horizon },
             match quadrature {
                 SoeQuadrature::Uniform => format!("soe-h{horizon:.0e}-uniform"),
                 _ => format!("soe-h{horizon:.0e}"),
@@ -135,11 +128,7 @@ fn stream_row(op_name: &str, operation: Operation, history_kind: History, histor
         s.push(&[(k as f64 * 1e-3).sin()]).map_err(|e| e.to_string())?;
     }
     // Steps at this history length: few for the O(n) backend, many for the O(1) one.
-    let ops = if full {
-        (2_000_000 / history).clamp(4, 1000)
-    } else {
-        2000
-    };
+    let ops = if full { (2_000_000 / history).clamp(4, 1000) } else { 2000 };
     let repeats = 5;
     // Each timing consumes `ops` samples; stay within the capacity.
     let mut y = [0.0];
@@ -167,10 +156,7 @@ fn stream_row(op_name: &str, operation: Operation, history_kind: History, histor
 /// A failure to build an operator (a bug).
 pub fn fracal_rows() -> Result<Vec<Row>, String> {
     let mut rows = Vec::new();
-    for (op_name, operation) in [
-        ("integral", Operation::Integral(0.5)),
-        ("derivative", Operation::Derivative(0.5)),
-    ] {
+    for (op_name, operation) in [("integral", Operation::Integral(0.5)), ("derivative", Operation::Derivative(0.5))] {
         for &history in &HISTORIES {
             rows.push(stream_row(op_name, operation, History::Full, history)?);
             rows.push(stream_row(
@@ -180,12 +166,7 @@ pub fn fracal_rows() -> Result<Vec<Row>, String> {
                 history,
             )?);
             for quadrature in [SoeQuadrature::Uniform, SoeQuadrature::Graded] {
-                rows.push(stream_row(
-                    op_name,
-                    operation,
-                    History::Soe(SOE_HORIZON, quadrature),
-                    history,
-                )?);
+                rows.push(stream_row(op_name, operation, History::Soe(SOE_HORIZON, quadrature), history)?);
             }
         }
     }
@@ -226,14 +207,8 @@ pub(crate) fn states<const N: usize>(count: usize, scale: f64, seed: u64) -> Vec
 
 fn chain_rows<const N: usize>(model: &str, chain: &SerialChain<N>) -> Vec<Row> {
     const STATES: usize = 64;
-    let (q, qd, qdd) = (
-        states::<N>(STATES, 2.0, 1),
-        states::<N>(STATES, 2.0, 2),
-        states::<N>(STATES, 5.0, 3),
-    );
-    let tau: Vec<Vector<N>> = (0..STATES)
-        .map(|i| chain.inverse_dynamics(&q[i], &qd[i], &qdd[i]))
-        .collect();
+    let (q, qd, qdd) = (states::<N>(STATES, 2.0, 1), states::<N>(STATES, 2.0, 2), states::<N>(STATES, 5.0, 3));
+    let tau: Vec<Vector<N>> = (0..STATES).map(|i| chain.inverse_dynamics(&q[i], &qd[i], &qdd[i])).collect();
     let ops = 20_000;
     let mut rows = Vec::new();
     let mut push = |algorithm: &str, timing: Timing| {
@@ -307,9 +282,7 @@ fn chain_rows<const N: usize>(model: &str, chain: &SerialChain<N>) -> Vec<Row> {
 /// A failure to build a model (a bug).
 pub fn robodyn_rows() -> Result<Vec<Row>, String> {
     let six = robodyn::models::puma560::rtb_6dof().map_err(|e| e.to_string())?.rigid();
-    let three = robodyn::models::puma560::rtb_3dof_links123()
-        .map_err(|e| e.to_string())?
-        .rigid();
+    let three = robodyn::models::puma560::rtb_3dof_links123().map_err(|e| e.to_string())?.rigid();
     let mut rows = chain_rows("puma560-6dof", &six);
     rows.extend(chain_rows("puma560-3dof", &three));
     Ok(rows)

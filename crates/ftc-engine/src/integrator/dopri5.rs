@@ -40,10 +40,7 @@ fn stage<const N: usize>(x: &State<N>, k: &[State<N>], a: &[f64], h: f64) -> Sta
         q += kj.q * *aj;
         qd += kj.qd * *aj;
     }
-    State {
-        q: x.q + q * h,
-        qd: x.qd + qd * h,
-    }
+    State { q: x.q + q * h, qd: x.qd + qd * h }
 }
 
 impl SampledDopri5 {
@@ -55,11 +52,8 @@ impl SampledDopri5 {
     /// The weighted RMS norm of the error `err` of a step from `x` to `new`.
     fn error_norm<const N: usize>(&self, x: &State<N>, new: &State<N>, err: &State<N>) -> f64 {
         let mut sum = 0.0;
-        for (a, (b, e)) in x
-            .q
-            .iter()
-            .chain(x.qd.iter())
-            .zip(new.q.iter().chain(new.qd.iter()).zip(err.q.iter().chain(err.qd.iter())))
+        for (a, (b, e)) in
+            x.q.iter().chain(x.qd.iter()).zip(new.q.iter().chain(new.qd.iter()).zip(err.q.iter().chain(err.qd.iter())))
         {
             let sc = self.tol.atol + self.tol.rtol * a.abs().max(b.abs());
             sum += (e / sc) * (e / sc);
@@ -77,10 +71,7 @@ impl SampledDopri5 {
         left_limit: bool,
     ) -> Result<[State<N>; 3], (f64, String)> {
         let t_end = if left_limit { (t + h).next_down() } else { t + h };
-        let mut k = [State {
-            q: Vector::<N>::zeros(),
-            qd: Vector::<N>::zeros(),
-        }; 7];
+        let mut k = [State { q: Vector::<N>::zeros(), qd: Vector::<N>::zeros() }; 7];
         let f = |tt: f64, y: &State<N>| plant.derivative(tt, y, tau).map_err(|e| (tt, format!("plant: {e}")));
         k[0] = match first {
             Some(d) => d,
@@ -93,10 +84,7 @@ impl SampledDopri5 {
             k[s] = f(ts, &y)?;
         }
         // Stage 7 is at the new point: the fifth-order solution is the last stage's state.
-        let zero = State {
-            q: Vector::<N>::zeros(),
-            qd: Vector::<N>::zeros(),
-        };
+        let zero = State { q: Vector::<N>::zeros(), qd: Vector::<N>::zeros() };
         let err = stage(&zero, &k, &DP_E, h);
         Ok([y, err, k[6]])
     }
@@ -144,17 +132,11 @@ impl<const N: usize> Integrator<N> for SampledDopri5 {
                 .map_err(|(tt, reason)| Divergence::at(tt, &x, reason))?;
             let e = self.error_norm(&x, &new, &err);
             if !e.is_finite() || e > 1.0 {
-                let shrink = if e.is_finite() {
-                    (0.9 * e.powf(-0.2)).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
+                let shrink = if e.is_finite() { (0.9 * e.powf(-0.2)).clamp(0.1, 0.9) } else { 0.1 };
                 self.h = h * shrink;
                 first = Some(match first {
                     Some(d) => d,
-                    None => plant
-                        .derivative(t, &x, tau)
-                        .map_err(|e| Divergence::at(t, &x, format!("plant: {e}")))?,
+                    None => plant.derivative(t, &x, tau).map_err(|e| Divergence::at(t, &x, format!("plant: {e}")))?,
                 });
                 if self.h < tol.h_min {
                     let why = if new.is_finite() {

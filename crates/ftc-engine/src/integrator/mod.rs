@@ -68,21 +68,13 @@ impl IntegratorSpec {
     /// only by the control period: the sampled loop's default. One step of seven plant
     /// evaluations spans a 1 ms sample of the paper's runs, and its trajectory is as close to
     /// a reference solution (RK4 with 100 steps a sample) as RK4 with 10 (40 evaluations).
-    pub const SAMPLED_DEFAULT: IntegratorSpec = IntegratorSpec::Dopri5(Tolerances {
-        rtol: 1e-12,
-        atol: 1e-14,
-        h_max: 1.0,
-        h_min: 1e-14,
-    });
+    pub const SAMPLED_DEFAULT: IntegratorSpec =
+        IntegratorSpec::Dopri5(Tolerances { rtol: 1e-12, atol: 1e-14, h_max: 1.0, h_min: 1e-14 });
 
     /// ROS34PW2 at `rtol = 1e-8`, `atol = 1e-10`, `h_max = 1 ms`: the continuous loop's
     /// default.
-    pub const CONTINUOUS_DEFAULT: IntegratorSpec = IntegratorSpec::RosenbrockW(Tolerances {
-        rtol: 1e-8,
-        atol: 1e-10,
-        h_max: 1e-3,
-        h_min: 1e-14,
-    });
+    pub const CONTINUOUS_DEFAULT: IntegratorSpec =
+        IntegratorSpec::RosenbrockW(Tolerances { rtol: 1e-8, atol: 1e-10, h_max: 1e-3, h_min: 1e-14 });
 
     /// The adaptive method and its tolerances, `None` for RK4.
     pub fn adaptive(&self) -> Option<(Method, Tolerances)> {
@@ -147,20 +139,14 @@ impl IntegratorSpec {
                         reason: "must be in 1 ..= 100000",
                     });
                 }
-                Ok(PlantIntegrator::Rk4(Rk4 {
-                    substeps: substeps as usize,
-                    h: ts / f64::from(substeps),
-                }))
+                Ok(PlantIntegrator::Rk4(Rk4 { substeps: substeps as usize, h: ts / f64::from(substeps) }))
             }
             IntegratorSpec::Dopri5(tol) => {
                 // Validated as the adaptive one would be.
                 self.build_adaptive(0)?;
                 Ok(PlantIntegrator::Dopri5(SampledDopri5::new(tol)))
             }
-            _ => Ok(PlantIntegrator::Adaptive(AdaptivePlant {
-                solver: self.build_adaptive(0)?,
-                x: Vec::new(),
-            })),
+            _ => Ok(PlantIntegrator::Adaptive(AdaptivePlant { solver: self.build_adaptive(0)?, x: Vec::new() })),
         }
     }
 }
@@ -207,14 +193,8 @@ impl<P: Plant<N> + ?Sized, const N: usize> OdeSystem for HeldTorque<'_, P, N> {
         2 * N
     }
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) -> core::result::Result<(), String> {
-        let s = State {
-            q: Vector::<N>::from_column_slice(&x[..N]),
-            qd: Vector::<N>::from_column_slice(&x[N..]),
-        };
-        let d = self
-            .plant
-            .derivative(t, &s, self.tau)
-            .map_err(|e| format!("plant: {e}"))?;
+        let s = State { q: Vector::<N>::from_column_slice(&x[..N]), qd: Vector::<N>::from_column_slice(&x[N..]) };
+        let d = self.plant.derivative(t, &s, self.tau).map_err(|e| format!("plant: {e}"))?;
         dx[..N].copy_from_slice(d.q.as_slice());
         dx[N..].copy_from_slice(d.qd.as_slice());
         Ok(())
@@ -254,14 +234,9 @@ impl<const N: usize> Integrator<N> for PlantIntegrator {
                 match solver.integrate(&system, interval, x, &mut check) {
                     Ok(()) => Ok(to_state(x)),
                     Err(OdeFailure::Rejected { t, reason }) => Err(Divergence::at(t, &to_state(x), reason)),
-                    Err(other) => Err(Divergence::at(
-                        other.time(),
-                        &to_state(x),
-                        format!("integrator: {other}"),
-                    )),
+                    Err(other) => Err(Divergence::at(other.time(), &to_state(x), format!("integrator: {other}"))),
                 }
             }
         }
     }
 }
-

@@ -19,10 +19,7 @@ pub struct Rk4 {
 impl Rk4 {
     /// RK4 with `substeps` equal steps over an interval of length `length` (s).
     pub(super) fn over(length: f64, substeps: usize) -> Self {
-        Self {
-            substeps,
-            h: length / substeps as f64,
-        }
+        Self { substeps, h: length / substeps as f64 }
     }
 
     /// The step `h` (s).

@@ -95,9 +95,7 @@ fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
             m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
             e3(mean(&m.rmse)),
             m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max_of(v))),
-            m.max_abs_error_after_fault
-                .as_ref()
-                .map_or("—".into(), |v| e3(max_of(v))),
+            m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
             if m.diverged { "—".into() } else { settling(r) },
             e3(max_of(&m.peak_torque)),
             e3(max_of(&m.control_tv) / horizon),
@@ -107,11 +105,7 @@ fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
 }
 
 fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
-    let tuned: Vec<&RunRecord> = rec
-        .runs
-        .iter()
-        .filter(|r| r.tuning.is_some() && r.gains_from.is_none())
-        .collect();
+    let tuned: Vec<&RunRecord> = rec.runs.iter().filter(|r| r.tuning.is_some() && r.gains_from.is_none()).collect();
     let Some(first) = tuned.first().and_then(|r| r.tuning.as_ref()) else {
         return;
     };
@@ -277,11 +271,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
             "| compensates the faults better than NFTSMC-FTC (§6.4) | `{}` | {}{} | max\\|e\\| after the first fault (rad): {} | {} |",
             rec.experiment.id(),
             cell(setting(a)),
-            if a.scenario()
-                .faults
-                .iter()
-                .any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }))
-            {
+            if a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. })) {
                 ", incipient fault"
             } else {
                 ""
@@ -320,9 +310,7 @@ pub(crate) fn redesign(out: &mut String, records: &[ExperimentRecord]) {
                 cell(setting(r)),
                 r.scenario().simulation.ts * 1e3,
                 m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
-                m.max_abs_error_after_fault
-                    .as_ref()
-                    .map_or("—".into(), |v| e3(max_of(v))),
+                m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
                 e3(max_of(&m.peak_torque)),
             );
         }

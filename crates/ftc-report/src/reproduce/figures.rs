@@ -3,11 +3,11 @@
 use std::path::Path;
 
 use crate::error::{Result, io_error};
+use crate::plot::{COLORS, Figure, Panel, Series};
+use ftc_engine::trace::Signal;
 use ftc_studies::experiment::GainsOrigin;
 use ftc_studies::experiment::{FigureSpec, Quantity};
-use crate::plot::{COLORS, Figure, Panel, Series};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
-use ftc_engine::trace::Signal;
 
 /// A written figure: its file name (relative to the output directory) and caption.
 #[derive(Debug, Clone)]
@@ -30,10 +30,10 @@ fn controller_color(name: &str) -> plotters::style::RGBColor {
         ("FONFTSM, frozen adaptation", 5),
         ("CTC", 7),
     ];
-    let i = known.iter().find(|(n, _)| *n == name).map_or_else(
-        || name.bytes().map(usize::from).sum::<usize>() % COLORS.len(),
-        |(_, i)| *i,
-    );
+    let i = known
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map_or_else(|| name.bytes().map(usize::from).sum::<usize>() % COLORS.len(), |(_, i)| *i);
     COLORS[i]
 }
 
@@ -74,10 +74,8 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
                 })
                 .collect();
             if what == Quantity::Tracking {
-                let longest = runs
-                    .iter()
-                    .filter_map(|r| r.envelope.as_ref()?.series(Signal::QRef, j))
-                    .max_by_key(|s| s.t.len());
+                let longest =
+                    runs.iter().filter_map(|r| r.envelope.as_ref()?.series(Signal::QRef, j)).max_by_key(|s| s.t.len());
                 if let Some(r) = longest {
                     let mut reference = Series::line("reference q_d", r.t.clone(), r.y.clone())
                         .colored(plotters::style::RGBColor(120, 120, 120));
@@ -90,34 +88,19 @@ fn joint_figure(title: String, runs: &[&RunRecord], what: Quantity) -> Figure {
                 Quantity::Torque => format!("τ{} (N·m)", j + 1),
                 _ => format!("e{} = q{} − qd{} (rad)", j + 1, j + 1, j + 1),
             };
-            Panel {
-                y_label,
-                series,
-                log_y: false,
-            }
+            Panel { y_label, series, log_y: false }
         })
         .collect();
-    Figure {
-        title,
-        x_label: "t (s)".into(),
-        log_x: false,
-        panels,
-    }
+    Figure { title, x_label: "t (s)".into(), log_x: false, panels }
 }
 
 fn sampling_figure(runs: &[&RunRecord]) -> Figure {
     let ts: Vec<f64> = runs.iter().map(|r| r.scenario().simulation.ts).collect();
     let horizon = runs.first().map_or(0.0, |r| r.scenario().simulation.horizon);
-    let reached: Vec<f64> = runs
-        .iter()
-        .map(|r| r.metrics().diverged_at.unwrap_or(horizon))
-        .collect();
+    let reached: Vec<f64> = runs.iter().map(|r| r.metrics().diverged_at.unwrap_or(horizon)).collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let rmse: Vec<f64> = runs.iter().map(|r| mean(&r.metrics().rmse)).collect();
-    let peak: Vec<f64> = runs
-        .iter()
-        .map(|r| r.metrics().peak_torque.iter().copied().fold(0.0, f64::max))
-        .collect();
+    let peak: Vec<f64> = runs.iter().map(|r| r.metrics().peak_torque.iter().copied().fold(0.0, f64::max)).collect();
     let points = |label: &str, y: Vec<f64>| {
         let mut s = Series::line(label, ts.clone(), y);
         s.markers = true;
@@ -157,11 +140,8 @@ fn noun(q: Quantity) -> &'static str {
 }
 
 fn figure_of(rec: &ExperimentRecord, spec: &FigureSpec) -> (Figure, String) {
-    let runs: Vec<&RunRecord> = rec
-        .runs
-        .iter()
-        .filter(|r| spec.runs.is_empty() || spec.runs.contains(&r.label))
-        .collect();
+    let runs: Vec<&RunRecord> =
+        rec.runs.iter().filter(|r| spec.runs.is_empty() || spec.runs.contains(&r.label)).collect();
     let id = rec.experiment.id();
     let what = noun(spec.show);
     let (title, caption) = match spec.paper_figure {
@@ -169,10 +149,7 @@ fn figure_of(rec: &ExperimentRecord, spec: &FigureSpec) -> (Figure, String) {
             format!("Figure {n} ({}): {what}, {id}", spec.setting),
             format!("Figure {n}, {what} — {} (experiment `{id}`).", spec.setting),
         ),
-        None => (
-            format!("{id}: {what}"),
-            format!("{} — {what} (experiment `{id}`).", spec.setting),
-        ),
+        None => (format!("{id}: {what}"), format!("{} — {what} (experiment `{id}`).", spec.setting)),
     };
     let figure = match spec.show {
         Quantity::SamplingSummary => sampling_figure(&runs),

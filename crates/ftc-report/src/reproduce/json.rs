@@ -12,19 +12,12 @@ fn run_json(run: &RunRecord) -> Value {
         _ => Map::new(),
     };
     obj.insert("id".into(), json!(r.id.to_string()));
-    obj.insert(
-        "settings".into(),
-        serde_json::to_value(&r.scenario).unwrap_or(Value::Null),
-    );
+    obj.insert("settings".into(), serde_json::to_value(&r.scenario).unwrap_or(Value::Null));
     obj.insert("controller".into(), json!(r.controller));
     if !run.coordinates.is_empty() {
         obj.insert(
             "coordinates".into(),
-            run.coordinates
-                .iter()
-                .map(|(a, v)| (a.clone(), json!(v)))
-                .collect::<Map<_, _>>()
-                .into(),
+            run.coordinates.iter().map(|(a, v)| (a.clone(), json!(v))).collect::<Map<_, _>>().into(),
         );
     }
     if let Some(lin) = &run.linearization {

@@ -6,12 +6,12 @@ use std::fmt::Write;
 use smc_ftc::ControllerSpec;
 
 use super::figures::FigureFile;
-use ftc_studies::experiment::ExperimentKind;
-use ftc_engine::metrics::Metrics;
 use ftc_engine::metrics::MetricId;
+use ftc_engine::metrics::Metrics;
+use ftc_scenario::spec::{Scenario, TrajectorySpec, UncertaintySpec};
+use ftc_studies::experiment::ExperimentKind;
 use ftc_studies::halving::{HALVING_TOLERANCE, HalvingCheck};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
-use ftc_scenario::spec::{Scenario, TrajectorySpec, UncertaintySpec};
 
 /// The experiments of one kind, in report order.
 pub(super) fn of_kind(records: &[ExperimentRecord], kind: ExperimentKind) -> impl Iterator<Item = &ExperimentRecord> {
@@ -118,10 +118,7 @@ fn gains(s: &Scenario) -> Option<String> {
 
 fn model_of(s: &Scenario) -> Option<String> {
     let name = s.model.name.as_deref()?;
-    let d = robodyn::catalog::MODELS
-        .iter()
-        .find(|i| i.name == name)
-        .map_or("", |i| i.description);
+    let d = robodyn::catalog::MODELS.iter().find(|i| i.name == name).map_or("", |i| i.description);
     Some(format!("`{name}` ({d})"))
 }
 
@@ -129,18 +126,12 @@ fn loop_of(s: &Scenario) -> Option<String> {
     use ftc_engine::integrator::IntegratorSpec;
     let integrator = match s.simulation.integrator {
         IntegratorSpec::Rk4 { substeps } => format!("RK4 with h = Ts/{substeps}"),
-        IntegratorSpec::Dopri5(t) => format!(
-            "Dormand–Prince 5(4), rtol {:e}, atol {:e}, h ≤ {} s",
-            t.rtol,
-            t.atol,
-            short(t.h_max)
-        ),
-        IntegratorSpec::RosenbrockW(t) => format!(
-            "ROS34PW2, rtol {:e}, atol {:e}, h ≤ {} s",
-            t.rtol,
-            t.atol,
-            short(t.h_max)
-        ),
+        IntegratorSpec::Dopri5(t) => {
+            format!("Dormand–Prince 5(4), rtol {:e}, atol {:e}, h ≤ {} s", t.rtol, t.atol, short(t.h_max))
+        }
+        IntegratorSpec::RosenbrockW(t) => {
+            format!("ROS34PW2, rtol {:e}, atol {:e}, h ≤ {} s", t.rtol, t.atol, short(t.h_max))
+        }
         other => format!("{other:?}"),
     };
     let kind = match s.simulation.control_loop {
@@ -171,12 +162,7 @@ fn trajectory_of(s: &Scenario) -> Option<String> {
 fn uncertainty_of(s: &Scenario) -> Option<String> {
     Some(match &s.uncertainty {
         UncertaintySpec::None => "none".to_owned(),
-        UncertaintySpec::Section61 {
-            viscous,
-            position_amplitude,
-            position_frequency,
-            load_amplitude,
-        } => format!(
+        UncertaintySpec::Section61 { viscous, position_amplitude, position_frequency, load_amplitude } => format!(
             "F_i = b_i q̇_i + a_i sin(ω_i q_i), W_i = w_i sin(q̇_i) with b = {viscous:?}, a = {position_amplitude:?}, \
              ω = {position_frequency:?}, w = {load_amplitude:?}"
         ),
@@ -225,29 +211,19 @@ fn setup(out: &mut String, records: &[ExperimentRecord]) {
         list(distinct(paper(), uncertainty_of)),
         list(distinct(paper(), gains)),
         list(distinct(runs_except(records, ExperimentKind::Backends), fractional)),
-        list(distinct(
-            runs_except(records, ExperimentKind::SamplingStudy),
-            soe_horizon
-        )),
+        list(distinct(runs_except(records, ExperimentKind::SamplingStudy), soe_horizon)),
         list(distinct(paper(), period_of)),
         list(distinct(paper(), loop_of)),
         list(distinct(paper(), trajectory_of)),
     );
     let mut warnings: Vec<&String> = Vec::new();
-    for w in records
-        .iter()
-        .flat_map(|e| e.runs.iter())
-        .flat_map(|r| r.result.warnings.iter())
-    {
+    for w in records.iter().flat_map(|e| e.runs.iter()).flat_map(|r| r.result.warnings.iter()) {
         if !warnings.contains(&w) {
             warnings.push(w);
         }
     }
     if !warnings.is_empty() {
-        let _ = writeln!(
-            out,
-            "Model warnings (physically impossible parameters, computed regardless):\n"
-        );
+        let _ = writeln!(out, "Model warnings (physically impossible parameters, computed regardless):\n");
         for w in warnings {
             let _ = writeln!(out, "- {w}");
         }
@@ -301,9 +277,7 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
             m.diverged_at.unwrap_or(f64::NAN),
             cell(d.map_or("", |d| d.reason.as_str())),
             diag.initial_surface.as_ref().map_or("—".into(), |s| list(s)),
-            diag.estimates_after_first_sample
-                .as_ref()
-                .map_or("—".into(), |s| list(s)),
+            diag.estimates_after_first_sample.as_ref().map_or("—".into(), |s| list(s)),
             diag.peak_acceleration_early.map_or("—".into(), e3),
             list(&m.peak_torque),
             list(&m.final_estimates),
@@ -456,21 +430,13 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
             all_diverge.then_some(false),
             times.join("; "),
         ));
-        let _ = writeln!(
-            out,
-            "In the paper's setting (experiment `{}`): {}.\n",
-            p.experiment.id(),
-            times.join("; ")
-        );
+        let _ = writeln!(out, "In the paper's setting (experiment `{}`): {}.\n", p.experiment.id(), times.join("; "));
     }
     let Some(zero) = of_kind(records, ExperimentKind::ZeroInitialError).next() else {
         return verdicts;
     };
-    let sweep: Vec<&RunRecord> = zero
-        .runs
-        .iter()
-        .filter(|r| r.scenario().faults.is_empty() && alpha(r).is_some())
-        .collect();
+    let sweep: Vec<&RunRecord> =
+        zero.runs.iter().filter(|r| r.scenario().faults.is_empty() && alpha(r).is_some()).collect();
     let stable: Vec<&RunRecord> = sweep.iter().copied().filter(|r| !r.metrics().diverged).collect();
     for r in sweep.iter().filter(|r| r.metrics().diverged) {
         let _ = writeln!(
@@ -494,11 +460,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
     let mut wins = vec![0usize; stable.len()];
     for name in names {
         let values: Vec<f64> = stable.iter().map(|r| metric_mean(r.metrics(), name)).collect();
-        let best = values
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .map_or(0, |(i, _)| i);
+        let best = values.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |(i, _)| i);
         wins[best] += 1;
         let _ = write!(out, "| {name} |");
         for v in &values {
@@ -506,11 +468,7 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
         }
         let _ = writeln!(out, " {} |", stable[best].label);
     }
-    let verdict: Vec<String> = stable
-        .iter()
-        .zip(&wins)
-        .map(|(r, w)| format!("{} lowest in {w}", r.label))
-        .collect();
+    let verdict: Vec<String> = stable.iter().zip(&wins).map(|(r, w)| format!("{} lowest in {w}", r.label)).collect();
     let is_tenth = |r: &RunRecord| alpha(r).is_some_and(|a| (a - 0.1).abs() < 1e-12);
     let winner = stable.iter().zip(&wins).max_by_key(|(_, w)| **w);
     let holds = winner.is_some_and(|(r, _)| is_tenth(r) && wins.iter().filter(|&&w| w == max_wins(&wins)).count() == 1);
@@ -520,29 +478,19 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
         verdict.join(", "),
         match winner {
             Some(_) if holds => "holds here in the count of metrics, in this non-paper setting only".to_owned(),
-            Some((r, _)) => format!(
-                "does not hold as a clear win here: {} wins the most metrics (or ties)",
-                r.label
-            ),
+            Some((r, _)) => format!("does not hold as a clear win here: {} wins the most metrics (or ties)", r.label),
             None => "cannot be judged".to_owned(),
         }
     );
-    let diverged: Vec<String> = sweep
-        .iter()
-        .filter(|r| r.metrics().diverged)
-        .map(|r| format!("{} diverges", r.label))
-        .collect();
+    let diverged: Vec<String> =
+        sweep.iter().filter(|r| r.metrics().diverged).map(|r| format!("{} diverges", r.label)).collect();
     verdicts.push((
         format!("started on the reference (`{}`)", zero.experiment.id()),
         Some(holds),
         format!(
             "lowest of the mean-over-joints metrics: {}{}",
             verdict.join(", "),
-            if diverged.is_empty() {
-                String::new()
-            } else {
-                format!("; {}", diverged.join(", "))
-            }
+            if diverged.is_empty() { String::new() } else { format!("; {}", diverged.join(", ")) }
         ),
     ));
     verdicts
@@ -586,10 +534,7 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     // to the tolerance): how much a 1e-12-level change of the operators moves the results.
     for (i, a) in rec.runs.iter().enumerate() {
         let base = without_backend(a.scenario());
-        for b in rec.runs[i + 1..]
-            .iter()
-            .filter(|b| without_backend(b.scenario()) == base)
-        {
+        for b in rec.runs[i + 1..].iter().filter(|b| without_backend(b.scenario()) == base) {
             let check = HalvingCheck::compare(a.metrics(), b.metrics());
             let (name, worst) = check.worst().map_or(("—", 0.0), |(m, w)| (m.name(), w));
             let _ = writeln!(
@@ -629,25 +574,14 @@ fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
         rec.experiment.id()
     );
     let backend = |r: &RunRecord| r.scenario().controller.backend();
-    for full in rec
-        .runs
-        .iter()
-        .filter(|r| matches!(backend(r), Some(fracal::Backend::Full { .. })))
-    {
+    for full in rec.runs.iter().filter(|r| matches!(backend(r), Some(fracal::Backend::Full { .. }))) {
         let base = without_backend(full.scenario());
         for soe in rec.runs.iter().filter(|r| {
             matches!(backend(r), Some(fracal::Backend::Soe { .. })) && without_backend(r.scenario()) == base
         }) {
             let check = HalvingCheck::compare(full.metrics(), soe.metrics());
             let (name, worst) = check.worst().map_or(("—", 0.0), |(m, w)| (m.name(), w));
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} | {} |",
-                cell(&full.label),
-                cell(&soe.label),
-                e3(worst),
-                name
-            );
+            let _ = writeln!(out, "| {} | {} | {} | {} |", cell(&full.label), cell(&soe.label), e3(worst), name);
         }
     }
     out.push('\n');

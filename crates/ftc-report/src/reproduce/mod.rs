@@ -59,10 +59,8 @@ pub fn write_all(records: &[ExperimentRecord], out: &Path) -> Result<Summary> {
     std::fs::write(&path, lines).map_err(io_error(&path))?;
     let doc = metrics_document(records);
     let path = out.join("metrics.json");
-    let text = serde_json::to_string_pretty(&doc).map_err(|e| ReportError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::other(e),
-    })?;
+    let text = serde_json::to_string_pretty(&doc)
+        .map_err(|e| ReportError::Io { path: path.display().to_string(), source: std::io::Error::other(e) })?;
     std::fs::write(&path, text).map_err(io_error(&path))?;
     let path = out.join("report.md");
     std::fs::write(&path, report_markdown(records, &figures)).map_err(io_error(&path))?;

@@ -46,11 +46,7 @@ fn map_axes(rec: &ExperimentRecord) -> Result<Option<MapAxes>> {
             .map_err(|e| ReportError::Invalid(e.to_string()))?;
         Ok((name.to_owned(), values))
     };
-    Ok(Some(MapAxes {
-        panels: labels(&roles.panels)?,
-        rows: labels(&roles.rows)?,
-        columns: labels(&roles.columns)?,
-    }))
+    Ok(Some(MapAxes { panels: labels(&roles.panels)?, rows: labels(&roles.rows)?, columns: labels(&roles.columns)? }))
 }
 
 impl MapAxes {
@@ -78,11 +74,7 @@ fn bases(rec: &ExperimentRecord) -> Vec<&str> {
 
 /// `"4.2 ms"` / `"0.196 s"`.
 fn time(t: f64) -> String {
-    if t < 0.1 {
-        format!("{:.1} ms", t * 1e3)
-    } else {
-        format!("{t:.3} s")
-    }
+    if t < 0.1 { format!("{:.1} ms", t * 1e3) } else { format!("{t:.3} s") }
 }
 
 /// The error a bounded run reached: `max_j |e_j|` at its last sample (rad).
@@ -99,10 +91,7 @@ const PALE_GREEN: RGBColor = RGBColor(217, 239, 139);
 /// smaller error) if it stayed bounded.
 fn map_cell(r: Option<&RunRecord>) -> Cell {
     let Some(r) = r else {
-        return Cell {
-            color: RGBColor(220, 220, 220),
-            text: "—".into(),
-        };
+        return Cell { color: RGBColor(220, 220, 220), text: "—".into() };
     };
     match r.metrics().diverged_at {
         Some(t) => Cell {
@@ -144,13 +133,7 @@ pub(super) fn stability_figures(records: &[ExperimentRecord], out: &Path) -> Res
                         .rows
                         .1
                         .iter()
-                        .map(|r| {
-                            axes.columns
-                                .1
-                                .iter()
-                                .map(|c| map_cell(axes.run(rec, base, (p, r, c))))
-                                .collect()
-                        })
+                        .map(|r| axes.columns.1.iter().map(|c| map_cell(axes.run(rec, base, (p, r, c)))).collect())
                         .collect(),
                 })
                 .collect();
@@ -162,11 +145,7 @@ pub(super) fn stability_figures(records: &[ExperimentRecord], out: &Path) -> Res
                 panels,
                 legend: "red: diverged at the time written (darker = earlier); green: bounded over the run, |e| (rad) at its end (darker = smaller)".into(),
             };
-            let file = format!(
-                "figures/{}_{}.svg",
-                rec.experiment.id(),
-                ftc_studies::tuned::file_stem(base)
-            );
+            let file = format!("figures/{}_{}.svg", rec.experiment.id(), ftc_studies::tuned::file_stem(base));
             map.write_svg(&out.join(&file))?;
             files.push(FigureFile {
                 file,
@@ -210,12 +189,7 @@ pub(super) fn stability_section(out: &mut String, records: &[ExperimentRecord]) 
         for base in bases(rec) {
             let Some(first) = panels.first() else { continue };
             let _ = writeln!(out, "**{base}**, {pn} {first}:\n");
-            let _ = writeln!(
-                out,
-                "| {rn} | {} |\n|---|{}",
-                columns.join(" | "),
-                "---|".repeat(columns.len())
-            );
+            let _ = writeln!(out, "| {rn} | {} |\n|---|{}", columns.join(" | "), "---|".repeat(columns.len()));
             for r in rows {
                 let cells: Vec<String> = columns
                     .iter()
@@ -283,22 +257,13 @@ pub(super) fn linearization_section(out: &mut String, records: &[ExperimentRecor
                             l.spectral_radius,
                             l.unstable,
                             ln,
-                            if ln > 1e-6 {
-                                time(r.scenario().simulation.ts / ln)
-                            } else {
-                                "—".into()
-                            },
+                            if ln > 1e-6 { time(r.scenario().simulation.ts / ln) } else { "—".into() },
                             l.fd_agreement,
                             e3(l.error_norm)
                         );
                     }
                     if let Some(why) = &lins.stopped {
-                        let _ = writeln!(
-                            out,
-                            "| {} | — | — | — | — | — | — | — | {} |",
-                            cell(&r.label),
-                            cell(why)
-                        );
+                        let _ = writeln!(out, "| {} | — | — | — | — | — | — | — | {} |", cell(&r.label), cell(why));
                     }
                 }
                 Some(Err(e)) => {
@@ -317,9 +282,7 @@ pub(super) fn sensitivity_section(out: &mut String, records: &[ExperimentRecord]
         let Some(base) = rec.runs.first() else { continue };
         let torques = |r: &RunRecord| -> Vec<Vec<f64>> {
             let Some(env) = &r.envelope else { return Vec::new() };
-            (0..env.dof())
-                .map(|j| env.series(Signal::Tau, j).map(|s| s.y.clone()).unwrap_or_default())
-                .collect()
+            (0..env.dof()).map(|j| env.series(Signal::Tau, j).map(|s| s.y.clone()).unwrap_or_default()).collect()
         };
         let reference = torques(base);
         let _ = writeln!(
@@ -330,10 +293,7 @@ pub(super) fn sensitivity_section(out: &mut String, records: &[ExperimentRecord]
         );
         for r in &rec.runs {
             let t = torques(r);
-            let tau0: Vec<String> = t
-                .iter()
-                .map(|s| s.first().map_or("—".into(), |v| format!("{v:.4}")))
-                .collect();
+            let tau0: Vec<String> = t.iter().map(|s| s.first().map_or("—".into(), |v| format!("{v:.4}"))).collect();
             let delta = t
                 .iter()
                 .zip(&reference)
@@ -362,11 +322,7 @@ pub(super) fn continuous_section(out: &mut String, records: &[ExperimentRecord])
         );
         for r in &rec.runs {
             let m = r.metrics();
-            let settle = m
-                .settling_time
-                .iter()
-                .map(|s| s.map_or(f64::INFINITY, |v| v))
-                .fold(0.0, f64::max);
+            let settle = m.settling_time.iter().map(|s| s.map_or(f64::INFINITY, |v| v)).fold(0.0, f64::max);
             let check = r.halving.as_ref().map_or("—".into(), |h| {
                 let c = h.changes.iter().map(|(_, c)| *c).fold(0.0, f64::max);
                 format!("{c:.1e}{}", if h.passed() { "" } else { " (not converged)" })
@@ -378,14 +334,8 @@ pub(super) fn continuous_section(out: &mut String, records: &[ExperimentRecord])
                 cell(r.setting.as_deref().unwrap_or("")),
                 m.diverged_at.map_or("—".into(), time),
                 e3(super::markdown::mean(&m.rmse)),
-                m.max_abs_error_after_2s
-                    .as_ref()
-                    .map_or("—".into(), |v| e3(v.iter().copied().fold(0.0, f64::max))),
-                if settle.is_finite() {
-                    format!("{settle:.3}")
-                } else {
-                    "—".into()
-                },
+                m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(v.iter().copied().fold(0.0, f64::max))),
+                if settle.is_finite() { format!("{settle:.3}") } else { "—".into() },
                 e3(m.peak_torque.iter().copied().fold(0.0, f64::max)),
                 check
             );
@@ -414,11 +364,8 @@ fn representation(r: &RunRecord) -> Option<String> {
 /// The paper's qualitative claims, checked on the continuous runs, per representation of
 /// the fractional operators.
 fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
-    let continuous: Vec<&RunRecord> = rec
-        .runs
-        .iter()
-        .filter(|r| r.scenario().simulation.control_loop == ControlLoop::Continuous)
-        .collect();
+    let continuous: Vec<&RunRecord> =
+        rec.runs.iter().filter(|r| r.scenario().simulation.control_loop == ControlLoop::Continuous).collect();
     let mut kinds: Vec<String> = Vec::new();
     for r in &continuous {
         if let Some(k) = representation(r)
@@ -434,11 +381,8 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let _ = writeln!(out, "What the continuous runs say about the paper's claims:\n");
     for kind in kinds {
-        let runs: Vec<&RunRecord> = continuous
-            .iter()
-            .copied()
-            .filter(|r| representation(r).as_deref() == Some(kind.as_str()))
-            .collect();
+        let runs: Vec<&RunRecord> =
+            continuous.iter().copied().filter(|r| representation(r).as_deref() == Some(kind.as_str())).collect();
         // The α sweep: the paper's initial state (every joint at the same offset), no fault.
         let mut sweep: Vec<(f64, &RunRecord)> = runs
             .iter()
@@ -449,11 +393,7 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
             .filter_map(|r| alpha_of(r).map(|a| (a, *r)))
             .collect();
         sweep.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let bounded: Vec<f64> = sweep
-            .iter()
-            .filter(|(_, r)| !r.metrics().diverged)
-            .map(|(a, _)| *a)
-            .collect();
+        let bounded: Vec<f64> = sweep.iter().filter(|(_, r)| !r.metrics().diverged).map(|(a, _)| *a).collect();
         let diverged: Vec<String> = sweep
             .iter()
             .filter_map(|(a, r)| r.metrics().diverged_at.map(|t| format!("α = {a} at {}", time(t))))
@@ -462,11 +402,7 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
         let _ = writeln!(
             out,
             "- **α = 0.1 is the best order** (paper IC): bounded for α ∈ {bounded:?}; diverged: {}.{}",
-            if diverged.is_empty() {
-                "none".into()
-            } else {
-                diverged.join(", ")
-            },
+            if diverged.is_empty() { "none".into() } else { diverged.join(", ") },
             if bounded.len() == 1 && (bounded[0] - 0.1).abs() < 1e-12 {
                 " Only α = 0.1 stays bounded: the paper's ranking, but because the other orders do not survive the initial transient, not because they track worse (the paper's Figure 1 shows all three converging)."
             } else {
@@ -478,39 +414,24 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
             if m.diverged || (a - 0.1).abs() > 1e-12 {
                 continue;
             }
-            let settle = m
-                .settling_time
-                .iter()
-                .map(|s| s.unwrap_or(f64::INFINITY))
-                .fold(0.0, f64::max);
+            let settle = m.settling_time.iter().map(|s| s.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
             let _ = writeln!(
                 out,
                 "- **Fast convergence** (α = 0.1, paper IC): the error stays within 1 mrad from {} s on, max|e| after 2 s {}; the transient commands a peak |τ| of {} N·m (the PUMA's actuators give about 100–200 N·m).",
-                if settle.is_finite() {
-                    format!("{settle:.3}")
-                } else {
-                    "never".into()
-                },
+                if settle.is_finite() { format!("{settle:.3}") } else { "never".into() },
                 m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max(v))),
                 e3(max(&m.peak_torque))
             );
         }
         if let Some(r) = runs.iter().find(|r| !r.scenario().faults.is_empty()) {
             let m = r.metrics();
-            let onset = r
-                .scenario()
-                .faults
-                .iter()
-                .map(|f| f.profile.onset())
-                .fold(f64::INFINITY, f64::min);
+            let onset = r.scenario().faults.iter().map(|f| f.profile.onset()).fold(f64::INFINITY, f64::min);
             let _ = writeln!(
                 out,
                 "- **Faults compensated** (§6.4 faults from {onset} s, paper IC): {}",
                 match m.diverged_at {
-                    Some(t) if t < onset => format!(
-                        "no — the run diverges at {} s, before the first fault.",
-                        format_args!("{t:.3}")
-                    ),
+                    Some(t) if t < onset =>
+                        format!("no — the run diverges at {} s, before the first fault.", format_args!("{t:.3}")),
                     Some(t) => format!(
                         "no — the run diverges at {t:.3} s, after the faults; the estimates had grown to {:?}.",
                         m.final_estimates.iter().map(|v| v.round()).collect::<Vec<_>>()
@@ -518,10 +439,7 @@ fn continuous_claims(out: &mut String, rec: &ExperimentRecord) {
                     None => format!(
                         "bounded; max|e| after the first fault {}, final estimates {:?}.",
                         m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max(v))),
-                        m.final_estimates
-                            .iter()
-                            .map(|v| (v * 100.0).round() / 100.0)
-                            .collect::<Vec<_>>()
+                        m.final_estimates.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
                     ),
                 }
             );

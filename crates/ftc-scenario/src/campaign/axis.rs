@@ -93,11 +93,7 @@ impl Range {
 
     /// Value `i` (< count).
     fn value(&self, i: u64) -> f64 {
-        let f = if self.count == 1 {
-            0.0
-        } else {
-            i as f64 / (self.count - 1) as f64
-        };
+        let f = if self.count == 1 { 0.0 } else { i as f64 / (self.count - 1) as f64 };
         if self.log {
             (self.start.ln() + f * (self.stop.ln() - self.start.ln())).exp()
         } else {
@@ -109,13 +105,7 @@ impl Range {
 impl Axis {
     /// An axis setting `key` to each of `values`.
     pub fn of_values(key: impl Into<String>, values: Vec<toml::Value>) -> Self {
-        Self {
-            name: None,
-            key: Some(key.into()),
-            values: Some(values),
-            range: None,
-            labels: None,
-        }
+        Self { name: None, key: Some(key.into()), values: Some(values), range: None, labels: None }
     }
 
     /// Parses `KEY=LIST|RANGE` of the command line: `controller.alpha=0.1,0.3,0.6` (each a
@@ -125,10 +115,7 @@ impl Axis {
     /// [`ScenarioError::Invalid`] for text that is none of these.
     pub fn parse(text: &str) -> Result<Self> {
         let (key, rest) = text.split_once('=').ok_or_else(|| {
-            ScenarioError::Invalid(format!(
-                "--vary `{}` is not KEY=LIST or KEY=START:STOP:COUNT",
-                quoted(text)
-            ))
+            ScenarioError::Invalid(format!("--vary `{}` is not KEY=LIST or KEY=START:STOP:COUNT", quoted(text)))
         })?;
         let key = key.trim().to_owned();
         keypath::segments(&key)?;
@@ -143,22 +130,14 @@ impl Axis {
             let count = parts[2].trim().parse::<u64>().ok();
             if let (Some(start), Some(stop), Some(count)) = (num(parts[0]), num(parts[1]), count) {
                 let axis = Self {
-                    range: Some(Range {
-                        start,
-                        stop,
-                        count,
-                        log,
-                    }),
+                    range: Some(Range { start, stop, count, log }),
                     values: None,
                     ..Self::of_values(key, Vec::new())
                 };
                 axis.check()?;
                 return Ok(axis);
             }
-            return Err(ScenarioError::Invalid(format!(
-                "--vary `{}`: a range is START:STOP:COUNT",
-                quoted(text)
-            )));
+            return Err(ScenarioError::Invalid(format!("--vary `{}`: a range is START:STOP:COUNT", quoted(text))));
         }
         let values = split_top_level(rest).into_iter().map(keypath::value_of).collect();
         let axis = Self::of_values(key, values);
@@ -187,12 +166,9 @@ impl Axis {
                     return Err(bad("a range needs a `key`".into()));
                 }
                 r.check().map_err(|e| match e {
-                    ScenarioError::TooLarge { size, limit, reason, .. } => ScenarioError::TooLarge {
-                        what: format!("axis `{name}`"),
-                        size,
-                        limit,
-                        reason,
-                    },
+                    ScenarioError::TooLarge { size, limit, reason, .. } => {
+                        ScenarioError::TooLarge { what: format!("axis `{name}`"), size, limit, reason }
+                    }
                     other => bad(other.to_string()),
                 })?;
                 r.count
@@ -256,18 +232,12 @@ impl Axis {
         };
         match &self.key {
             Some(key) => {
-                let label = self
-                    .labels
-                    .as_ref()
-                    .and_then(|l| l.get(i as usize).cloned())
-                    .unwrap_or_else(|| match &raw {
+                let label =
+                    self.labels.as_ref().and_then(|l| l.get(i as usize).cloned()).unwrap_or_else(|| match &raw {
                         toml::Value::String(s) => s.clone(),
                         other => inline(other),
                     });
-                Ok(AxisValue {
-                    label,
-                    set: vec![Override::set(key.clone(), raw)],
-                })
+                Ok(AxisValue { label, set: vec![Override::set(key.clone(), raw)] })
             }
             None => {
                 let v: SetValue = raw.clone().try_into().map_err(|e: toml::de::Error| {
@@ -276,10 +246,7 @@ impl Axis {
                         e.message().trim()
                     ))
                 })?;
-                Ok(AxisValue {
-                    label: v.label,
-                    set: v.set.into_iter().map(|(k, x)| Override::set(k, x)).collect(),
-                })
+                Ok(AxisValue { label: v.label, set: v.set.into_iter().map(|(k, x)| Override::set(k, x)).collect() })
             }
         }
     }
@@ -312,9 +279,7 @@ mod tests {
     use super::*;
 
     fn floats(a: &Axis) -> Vec<f64> {
-        (0..a.len())
-            .map(|i| a.value(i).unwrap().set[0].value.as_float().unwrap())
-            .collect()
+        (0..a.len()).map(|i| a.value(i).unwrap().set[0].value.as_float().unwrap()).collect()
     }
 
     #[test]

@@ -124,7 +124,9 @@ impl Draw {
                 values.get(i).cloned().unwrap_or(toml::Value::Boolean(false))
             }
             // Below 2^63, so that the scenario still fits a TOML file (TOML integers are i64).
-            Distribution::Seed => toml::Value::Integer((splitmix64(splitmix64(seed) ^ splitmix64(!counter)) >> 1) as i64),
+            Distribution::Seed => {
+                toml::Value::Integer((splitmix64(splitmix64(seed) ^ splitmix64(!counter)) >> 1) as i64)
+            }
         };
         match self.array {
             Some(n) => toml::Value::Array(vec![v; n]),
@@ -159,9 +161,7 @@ mod tests {
         assert_ne!(d.sample(9, 17, 0), d.sample(10, 17, 0));
         let choice = Draw {
             keys: vec!["j".into()],
-            distribution: Distribution::Choice {
-                values: vec![0.into(), 1.into(), 2.into()],
-            },
+            distribution: Distribution::Choice { values: vec![0.into(), 1.into(), 2.into()] },
             array: None,
         };
         let mut seen = [0usize; 3];
@@ -169,11 +169,8 @@ mod tests {
             seen[choice.sample(1, c, 1).as_integer().unwrap() as usize] += 1;
         }
         assert!(seen.iter().all(|&n| (850..1150).contains(&n)), "{seen:?}");
-        let bad = Draw {
-            keys: vec!["x".into()],
-            distribution: Distribution::Uniform { low: 1.0, high: 1.0 },
-            array: None,
-        };
+        let bad =
+            Draw { keys: vec!["x".into()], distribution: Distribution::Uniform { low: 1.0, high: 1.0 }, array: None };
         assert!(bad.check(0).is_err());
         let huge = Draw { array: Some(1_000_000_000), ..d };
         assert!(matches!(huge.check(0), Err(ScenarioError::TooLarge { .. })));

@@ -99,10 +99,7 @@ impl TryFrom<CampaignData> for Campaign {
 
 impl From<Campaign> for CampaignData {
     fn from(c: Campaign) -> Self {
-        CampaignData {
-            base: c.base,
-            spec: c.spec,
-        }
+        CampaignData { base: c.base, spec: c.spec }
     }
 }
 
@@ -125,13 +122,7 @@ impl Campaign {
     /// An invalid axis or draw, a Monte Carlo without draws, more than [`MAX_RUNS`] runs.
     pub fn new(base: Scenario, spec: CampaignSpec) -> Result<Self> {
         let document = to_tree(&base)?;
-        let mut c = Self {
-            base,
-            spec,
-            document,
-            runs: 0,
-            source: None,
-        };
+        let mut c = Self { base, spec, document, runs: 0, source: None };
         c.runs = c.check()?;
         Ok(c)
     }
@@ -148,30 +139,24 @@ impl Campaign {
         let text = document::read_text(path, document::MAX_DOCUMENT_BYTES)?;
         let file = path.display().to_string();
         let mut tree = document::table(&text, Format::of(path), &file)?;
-        let mut spec: CampaignSpec = match tree.remove("sweep") {
-            Some(toml::Value::Table(t)) => from_tree(t, "sweep").map_err(|(path, message)| ScenarioError::File {
-                file: file.clone(),
-                location: None,
-                path,
-                message,
-            })?,
-            Some(_) => {
-                return Err(ScenarioError::File {
-                    file,
-                    location: None,
-                    path: "sweep".into(),
-                    message: "`sweep` is a table".into(),
-                });
-            }
-            None => CampaignSpec::default(),
-        };
+        let mut spec: CampaignSpec =
+            match tree.remove("sweep") {
+                Some(toml::Value::Table(t)) => from_tree(t, "sweep").map_err(|(path, message)| {
+                    ScenarioError::File { file: file.clone(), location: None, path, message }
+                })?,
+                Some(_) => {
+                    return Err(ScenarioError::File {
+                        file,
+                        location: None,
+                        path: "sweep".into(),
+                        message: "`sweep` is a table".into(),
+                    });
+                }
+                None => CampaignSpec::default(),
+            };
         spec.vary.extend(extra.iter().cloned());
         if let Some((runs, seed)) = monte_carlo {
-            let mc = spec.monte_carlo.get_or_insert(MonteCarlo {
-                runs,
-                seed,
-                draws: Vec::new(),
-            });
+            let mc = spec.monte_carlo.get_or_insert(MonteCarlo { runs, seed, draws: Vec::new() });
             mc.runs = runs;
             mc.seed = seed;
         }
@@ -184,10 +169,7 @@ impl Campaign {
     fn check(&self) -> Result<u64> {
         let mut cells: u128 = 1;
         for (a, axis) in self.spec.vary.iter().enumerate() {
-            axis.check().map_err(|e| ScenarioError::At {
-                path: format!("sweep.vary[{a}]"),
-                source: Box::new(e),
-            })?;
+            axis.check().map_err(|e| ScenarioError::At { path: format!("sweep.vary[{a}]"), source: Box::new(e) })?;
             cells = cells.saturating_mul(u128::from(axis.len()));
         }
         let cases = match &self.spec.monte_carlo {
@@ -273,11 +255,8 @@ impl Campaign {
     /// # Errors
     /// An axis or value that does not exist.
     pub fn axis_label(&self, a: usize, d: u64) -> Result<String> {
-        let axis = self
-            .spec
-            .vary
-            .get(a)
-            .ok_or_else(|| ScenarioError::Invalid(format!("the campaign has no axis {a}")))?;
+        let axis =
+            self.spec.vary.get(a).ok_or_else(|| ScenarioError::Invalid(format!("the campaign has no axis {a}")))?;
         Ok(axis.value(d)?.label)
     }
 
@@ -380,27 +359,15 @@ impl Campaign {
 #[cfg(test)]
 mod tests {
     use super::*;
-    
+
     fn campaign(vary: Vec<Axis>, mc: Option<MonteCarlo>) -> Result<Campaign> {
-        Campaign::new(
-            Scenario::paper(0.1, vec![0.0; 3], 0.1),
-            CampaignSpec {
-                name: None,
-                vary,
-                monte_carlo: mc,
-            },
-        )
+        Campaign::new(Scenario::paper(0.1, vec![0.0; 3], 0.1), CampaignSpec { name: None, vary, monte_carlo: mc })
     }
 
     #[test]
     fn runs_are_counted_without_being_made_and_huge_grids_refused() {
         let axis = |n: u64| Axis {
-            range: Some(Range {
-                start: 0.1,
-                stop: 0.9,
-                count: n,
-                log: false,
-            }),
+            range: Some(Range { start: 0.1, stop: 0.9, count: n, log: false }),
             values: None,
             ..Axis::of_values("controller.alpha", Vec::new())
         };

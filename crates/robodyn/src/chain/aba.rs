@@ -12,15 +12,9 @@ use crate::spatial::{Force, Motion, Vec3};
 fn axis_column(ia: &Articulated, joint: JointType) -> Force {
     match joint {
         // S = (e_z, 0): n = A e_z, f = Bᵀ e_z.
-        JointType::Revolute => Force {
-            n: ia.a.column(2).into(),
-            f: ia.b.row(2).transpose(),
-        },
+        JointType::Revolute => Force { n: ia.a.column(2).into(), f: ia.b.row(2).transpose() },
         // S = (0, e_z): n = B e_z, f = C e_z.
-        JointType::Prismatic => Force {
-            n: ia.b.column(2).into(),
-            f: ia.c.column(2).into(),
-        },
+        JointType::Prismatic => Force { n: ia.b.column(2).into(), f: ia.c.column(2).into() },
     }
 }
 
@@ -66,10 +60,7 @@ impl<const N: usize> SerialChain<N> {
                     c: ia[j].c - uf * uf.transpose() * inv,
                 };
                 let ic = reduced.apply(&c[j]);
-                let pa_a = Force {
-                    n: pa[j].n + ic.n + un * (uu[j] * inv),
-                    f: pa[j].f + ic.f + uf * (uu[j] * inv),
-                };
+                let pa_a = Force { n: pa[j].n + ic.n + un * (uu[j] * inv), f: pa[j].f + ic.f + uf * (uu[j] * inv) };
                 let up = x[j].articulated_to_parent(&reduced);
                 ia[j - 1] += up;
                 let fp = x[j].force_to_parent(&pa_a);
@@ -77,10 +68,7 @@ impl<const N: usize> SerialChain<N> {
             }
         }
         let mut qdd = Vector::<N>::zeros();
-        let mut a_parent = Motion {
-            w: Vec3::zeros(),
-            v: -self.gravity,
-        };
+        let mut a_parent = Motion { w: Vec3::zeros(), v: -self.gravity };
         for j in 0..N {
             let b = &self.bodies[j];
             let a_prime = x[j].motion_to_child(&a_parent) + c[j];

@@ -119,10 +119,7 @@ pub struct DhTable {
 /// `Rx(α) Tx(a)` (= `Tx(a) Rx(α)`): pose `(Rx(α), (a, 0, 0))`.
 fn x_screw(a: f64, alpha: f64) -> Transform {
     let (s, c) = alpha.sin_cos();
-    Transform {
-        e: rot_x(c, s),
-        r: Vector3::new(a, 0.0, 0.0),
-    }
+    Transform { e: rot_x(c, s), r: Vector3::new(a, 0.0, 0.0) }
 }
 
 impl DhTable {
@@ -138,11 +135,7 @@ impl DhTable {
     /// [`RobodynError::InvalidParameter`] for non-finite parameters or invalid inertias.
     pub fn to_chain<const N: usize>(&self) -> Result<SerialChain<N>> {
         if self.links.len() != N {
-            return Err(RobodynError::DimensionMismatch {
-                what: "DH table",
-                expected: N,
-                got: self.links.len(),
-            });
+            return Err(RobodynError::DimensionMismatch { what: "DH table", expected: N, got: self.links.len() });
         }
         for (j, l) in self.links.iter().enumerate() {
             let values = [
@@ -158,11 +151,8 @@ impl DhTable {
                 l.coulomb.0,
                 l.coulomb.1,
             ];
-            if let Some(&v) = values
-                .iter()
-                .chain(l.com.iter())
-                .chain(l.inertia.iter().flatten())
-                .find(|v| !v.is_finite())
+            if let Some(&v) =
+                values.iter().chain(l.com.iter()).chain(l.inertia.iter().flatten()).find(|v| !v.is_finite())
             {
                 return Err(RobodynError::InvalidParameter {
                     what: "DH link parameter",

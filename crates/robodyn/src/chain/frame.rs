@@ -136,11 +136,7 @@ pub(crate) enum PreTrans {
 impl PreTrans {
     pub(crate) fn classify(r: &Vec3) -> Self {
         if r.y.abs() <= 0.0 && r.z.abs() <= 0.0 {
-            if r.x.abs() <= 0.0 {
-                PreTrans::Zero
-            } else {
-                PreTrans::X(r.x)
-            }
+            if r.x.abs() <= 0.0 { PreTrans::Zero } else { PreTrans::X(r.x) }
         } else {
             PreTrans::General(*r)
         }
@@ -256,11 +252,7 @@ fn translate_z(i: &Inertia, d: f64) -> Inertia {
     let xz = io[(0, 2)] - h.x * d;
     let yz = io[(1, 2)] - h.y * d;
     let xy = io[(0, 1)];
-    Inertia {
-        m,
-        h: Vec3::new(h.x, h.y, h.z + m * d),
-        io: Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, io[(2, 2)]),
-    }
+    Inertia { m, h: Vec3::new(h.x, h.y, h.z + m * d), io: Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, io[(2, 2)]) }
 }
 
 /// A joint's transform at one configuration: `pre (rotation, translation) · Rz(θ) · Tz(d)`.
@@ -281,10 +273,7 @@ impl JointFrame<'_> {
         let v1 = self.rot.mul_t(&(m.v + self.r.cross_from(&m.w)));
         // + w1 × (0, 0, d)
         let v1 = Vec3::new(v1.x + w1.y * self.d, v1.y - w1.x * self.d, v1.z);
-        Motion {
-            w: rz_t(self.c, self.s, &w1),
-            v: rz_t(self.c, self.s, &v1),
-        }
+        Motion { w: rz_t(self.c, self.s, &w1), v: rz_t(self.c, self.s, &v1) }
     }
 
     /// Force in child coordinates → parent coordinates.
@@ -295,26 +284,15 @@ impl JointFrame<'_> {
         // + (0, 0, d) × f1
         let n1 = Vec3::new(n1.x - self.d * f1.y, n1.y + self.d * f1.x, n1.z);
         let fp = self.rot.mul(&f1);
-        Force {
-            n: self.rot.mul(&n1) + self.r.cross(&fp),
-            f: fp,
-        }
+        Force { n: self.rot.mul(&n1) + self.r.cross(&fp), f: fp }
     }
 
     /// A rigid-body inertia in child coordinates → parent coordinates.
     #[inline(always)]
     pub(crate) fn inertia_to_parent(&self, i: &Inertia) -> Inertia {
-        let rotated = Inertia {
-            m: i.m,
-            h: rz(self.c, self.s, &i.h),
-            io: rz_conj_sym(self.c, self.s, &i.io),
-        };
+        let rotated = Inertia { m: i.m, h: rz(self.c, self.s, &i.h), io: rz_conj_sym(self.c, self.s, &i.io) };
         let pre = translate_z(&rotated, self.d);
-        let turned = Inertia {
-            m: pre.m,
-            h: self.rot.mul(&pre.h),
-            io: self.rot.conj_sym(&pre.io),
-        };
+        let turned = Inertia { m: pre.m, h: self.rot.mul(&pre.h), io: self.rot.conj_sym(&pre.io) };
         self.r.shift(&turned)
     }
 
@@ -340,11 +318,7 @@ impl JointFrame<'_> {
         let tx = crate::spatial::skew(&t);
         let bt = b * tx;
         let ct = c * tx;
-        Articulated {
-            a: a + tx * b.transpose() - bt - tx * ct,
-            b: b + tx * c,
-            c,
-        }
+        Articulated { a: a + tx * b.transpose() - bt - tx * ct, b: b + tx * c, c }
     }
 
     /// As a general transform (for kinematics).
@@ -355,10 +329,7 @@ impl JointFrame<'_> {
             other => Mat3::from_columns(&[other.mul(&Vec3::x()), other.mul(&Vec3::y()), other.mul(&Vec3::z())]),
         };
         let ez = Mat3::new(self.c, -self.s, 0.0, self.s, self.c, 0.0, 0.0, 0.0, 1.0);
-        Transform {
-            e: e_pre * ez,
-            r: self.r.vector() + e_pre.column(2) * self.d,
-        }
+        Transform { e: e_pre * ez, r: self.r.vector() + e_pre.column(2) * self.d }
     }
 }
 
@@ -373,18 +344,11 @@ pub(crate) struct Articulated {
 impl Articulated {
     pub(crate) fn from_inertia(i: &Inertia) -> Self {
         let hx = crate::spatial::skew(&i.h);
-        Self {
-            a: i.io,
-            b: hx,
-            c: Mat3::identity() * i.m,
-        }
+        Self { a: i.io, b: hx, c: Mat3::identity() * i.m }
     }
 
     pub(crate) fn apply(&self, m: &Motion) -> Force {
-        Force {
-            n: self.a * m.w + self.b * m.v,
-            f: self.b.transpose() * m.w + self.c * m.v,
-        }
+        Force { n: self.a * m.w + self.b * m.v, f: self.b.transpose() * m.w + self.c * m.v }
     }
 }
 
@@ -403,70 +367,39 @@ mod tests {
     fn frames() -> Vec<(PreRot, PreTrans)> {
         let general = *nalgebra::Rotation3::from_euler_angles(0.3, -1.1, 2.0).matrix();
         let (c, s) = (0.7f64.cos(), 0.7f64.sin());
-        [
-            PreRot::Identity,
-            PreRot::XPos90,
-            PreRot::XNeg90,
-            PreRot::X { c, s },
-            PreRot::General(general),
-        ]
-        .into_iter()
-        .flat_map(|rot| {
-            [
-                PreTrans::Zero,
-                PreTrans::X(0.4),
-                PreTrans::General(Vec3::new(0.4, -0.2, 0.9)),
-            ]
-            .map(|r| (rot, r))
-        })
-        .collect()
+        [PreRot::Identity, PreRot::XPos90, PreRot::XNeg90, PreRot::X { c, s }, PreRot::General(general)]
+            .into_iter()
+            .flat_map(|rot| {
+                [PreTrans::Zero, PreTrans::X(0.4), PreTrans::General(Vec3::new(0.4, -0.2, 0.9))].map(|r| (rot, r))
+            })
+            .collect()
     }
 
     /// The specialised transforms equal the general (rotation, translation) ones.
     #[test]
     fn specialised_transforms_equal_general_ones() {
-        let m = Motion {
-            w: Vec3::new(0.3, -1.0, 2.0),
-            v: Vec3::new(-0.5, 0.7, 0.1),
-        };
-        let f = Force {
-            n: Vec3::new(1.0, 2.0, -3.0),
-            f: Vec3::new(-0.4, 0.2, 0.8),
-        };
+        let m = Motion { w: Vec3::new(0.3, -1.0, 2.0), v: Vec3::new(-0.5, 0.7, 0.1) };
+        let f = Force { n: Vec3::new(1.0, 2.0, -3.0), f: Vec3::new(-0.4, 0.2, 0.8) };
         let i = Inertia::from_com(
             2.5,
             &Vec3::new(0.1, -0.3, 0.2),
             &Mat3::new(0.3, 0.01, -0.02, 0.01, 0.2, 0.03, -0.02, 0.03, 0.1),
         );
         for (rot, r) in frames() {
-            let x = JointFrame {
-                rot: &rot,
-                r: &r,
-                c: 1.3f64.cos(),
-                s: 1.3f64.sin(),
-                d: -0.35,
-            };
+            let x = JointFrame { rot: &rot, r: &r, c: 1.3f64.cos(), s: 1.3f64.sin(), d: -0.35 };
             let t = x.as_transform();
             let (a, b) = (x.motion_to_child(&m), t.motion_to_child(&m));
             assert!((a.w - b.w).norm() < 1e-14 && (a.v - b.v).norm() < 1e-14, "{:?}", x.rot);
             let (a, b) = (x.force_to_parent(&f), t.force_to_parent(&f));
             assert!((a.n - b.n).norm() < 1e-14 && (a.f - b.f).norm() < 1e-14, "{:?}", x.rot);
             let (a, b) = (x.inertia_to_parent(&i), i.to_parent(&t));
-            assert!(
-                (a.h - b.h).norm() < 1e-14 && (a.io - b.io).abs().max() < 1e-14,
-                "{:?}",
-                x.rot
-            );
+            assert!((a.h - b.h).norm() < 1e-14 && (a.io - b.io).abs().max() < 1e-14, "{:?}", x.rot);
             // Articulated: Xᵀ I X applied to a motion equals force_to_parent(I (X m)).
             let art = Articulated::from_inertia(&i);
             let up = x.articulated_to_parent(&art);
             let lhs = up.apply(&m);
             let rhs = x.force_to_parent(&art.apply(&x.motion_to_child(&m)));
-            assert!(
-                (lhs.n - rhs.n).norm() < 1e-13 && (lhs.f - rhs.f).norm() < 1e-13,
-                "{:?}",
-                x.rot
-            );
+            assert!((lhs.n - rhs.n).norm() < 1e-13 && (lhs.f - rhs.f).norm() < 1e-13, "{:?}", x.rot);
         }
     }
 

@@ -75,10 +75,7 @@ impl Body {
         };
         let (s, c) = theta.sin_cos();
         let pre_e = self.pre.e;
-        Transform {
-            e: pre_e * rot_z(c, s),
-            r: self.pre.r + pre_e.column(2) * d,
-        }
+        Transform { e: pre_e * rot_z(c, s), r: self.pre.r + pre_e.column(2) * d }
     }
 
     /// The torque friction applies to the joint at velocity `qd` (negative for `qd > 0`).
@@ -170,11 +167,7 @@ impl<const N: usize> SerialChain<N> {
     /// for a scale that is not finite and > 0.
     pub fn with_inertia_scale(mut self, scale: &[f64]) -> Result<Self> {
         for (b, &c) in self.scales("inertia scale", scale, true)? {
-            b.inertia = Inertia {
-                m: b.inertia.m * c,
-                h: b.inertia.h * c,
-                io: b.inertia.io * c,
-            };
+            b.inertia = Inertia { m: b.inertia.m * c, h: b.inertia.h * c, io: b.inertia.io * c };
         }
         Ok(self)
     }
@@ -212,11 +205,7 @@ impl<const N: usize> SerialChain<N> {
         strictly_positive: bool,
     ) -> Result<impl Iterator<Item = (&'a mut Body, &'a f64)>> {
         if scale.len() != N {
-            return Err(RobodynError::DimensionMismatch {
-                what,
-                expected: N,
-                got: scale.len(),
-            });
+            return Err(RobodynError::DimensionMismatch { what, expected: N, got: scale.len() });
         }
         if let Some((j, c)) = scale
             .iter()
@@ -227,11 +216,7 @@ impl<const N: usize> SerialChain<N> {
                 what,
                 index: Some(j),
                 value: *c,
-                reason: if strictly_positive {
-                    "must be finite and > 0"
-                } else {
-                    "must be finite and >= 0"
-                },
+                reason: if strictly_positive { "must be finite and > 0" } else { "must be finite and >= 0" },
             });
         }
         Ok(self.bodies.iter_mut().zip(scale))
@@ -303,11 +288,7 @@ impl<const N: usize> SerialChain<N> {
     pub fn locked<const L: usize>(chain: &SerialChain<L>, locked: &[f64], name: impl Into<String>) -> Result<Self> {
         let mut c = Self::truncated(chain, name)?;
         if N == 0 {
-            return Err(RobodynError::DimensionMismatch {
-                what: "joints kept (at least one)",
-                expected: 1,
-                got: 0,
-            });
+            return Err(RobodynError::DimensionMismatch { what: "joints kept (at least one)", expected: 1, got: 0 });
         }
         if locked.len() != L - N {
             return Err(RobodynError::DimensionMismatch {
@@ -348,17 +329,9 @@ fn transform_is_finite(t: &Transform) -> bool {
 /// Checks body `j` (its index in the chain is the error's `index`).
 fn validate_body(j: usize, b: &Body) -> Result<()> {
     let bad = |what: &'static str, value: f64, reason: &'static str| {
-        Err(RobodynError::InvalidParameter {
-            what,
-            index: Some(j),
-            value,
-            reason,
-        })
+        Err(RobodynError::InvalidParameter { what, index: Some(j), value, reason })
     };
-    for (what, t) in [
-        ("body pre-joint transform", &b.pre),
-        ("body link-frame transform", &b.distal),
-    ] {
+    for (what, t) in [("body pre-joint transform", &b.pre), ("body link-frame transform", &b.distal)] {
         if !transform_is_finite(t) {
             return bad(what, f64::NAN, "must be finite");
         }
@@ -414,13 +387,7 @@ impl<const N: usize> SerialChain<N> {
                 JointType::Prismatic => (b.fixed, q[j] + b.offset),
             };
             let (s, c) = theta.sin_cos();
-            frame::JointFrame {
-                rot: &self.pre_rot[j],
-                r: &self.pre_trans[j],
-                c,
-                s,
-                d,
-            }
+            frame::JointFrame { rot: &self.pre_rot[j], r: &self.pre_trans[j], c, s, d }
         })
     }
 }

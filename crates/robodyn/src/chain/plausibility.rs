@@ -60,10 +60,7 @@ impl<const N: usize> SerialChain<N> {
             // up to the rounding of the parallel-axis terms.
             let scale = b.inertia.io.abs().max().max(moments[2].abs()).max(1e-12);
             if moments[2] > moments[0] + moments[1] + 1e-9 * scale {
-                issues.push(PhysicalIssue::TriangleInequality {
-                    body: b.name.clone(),
-                    moments,
-                });
+                issues.push(PhysicalIssue::TriangleInequality { body: b.name.clone(), moments });
             }
         }
         issues

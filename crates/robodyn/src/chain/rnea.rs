@@ -10,14 +10,8 @@ use crate::spatial::{Force, Motion, Vec3};
 #[inline]
 pub(super) fn joint_motion(joint: JointType, rate: f64) -> Motion {
     match joint {
-        JointType::Revolute => Motion {
-            w: Vec3::new(0.0, 0.0, rate),
-            v: Vec3::zeros(),
-        },
-        JointType::Prismatic => Motion {
-            w: Vec3::zeros(),
-            v: Vec3::new(0.0, 0.0, rate),
-        },
+        JointType::Revolute => Motion { w: Vec3::new(0.0, 0.0, rate), v: Vec3::zeros() },
+        JointType::Prismatic => Motion { w: Vec3::zeros(), v: Vec3::new(0.0, 0.0, rate) },
     }
 }
 
@@ -35,10 +29,7 @@ impl<const N: usize> SerialChain<N> {
     fn rnea_with_frames(&self, x: &[JointFrame<'_>; N], qd: &Vector<N>, qdd: &Vector<N>, gravity: bool) -> Vector<N> {
         let mut f = [Force::zero(); N];
         let mut v_parent = Motion::zero();
-        let mut a_parent = Motion {
-            w: Vec3::zeros(),
-            v: if gravity { -self.gravity } else { Vec3::zeros() },
-        };
+        let mut a_parent = Motion { w: Vec3::zeros(), v: if gravity { -self.gravity } else { Vec3::zeros() } };
         for j in 0..N {
             let b = &self.bodies[j];
             let vj_joint = joint_motion(b.joint, qd[j]);
@@ -81,10 +72,7 @@ impl<const N: usize> SerialChain<N> {
     pub fn gravity_torque(&self, q: &Vector<N>) -> Vector<N> {
         let x = self.frames(q);
         let mut f = [Force::zero(); N];
-        let mut a_parent = Motion {
-            w: Vec3::zeros(),
-            v: -self.gravity,
-        };
+        let mut a_parent = Motion { w: Vec3::zeros(), v: -self.gravity };
         for j in 0..N {
             let a = x[j].motion_to_child(&a_parent);
             f[j] = self.bodies[j].inertia.apply(&a);

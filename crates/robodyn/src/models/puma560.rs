@@ -78,24 +78,39 @@ pub fn akb_table() -> DhTable {
         convention: DhConvention::Modified,
         gravity: [0.0, 0.0, -9.81],
         links: vec![
-            l(0.0, 0.0, 0.0)
-                .with_inertia(0.0, [0.0; 3], diag(0.0, 0.0, 0.35))
-                .with_motor(291e-6, -62.6111, 0.0, no_friction),
-            l(0.0, -FRAC_PI_2, 0.2435)
-                .with_inertia(17.4, [0.068, 0.006, -0.016], diag(0.13, 0.524, 0.539))
-                .with_motor(409e-6, 107.815, 0.0, no_friction),
-            l(0.4318, 0.0, -0.0934)
-                .with_inertia(4.8, [0.0, -0.070, 0.014], diag(0.066, 0.0125, 0.066))
-                .with_motor(299e-6, -53.7063, 0.0, no_friction),
+            l(0.0, 0.0, 0.0).with_inertia(0.0, [0.0; 3], diag(0.0, 0.0, 0.35)).with_motor(
+                291e-6,
+                -62.6111,
+                0.0,
+                no_friction,
+            ),
+            l(0.0, -FRAC_PI_2, 0.2435).with_inertia(17.4, [0.068, 0.006, -0.016], diag(0.13, 0.524, 0.539)).with_motor(
+                409e-6,
+                107.815,
+                0.0,
+                no_friction,
+            ),
+            l(0.4318, 0.0, -0.0934).with_inertia(4.8, [0.0, -0.070, 0.014], diag(0.066, 0.0125, 0.066)).with_motor(
+                299e-6,
+                -53.7063,
+                0.0,
+                no_friction,
+            ),
             l(-0.0203, FRAC_PI_2, 0.4331)
                 .with_inertia(0.82, [0.0, 0.0, -0.019], diag(1.8e-3, 1.8e-3, 1.3e-3))
                 .with_motor(35e-6, 76.0364, 0.0, no_friction),
-            l(0.0, -FRAC_PI_2, 0.0)
-                .with_inertia(0.34, [0.0; 3], diag(0.3e-3, 0.3e-3, 0.4e-3))
-                .with_motor(35e-6, 71.923, 0.0, no_friction),
-            l(0.0, FRAC_PI_2, 0.0)
-                .with_inertia(0.09, [0.0, 0.0, 0.032], diag(0.15e-3, 0.15e-3, 0.04e-3))
-                .with_motor(35e-6, 76.686, 0.0, no_friction),
+            l(0.0, -FRAC_PI_2, 0.0).with_inertia(0.34, [0.0; 3], diag(0.3e-3, 0.3e-3, 0.4e-3)).with_motor(
+                35e-6,
+                71.923,
+                0.0,
+                no_friction,
+            ),
+            l(0.0, FRAC_PI_2, 0.0).with_inertia(0.09, [0.0, 0.0, 0.032], diag(0.15e-3, 0.15e-3, 0.04e-3)).with_motor(
+                35e-6,
+                76.686,
+                0.0,
+                no_friction,
+            ),
         ],
     }
 }

@@ -152,10 +152,8 @@ impl AkbConstants {
     /// or a non-finite value (with `std`: the message names the constant).
     #[cfg(feature = "std")]
     pub fn set(&mut self, name: &str, value: f64) -> crate::Result<()> {
-        let invalid = |reason: String| crate::RobodynError::InvalidModel {
-            model: Puma560AkbExplicit::NAME.to_owned(),
-            reason,
-        };
+        let invalid =
+            |reason: String| crate::RobodynError::InvalidModel { model: Puma560AkbExplicit::NAME.to_owned(), reason };
         if !value.is_finite() {
             return Err(invalid(format!("constant `{name}` = {value} must be finite")));
         }
@@ -219,14 +217,7 @@ impl Trig {
         let (s3, c3) = q[2].sin_cos();
         // Angle addition instead of a third sin_cos (within a few ulp of it).
         let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
-        Self {
-            c2,
-            s2,
-            c3,
-            s3,
-            c23,
-            s23,
-        }
+        Self { c2, s2, c3, s3, c23, s23 }
     }
 }
 

@@ -42,9 +42,7 @@ pub fn planar_rods() -> Result<SerialChain<2>> {
 /// Never for the built-in table.
 pub fn feng2002() -> Result<SerialChain<2>> {
     let point = |r: f64, m: f64, j: f64| {
-        DhLink::revolute(r, 0.0, 0.0)
-            .with_inertia(m, [0.0; 3], [[0.0; 3]; 3])
-            .with_motor(j, 1.0, 0.0, (0.0, 0.0))
+        DhLink::revolute(r, 0.0, 0.0).with_inertia(m, [0.0; 3], [[0.0; 3]; 3]).with_motor(j, 1.0, 0.0, (0.0, 0.0))
     };
     DhTable {
         name: "twolink-feng2002".into(),

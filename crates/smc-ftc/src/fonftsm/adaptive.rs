@@ -19,13 +19,7 @@ impl AdaptiveLaws {
     /// Laws with gains `Γ0, Γ1, Γχ`, initial estimates and a modification (validated by the
     /// controller that owns them).
     pub fn new(gamma: [f64; 3], initial: [f64; 3], modification: AdaptiveModification) -> Self {
-        Self {
-            gamma,
-            modification,
-            initial,
-            estimates: initial,
-            fault_bound: true,
-        }
+        Self { gamma, modification, initial, estimates: initial, fault_bound: true }
     }
 
     /// The same laws without the fault bound: β̂χ is 0 and stays 0 (the uncertainty
@@ -75,22 +69,14 @@ impl AdaptiveLaws {
         let law = [
             self.gamma[0] * s_norm_sq,
             self.gamma[1] * s_norm_sq * q_norm,
-            if self.fault_bound {
-                self.gamma[2] * (s_norm_sq * q_norm + s_norm_sq)
-            } else {
-                0.0
-            },
+            if self.fault_bound { self.gamma[2] * (s_norm_sq * q_norm + s_norm_sq) } else { 0.0 },
         ];
         match self.modification {
             AdaptiveModification::None => law,
             AdaptiveModification::Frozen => [0.0; 3],
-            AdaptiveModification::Sigma { sigma } => core::array::from_fn(|i| {
-                if i < 2 || self.fault_bound {
-                    law[i] - sigma * estimates[i]
-                } else {
-                    0.0
-                }
-            }),
+            AdaptiveModification::Sigma { sigma } => {
+                core::array::from_fn(|i| if i < 2 || self.fault_bound { law[i] - sigma * estimates[i] } else { 0.0 })
+            }
             AdaptiveModification::DeadZone { width } => {
                 if s_norm_sq > width * width {
                     law

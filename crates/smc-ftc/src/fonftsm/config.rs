@@ -47,10 +47,7 @@ impl ReachingLaw {
 /// An optional robustness modification of the adaptive laws (21)–(23).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)
-)]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 pub enum AdaptiveModification {
     /// The paper's laws: the estimates only grow.
     #[default]
@@ -157,11 +154,7 @@ impl FonftsmConfig {
     /// The paper's §6.3 gains for the two-link comparison: those of §6.2 with `φ = 1.05`,
     /// `r = 1.01`.
     pub fn paper_section_6_3(alpha: f64) -> Self {
-        Self {
-            phi: 1.05,
-            r: 1.01,
-            ..Self::paper_section_6_2(alpha)
-        }
+        Self { phi: 1.05, r: 1.01, ..Self::paper_section_6_2(alpha) }
     }
 
     /// Checks every parameter against the paper's conditions for an `N`-joint arm and
@@ -184,11 +177,7 @@ impl FonftsmConfig {
         if !(self.mu > 0.0 && self.mu < 1.0) {
             return bad("mu", self.mu, "must be in (0, 1)");
         }
-        let gains = Gains {
-            k1: self.k1.resolve("k1")?,
-            k2: self.k2.resolve("k2")?,
-            k: self.k.resolve("k")?,
-        };
+        let gains = Gains { k1: self.k1.resolve("k1")?, k2: self.k2.resolve("k2")?, k: self.k.resolve("k")? };
         positive_entries("k1", &gains.k1)?;
         positive_entries("k2", &gains.k2)?;
         positive_entries("k", &gains.k)?;

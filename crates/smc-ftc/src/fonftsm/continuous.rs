@@ -144,8 +144,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         for j in 0..N {
             let w = &xs[j * ns..(j + 1) * ns];
             d_alpha_e[j] = self.surface_op.output(w, e[j], ed[j])?;
-            self.surface_op
-                .derivative(w, e[j], ed[j], &mut dxs[j * ns..(j + 1) * ns])?;
+            self.surface_op.derivative(w, e[j], ed[j], &mut dxs[j * ns..(j + 1) * ns])?;
         }
         let k12 = (&self.gains.k1, &self.gains.k2);
         let exps = (self.config.phi, self.config.r);
@@ -166,11 +165,9 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
         for j in 0..N {
             let range = j * ni..(j + 1) * ni;
             i_nom[j] = self.integral_op.output(&x_nom[range.clone()], u_nom[j], 0.0)?;
-            self.integral_op
-                .derivative(&x_nom[range.clone()], u_nom[j], 0.0, &mut dx_nom[range.clone()])?;
+            self.integral_op.derivative(&x_nom[range.clone()], u_nom[j], 0.0, &mut dx_nom[range.clone()])?;
             i_f[j] = self.integral_op.output(&x_f[range.clone()], u_f[j], 0.0)?;
-            self.integral_op
-                .derivative(&x_f[range.clone()], u_f[j], 0.0, &mut dx_f[range])?;
+            self.integral_op.derivative(&x_f[range.clone()], u_f[j], 0.0, &mut dx_f[range])?;
         }
         let tau = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom - i_f;
         finite_entries("tau", &tau, t)?;
@@ -203,10 +200,6 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for ContinuousFo
     }
 
     fn estimate_names(&self) -> &'static [&'static str] {
-        if self.adaptive.has_fault_bound() {
-            &["beta0", "beta1", "beta_chi"]
-        } else {
-            &["beta0", "beta1"]
-        }
+        if self.adaptive.has_fault_bound() { &["beta0", "beta1", "beta_chi"] } else { &["beta0", "beta1"] }
     }
 }

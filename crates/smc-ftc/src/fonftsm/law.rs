@@ -209,11 +209,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
     }
 
     fn estimate_names(&self) -> &'static [&'static str] {
-        if self.adaptive.has_fault_bound() {
-            &["beta0", "beta1", "beta_chi"]
-        } else {
-            &["beta0", "beta1"]
-        }
+        if self.adaptive.has_fault_bound() { &["beta0", "beta1", "beta_chi"] } else { &["beta0", "beta1"] }
     }
 
     /// `[surface memory | D^-α (19) state | D^-α (20) state | β̂0, β̂1, β̂χ]`.

@@ -69,19 +69,9 @@ impl<const N: usize> FractionalSurface<N> {
         backend: fracal::Backend,
         ts: f64,
     ) -> Result<Self> {
-        let derivative = OperatorSpec::new(Operation::Derivative(alpha), ts, N)
-            .with_method(method)
-            .with_backend(backend)
-            .build()?;
-        Ok(Self {
-            derivative,
-            reading,
-            k1,
-            k2,
-            phi,
-            r,
-            e0: Vector::zeros(),
-        })
+        let derivative =
+            OperatorSpec::new(Operation::Derivative(alpha), ts, N).with_method(method).with_backend(backend).build()?;
+        Ok(Self { derivative, reading, k1, k2, phi, r, e0: Vector::zeros() })
     }
 
     /// Feeds the error sample `e = q − q_d` (finite; the caller checks) and returns `S` at
@@ -141,10 +131,7 @@ impl<const N: usize> FractionalSurface<N> {
     /// A wrong length.
     pub fn write_memory(&mut self, x: &[f64]) -> Result<()> {
         if x.len() != self.memory_len() {
-            return Err(crate::ControlError::StateLength {
-                expected: self.memory_len(),
-                got: x.len(),
-            });
+            return Err(crate::ControlError::StateLength { expected: self.memory_len(), got: x.len() });
         }
         let (op, e0) = x.split_at(self.derivative.state_len());
         self.derivative.write_state(op)?;

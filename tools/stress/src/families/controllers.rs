@@ -50,11 +50,7 @@ pub fn generate(rng: &mut StdRng) -> Input {
     let mut k = 0u64;
     let steps = (0..rng.random_range(0..40))
         .map(|_| {
-            let kk = if rng.random_bool(0.95) {
-                k
-            } else {
-                rng.random_range(0..u64::MAX)
-            };
+            let kk = if rng.random_bool(0.95) { k } else { rng.random_range(0..u64::MAX) };
             k += 1;
             let p = 0.03;
             Step {
@@ -69,13 +65,7 @@ pub fn generate(rng: &mut StdRng) -> Input {
             }
         })
         .collect();
-    Input {
-        spec,
-        model: NAMES[model_i],
-        ts: f64_in(rng, 1e-4, 1e-2, 0.1),
-        steps,
-        continuous: rng.random_bool(0.2),
-    }
+    Input { spec, model: NAMES[model_i], ts: f64_in(rng, 1e-4, 1e-2, 0.1), steps, continuous: rng.random_bool(0.2) }
 }
 
 fn run<const N: usize, M: Manipulator<N> + Clone>(spec: &ControllerSpec, model: M, input: &Input) -> Outcome {
@@ -99,11 +89,7 @@ fn run<const N: usize, M: Manipulator<N> + Clone>(spec: &ControllerSpec, model: 
         let mut last = Outcome::Accepted;
         for (i, s) in input.steps.iter().enumerate() {
             let v = |j: usize| Vector::<N>::from_column_slice(&s.x[j]);
-            let r = ReferenceSample {
-                q: v(2),
-                qd: v(3),
-                qdd: v(4),
-            };
+            let r = ReferenceSample { q: v(2), qd: v(3), qdd: v(4) };
             if i == 0
                 && let Err(e) = c.initial_state(&v(0), &v(1), &r, &mut z)
             {
@@ -127,11 +113,7 @@ fn run<const N: usize, M: Manipulator<N> + Clone>(spec: &ControllerSpec, model: 
     let mut last = Outcome::Accepted;
     for s in &input.steps {
         let v = |j: usize| Vector::<N>::from_column_slice(&s.x[j]);
-        let r = ReferenceSample {
-            q: v(2),
-            qd: v(3),
-            qdd: v(4),
-        };
+        let r = ReferenceSample { q: v(2), qd: v(3), qdd: v(4) };
         match c.control(s.k, &v(0), &v(1), &r) {
             Ok(tau) => {
                 if let o @ Outcome::Violation(_) = finite("τ", tau.as_slice()) {
@@ -151,21 +133,9 @@ pub fn execute(input: &Input) -> Outcome {
         Err(e) => return Outcome::Rejected(format!("toml::{}", crate::kind(&e))),
     };
     match catalog::build(input.model, &Adjustments::default()) {
-        Ok(AnyModel::Dof2(m)) => run::<2, _>(
-            &spec,
-            std::sync::Arc::<dyn Manipulator<2> + Send + Sync>::from(m),
-            input,
-        ),
-        Ok(AnyModel::Dof3(m)) => run::<3, _>(
-            &spec,
-            std::sync::Arc::<dyn Manipulator<3> + Send + Sync>::from(m),
-            input,
-        ),
-        Ok(AnyModel::Dof6(m)) => run::<6, _>(
-            &spec,
-            std::sync::Arc::<dyn Manipulator<6> + Send + Sync>::from(m),
-            input,
-        ),
+        Ok(AnyModel::Dof2(m)) => run::<2, _>(&spec, std::sync::Arc::<dyn Manipulator<2> + Send + Sync>::from(m), input),
+        Ok(AnyModel::Dof3(m)) => run::<3, _>(&spec, std::sync::Arc::<dyn Manipulator<3> + Send + Sync>::from(m), input),
+        Ok(AnyModel::Dof6(m)) => run::<6, _>(&spec, std::sync::Arc::<dyn Manipulator<6> + Send + Sync>::from(m), input),
         Err(e) => rejected("robodyn", &e),
     }
 }

@@ -50,11 +50,7 @@ effect = { kind = "rate_limit", rate = 100.0 }
 
 #[derive(Debug)]
 pub enum Input {
-    Set {
-        dof: usize,
-        faults: toml::Value,
-        calls: Vec<(f64, [Vec<f64>; 4])>,
-    },
+    Set { dof: usize, faults: toml::Value, calls: Vec<(f64, [Vec<f64>; 4])> },
 }
 
 #[derive(serde::Deserialize)]

@@ -14,48 +14,13 @@ use crate::{Outcome, finite, rejected};
 #[derive(Debug)]
 pub enum Input {
     Gamma(f64),
-    MittagLeffler {
-        alpha: f64,
-        beta: f64,
-        z: (f64, f64),
-    },
-    GlWeight {
-        order: f64,
-        k: usize,
-    },
-    GlWeights {
-        order: f64,
-        n: usize,
-    },
-    Stream {
-        spec: OperatorSpec,
-        steps: Vec<Vec<f64>>,
-        out_len: usize,
-        undo: Vec<bool>,
-    },
-    Oustaloup {
-        op: Operation,
-        h: f64,
-        channels: usize,
-        band: (f64, f64),
-        order: usize,
-        steps: Vec<Vec<f64>>,
-    },
-    Continuous {
-        op: Operation,
-        representation: Representation,
-        w_len: usize,
-        u: f64,
-        u_rate: f64,
-    },
-    Fde {
-        alpha: f64,
-        h: f64,
-        y0: Vec<f64>,
-        backend: Backend,
-        rhs: Vec<f64>,
-        steps: usize,
-    },
+    MittagLeffler { alpha: f64, beta: f64, z: (f64, f64) },
+    GlWeight { order: f64, k: usize },
+    GlWeights { order: f64, n: usize },
+    Stream { spec: OperatorSpec, steps: Vec<Vec<f64>>, out_len: usize, undo: Vec<bool> },
+    Oustaloup { op: Operation, h: f64, channels: usize, band: (f64, f64), order: usize, steps: Vec<Vec<f64>> },
+    Continuous { op: Operation, representation: Representation, w_len: usize, u: f64, u_rate: f64 },
+    Fde { alpha: f64, h: f64, y0: Vec<f64>, backend: Backend, rhs: Vec<f64>, steps: usize },
 }
 
 fn operation(rng: &mut StdRng) -> Operation {
@@ -68,19 +33,12 @@ fn operation(rng: &mut StdRng) -> Operation {
 }
 
 fn method(rng: &mut StdRng) -> Method {
-    [
-        Method::GrunwaldLetnikov,
-        Method::Rectangle,
-        Method::Trapezoid,
-        Method::Quadratic,
-    ][rng.random_range(0..4)]
+    [Method::GrunwaldLetnikov, Method::Rectangle, Method::Trapezoid, Method::Quadratic][rng.random_range(0..4)]
 }
 
 pub fn backend(rng: &mut StdRng) -> Backend {
     match rng.random_range(0..4) {
-        0 => Backend::Full {
-            capacity: count(rng, 200),
-        },
+        0 => Backend::Full { capacity: count(rng, 200) },
         1 => Backend::ShortMemory { window: count(rng, 32) },
         2 => Backend::Soe {
             tolerance: f64_in(rng, 1e-14, 1e-2, 0.2),
@@ -103,30 +61,17 @@ pub fn generate(rng: &mut StdRng) -> Input {
             beta: f64_in(rng, -0.5, 5.0, 0.2),
             z: (f64_in(rng, -100.0, 100.0, 0.2), f64_in(rng, -100.0, 100.0, 0.2)),
         },
-        2 => Input::GlWeight {
-            order: f64_in(rng, -2.0, 2.0, 0.2),
-            k: count(rng, 1000),
-        },
-        3 => Input::GlWeights {
-            order: f64_in(rng, -2.0, 2.0, 0.2),
-            n: rng.random_range(0..2000),
-        },
+        2 => Input::GlWeight { order: f64_in(rng, -2.0, 2.0, 0.2), k: count(rng, 1000) },
+        3 => Input::GlWeights { order: f64_in(rng, -2.0, 2.0, 0.2), n: rng.random_range(0..2000) },
         4..=6 => {
             let channels = count(rng, 3);
             let spec = OperatorSpec::new(operation(rng), f64_in(rng, 1e-4, 1e-1, 0.2), channels)
                 .with_method(method(rng))
                 .with_backend(backend(rng));
             let n = channels.min(6);
-            let steps = (0..rng.random_range(0..30))
-                .map(|_| floats_around(rng, n, -10.0, 10.0, 0.05))
-                .collect();
+            let steps = (0..rng.random_range(0..30)).map(|_| floats_around(rng, n, -10.0, 10.0, 0.05)).collect();
             let undo = (0..30).map(|_| rng.random_bool(0.1)).collect();
-            Input::Stream {
-                spec,
-                steps,
-                out_len: len(rng, n),
-                undo,
-            }
+            Input::Stream { spec, steps, out_len: len(rng, n), undo }
         }
         7 => {
             let channels = count(rng, 2);
@@ -137,9 +82,7 @@ pub fn generate(rng: &mut StdRng) -> Input {
                 channels,
                 band: (f64_in(rng, 1e-3, 1.0, 0.2), f64_in(rng, 10.0, 1e3, 0.2)),
                 order: count(rng, 4),
-                steps: (0..rng.random_range(0..20))
-                    .map(|_| floats_around(rng, n, -10.0, 10.0, 0.05))
-                    .collect(),
+                steps: (0..rng.random_range(0..20)).map(|_| floats_around(rng, n, -10.0, 10.0, 0.05)).collect(),
             }
         }
         8 => Input::Continuous {
@@ -204,26 +147,14 @@ pub fn execute(input: &Input) -> Outcome {
                 Err(e) => rejected("fracal", &e),
             }
         }
-        Input::Stream {
-            spec,
-            steps,
-            out_len,
-            undo,
-        } => {
+        Input::Stream { spec, steps, out_len, undo } => {
             let mut op = match spec.build() {
                 Ok(op) => op,
                 Err(e) => return rejected("fracal", &e),
             };
             stepping(&mut op, steps, *out_len, undo)
         }
-        Input::Oustaloup {
-            op,
-            h,
-            channels,
-            band,
-            order,
-            steps,
-        } => {
+        Input::Oustaloup { op, h, channels, band, order, steps } => {
             let mut f = match Oustaloup::new(*op, *h, *channels, *band, *order) {
                 Ok(f) => f,
                 Err(e) => return rejected("fracal", &e),
@@ -231,13 +162,7 @@ pub fn execute(input: &Input) -> Outcome {
             let n = (*channels).min(4);
             stepping(&mut f, steps, n, &[])
         }
-        Input::Continuous {
-            op,
-            representation,
-            w_len,
-            u,
-            u_rate,
-        } => {
+        Input::Continuous { op, representation, w_len, u, u_rate } => {
             let c = match ContinuousOperator::new(*op, *representation) {
                 Ok(c) => c,
                 Err(e) => return rejected("fracal", &e),
@@ -261,14 +186,7 @@ pub fn execute(input: &Input) -> Outcome {
                 Err(e) => rejected("fracal", &e),
             }
         }
-        Input::Fde {
-            alpha,
-            h,
-            y0,
-            backend,
-            rhs,
-            steps,
-        } => {
+        Input::Fde { alpha, h, y0, backend, rhs, steps } => {
             let values = rhs.clone();
             let mut i = 0usize;
             let f = move |_t: f64, _y: &[f64], dy: &mut [f64]| {

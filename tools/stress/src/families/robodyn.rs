@@ -30,43 +30,21 @@ const URDF: &str = r#"<robot name="stress">
 
 #[derive(Debug)]
 pub enum Input {
-    Catalog {
-        name: &'static str,
-        adjustments: Option<toml::Value>,
-        states: Vec<[Vec<f64>; 3]>,
-    },
-    Dh {
-        n: usize,
-        modified: bool,
-        links: Vec<DhLink>,
-        gravity: [f64; 3],
-        states: Vec<[Vec<f64>; 3]>,
-    },
-    Urdf {
-        text: String,
-        dof: usize,
-        states: Vec<[Vec<f64>; 3]>,
-    },
+    Catalog { name: &'static str, adjustments: Option<toml::Value>, states: Vec<[Vec<f64>; 3]> },
+    Dh { n: usize, modified: bool, links: Vec<DhLink>, gravity: [f64; 3], states: Vec<[Vec<f64>; 3]> },
+    Urdf { text: String, dof: usize, states: Vec<[Vec<f64>; 3]> },
 }
 
 fn states(rng: &mut StdRng, n: usize) -> Vec<[Vec<f64>; 3]> {
     (0..rng.random_range(1..6))
         .map(|_| {
-            [
-                floats(rng, n, -3.2, 3.2, 0.15),
-                floats(rng, n, -10.0, 10.0, 0.15),
-                floats(rng, n, -100.0, 100.0, 0.15),
-            ]
+            [floats(rng, n, -3.2, 3.2, 0.15), floats(rng, n, -10.0, 10.0, 0.15), floats(rng, n, -100.0, 100.0, 0.15)]
         })
         .collect()
 }
 
 fn link(rng: &mut StdRng) -> DhLink {
-    let mut l = DhLink::revolute(
-        f64_in(rng, -1.0, 1.0, 0.1),
-        f64_in(rng, -3.2, 3.2, 0.1),
-        f64_in(rng, -1.0, 1.0, 0.1),
-    );
+    let mut l = DhLink::revolute(f64_in(rng, -1.0, 1.0, 0.1), f64_in(rng, -3.2, 3.2, 0.1), f64_in(rng, -1.0, 1.0, 0.1));
     if rng.random_bool(0.2) {
         l.joint = JointType::Prismatic;
     }
@@ -77,12 +55,7 @@ fn link(rng: &mut StdRng) -> DhLink {
     let (x, y, z) = (p(-0.1, 0.1), p(-0.1, 0.1), p(-0.1, 0.1));
     let mass = p(0.0, 20.0);
     l = l.with_inertia(mass, com, [[a, x, y], [x, b, z], [y, z, c]]);
-    l = l.with_motor(
-        p(0.0, 1e-3),
-        p(-100.0, 100.0),
-        p(0.0, 10.0),
-        (p(0.0, 1.0), p(-1.0, 0.0)),
-    );
+    l = l.with_motor(p(0.0, 1e-3), p(-100.0, 100.0), p(0.0, 10.0), (p(0.0, 1.0), p(-1.0, 0.0)));
     if limits {
         l = l.with_limits(p(-3.0, 0.0), p(0.0, 3.0));
     }
@@ -97,55 +70,26 @@ pub fn generate(rng: &mut StdRng) -> Input {
             let info = &MODELS[rng.random_range(0..MODELS.len())];
             let adjustments = rng.random_bool(0.6).then(|| {
                 let inertia_scale = Some(crate::hostile::floats_around(rng, info.dof, 0.5, 2.0, 0.1));
-                let gravity = Some([
-                    f64_in(rng, -10.0, 10.0, 0.1),
-                    f64_in(rng, -10.0, 10.0, 0.1),
-                    f64_in(rng, -10.0, 10.0, 0.1),
-                ]);
-                let a = Adjustments {
-                    inertia_scale,
-                    gravity,
-                    ..Adjustments::default()
-                };
+                let gravity =
+                    Some([f64_in(rng, -10.0, 10.0, 0.1), f64_in(rng, -10.0, 10.0, 0.1), f64_in(rng, -10.0, 10.0, 0.1)]);
+                let a = Adjustments { inertia_scale, gravity, ..Adjustments::default() };
                 let mut v = toml::Value::try_from(&a).unwrap_or(toml::Value::Table(toml::Table::new()));
                 mutate(rng, &mut v, 0.2);
                 v
             });
-            Input::Catalog {
-                name: info.name,
-                adjustments,
-                states: states(rng, info.dof),
-            }
+            Input::Catalog { name: info.name, adjustments, states: states(rng, info.dof) }
         }
         4..=6 => {
             let n = [2, 3, 6][rng.random_range(0..3)];
             let links = (0..crate::hostile::len(rng, n)).map(|_| link(rng)).collect();
-            let gravity = [
-                f64_in(rng, -10.0, 10.0, 0.05),
-                f64_in(rng, -10.0, 10.0, 0.05),
-                f64_in(rng, -10.0, 10.0, 0.05),
-            ];
-            Input::Dh {
-                n,
-                modified: rng.random(),
-                links,
-                gravity,
-                states: states(rng, n),
-            }
+            let gravity =
+                [f64_in(rng, -10.0, 10.0, 0.05), f64_in(rng, -10.0, 10.0, 0.05), f64_in(rng, -10.0, 10.0, 0.05)];
+            Input::Dh { n, modified: rng.random(), links, gravity, states: states(rng, n) }
         }
         _ => {
             let mut tokens: Vec<String> = TOKENS.iter().map(|t| (*t).to_owned()).collect();
             tokens.extend(
-                [
-                    "\"nan\"",
-                    "\"inf 0 0\"",
-                    "\"1e400 0 0\"",
-                    "\"0 0\"",
-                    "\"\"",
-                    "\"base\"",
-                    "\"l1\"",
-                ]
-                .map(String::from),
+                ["\"nan\"", "\"inf 0 0\"", "\"1e400 0 0\"", "\"0 0\"", "\"\"", "\"base\"", "\"l1\""].map(String::from),
             );
             let refs: Vec<&str> = tokens.iter().map(String::as_str).collect();
             let mut text = URDF.to_owned();
@@ -189,11 +133,7 @@ pub fn generate(rng: &mut StdRng) -> Input {
                 text = format!("{}{}{}", "<a>".repeat(depth), text, "</a>".repeat(depth));
             }
             let dof = [2, 3, 6][rng.random_range(0..3)];
-            Input::Urdf {
-                text,
-                dof,
-                states: states(rng, dof),
-            }
+            Input::Urdf { text, dof, states: states(rng, dof) }
         }
     }
 }
@@ -207,26 +147,11 @@ fn exercise<const N: usize>(m: &dyn Manipulator<N>, states: &[[Vec<f64>; 3]]) ->
         if q.len() != N || qd.len() != N || x.len() != N {
             continue;
         }
-        let (q, qd, x) = (
-            Vector::<N>::from_column_slice(q),
-            Vector::<N>::from_column_slice(qd),
-            Vector::<N>::from_column_slice(x),
-        );
-        let _ = (
-            m.mass_matrix(&q),
-            m.coriolis_matrix(&q, &qd),
-            m.gravity(&q),
-            m.friction(&qd),
-        );
-        let _ = (
-            m.coriolis_times_qd(&q, &qd),
-            m.nonlinear_effects(&q, &qd),
-            m.inverse_dynamics(&q, &qd, &x),
-        );
-        for r in [
-            m.forward_dynamics(&q, &qd, &x),
-            m.forward_dynamics_cholesky(&q, &qd, &x),
-        ] {
+        let (q, qd, x) =
+            (Vector::<N>::from_column_slice(q), Vector::<N>::from_column_slice(qd), Vector::<N>::from_column_slice(x));
+        let _ = (m.mass_matrix(&q), m.coriolis_matrix(&q, &qd), m.gravity(&q), m.friction(&qd));
+        let _ = (m.coriolis_times_qd(&q, &qd), m.nonlinear_effects(&q, &qd), m.inverse_dynamics(&q, &qd, &x));
+        for r in [m.forward_dynamics(&q, &qd, &x), m.forward_dynamics_cholesky(&q, &qd, &x)] {
             match r {
                 Ok(qdd) => {
                     if let o @ Outcome::Violation(_) = finite("forward dynamics q̈", qdd.as_slice()) {
@@ -250,11 +175,7 @@ fn any(m: AnyModel, states: &[[Vec<f64>; 3]]) -> Outcome {
 
 pub fn execute(input: &Input) -> Outcome {
     match input {
-        Input::Catalog {
-            name,
-            adjustments,
-            states,
-        } => {
+        Input::Catalog { name, adjustments, states } => {
             let a = match adjustments {
                 None => Adjustments::default(),
                 Some(v) => match v.clone().try_into::<Adjustments>() {
@@ -267,20 +188,10 @@ pub fn execute(input: &Input) -> Outcome {
                 Err(e) => rejected("robodyn", &e),
             }
         }
-        Input::Dh {
-            n,
-            modified,
-            links,
-            gravity,
-            states,
-        } => {
+        Input::Dh { n, modified, links, gravity, states } => {
             let table = DhTable {
                 name: "stress".into(),
-                convention: if *modified {
-                    DhConvention::Modified
-                } else {
-                    DhConvention::Standard
-                },
+                convention: if *modified { DhConvention::Modified } else { DhConvention::Standard },
                 links: links.clone(),
                 gravity: *gravity,
             };

@@ -72,13 +72,7 @@ pub fn generate(rng: &mut StdRng) -> Input {
         _ => base.to_owned(),
     };
     let overrides = (0..rng.random_range(0..3))
-        .map(|_| {
-            format!(
-                "{}={}",
-                KEYS[rng.random_range(0..KEYS.len())],
-                TOKENS[rng.random_range(0..TOKENS.len())]
-            )
-        })
+        .map(|_| format!("{}={}", KEYS[rng.random_range(0..KEYS.len())], TOKENS[rng.random_range(0..TOKENS.len())]))
         .collect();
     Input { text, overrides }
 }
