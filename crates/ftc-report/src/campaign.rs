@@ -2,6 +2,7 @@
 //! of each scalar metric (mean, standard deviation, quantiles), as CSV and Markdown, and the
 //! empirical distribution functions as figures.
 
+use crate::table::row;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -237,18 +238,19 @@ pub fn markdown(campaign: &Campaign, groups: &[Group]) -> String {
         for g in groups {
             if let Some(st) = Stats::of(&g.values[i]) {
                 let q = st.quantiles;
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                    g.label,
-                    g.controller,
-                    st.n,
-                    sci(st.mean),
-                    sci(st.std),
-                    sci(q[1]),
-                    sci(q[3]),
-                    sci(q[5]),
-                    sci(q[6])
+                row(
+                    &mut s,
+                    &[
+                        &g.label,
+                        &g.controller,
+                        &st.n,
+                        &sci(st.mean),
+                        &sci(st.std),
+                        &sci(q[1]),
+                        &sci(q[3]),
+                        &sci(q[5]),
+                        &sci(q[6]),
+                    ],
                 );
             }
         }

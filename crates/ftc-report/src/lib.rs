@@ -18,5 +18,6 @@ pub mod heatmap;
 pub mod plot;
 pub mod reproduce;
 pub mod run;
+mod table;
 
 pub use error::{ReportError, Result};

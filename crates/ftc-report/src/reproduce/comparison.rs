@@ -2,6 +2,7 @@
 //! metrics side by side; the claims table; the digital redesign. Everything is read from the
 //! runs' typed tags (controller, setting, gains), tunings and scenarios.
 
+use crate::table::row;
 use std::fmt::Write;
 
 use super::markdown::{cell, e3, mean, of_kind};
@@ -85,20 +86,21 @@ fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
     for r in &rec.runs {
         let m = r.metrics();
         let horizon = r.scenario().simulation.horizon;
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            cell(name(r)),
-            cell(setting(r)),
-            gains(r),
-            tuned_values(r),
-            m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
-            e3(mean(&m.rmse)),
-            m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max_of(v))),
-            m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
-            if m.diverged { "—".into() } else { settling(r) },
-            e3(max_of(&m.peak_torque)),
-            e3(max_of(&m.control_tv) / horizon),
+            &[
+                &cell(name(r)),
+                &cell(setting(r)),
+                &gains(r),
+                &tuned_values(r),
+                &m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+                &e3(mean(&m.rmse)),
+                &m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max_of(v))),
+                &m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
+                &if m.diverged { "—".into() } else { settling(r) },
+                &e3(max_of(&m.peak_torque)),
+                &e3(max_of(&m.control_tv) / horizon),
+            ],
         );
     }
     out.push('\n');
@@ -119,15 +121,7 @@ fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
     );
     for r in tuned {
         let Some(t) = &r.tuning else { continue };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} |",
-            cell(name(r)),
-            cell(setting(r)),
-            e3(t.initial_cost),
-            e3(t.cost),
-            t.evaluations
-        );
+        row(out, &[&cell(name(r)), &cell(setting(r)), &e3(t.initial_cost), &e3(t.cost), &t.evaluations]);
     }
     out.push('\n');
 }
@@ -303,15 +297,16 @@ pub(crate) fn redesign(out: &mut String, records: &[ExperimentRecord]) {
         );
         for r in &rec.runs {
             let m = r.metrics();
-            let _ = writeln!(
+            row(
                 out,
-                "| {} | {} | {} | {} | {} | {} |",
-                cell(&r.label),
-                cell(setting(r)),
-                r.scenario().simulation.ts * 1e3,
-                m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
-                m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
-                e3(max_of(&m.peak_torque)),
+                &[
+                    &cell(&r.label),
+                    &cell(setting(r)),
+                    &(r.scenario().simulation.ts * 1e3),
+                    &m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+                    &m.max_abs_error_after_fault.as_ref().map_or("—".into(), |v| e3(max_of(v))),
+                    &e3(max_of(&m.peak_torque)),
+                ],
             );
         }
         let mut settings: Vec<Option<&str>> = Vec::new();

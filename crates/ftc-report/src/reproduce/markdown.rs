@@ -1,6 +1,7 @@
 //! `report.md`: what was run, what diverged and why, the figures, the metrics tables, the
 //! step-halving check and the findings, all from the numbers of this run.
 
+use crate::table::row;
 use std::fmt::Write;
 
 use smc_ftc::ControllerSpec;
@@ -269,18 +270,19 @@ fn divergence_table(out: &mut String, records: &[ExperimentRecord]) {
         let m = r.metrics();
         let d = r.result.divergence.as_ref();
         let diag = &r.result.diagnostics;
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {:.4} | {} | {} | {} | {} | {} | {} |",
-            e.experiment.id(),
-            cell(&r.label),
-            m.diverged_at.unwrap_or(f64::NAN),
-            cell(d.map_or("", |d| d.reason.as_str())),
-            diag.initial_surface.as_ref().map_or("—".into(), |s| list(s)),
-            diag.estimates_after_first_sample.as_ref().map_or("—".into(), |s| list(s)),
-            diag.peak_acceleration_early.map_or("—".into(), e3),
-            list(&m.peak_torque),
-            list(&m.final_estimates),
+            &[
+                &e.experiment.id(),
+                &cell(&r.label),
+                &format!("{:.4}", m.diverged_at.unwrap_or(f64::NAN)),
+                &cell(d.map_or("", |d| d.reason.as_str())),
+                &diag.initial_surface.as_ref().map_or("—".into(), |s| list(s)),
+                &diag.estimates_after_first_sample.as_ref().map_or("—".into(), |s| list(s)),
+                &diag.peak_acceleration_early.map_or("—".into(), e3),
+                &list(&m.peak_torque),
+                &list(&m.final_estimates),
+            ],
         );
     }
     out.push('\n');
@@ -303,19 +305,20 @@ fn metrics_table(out: &mut String, rec: &ExperimentRecord) {
             } else {
                 String::new()
             };
-            let _ = writeln!(
+            row(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                if j == 0 { cell(&r.label) } else { String::new() },
-                j + 1,
-                e3(m.rmse[j]),
-                opt(m.rmse_after_2s.as_ref(), j),
-                opt(m.max_abs_error_after_2s.as_ref(), j),
-                e3(m.iae[j]),
-                e3(m.itae[j]),
-                e3(m.peak_torque[j]),
-                e3(m.control_tv[j]),
-                end
+                &[
+                    &if j == 0 { cell(&r.label) } else { String::new() },
+                    &(j + 1),
+                    &e3(m.rmse[j]),
+                    &opt(m.rmse_after_2s.as_ref(), j),
+                    &opt(m.max_abs_error_after_2s.as_ref(), j),
+                    &e3(m.iae[j]),
+                    &e3(m.itae[j]),
+                    &e3(m.peak_torque[j]),
+                    &e3(m.control_tv[j]),
+                    &end,
+                ],
             );
         }
     }
@@ -517,16 +520,17 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
         let m = r.metrics();
         let sim = &r.scenario().simulation;
         let h = sim.integrator.fixed_step(sim.ts).unwrap_or(f64::NAN);
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            cell(&r.label),
-            sim.ts * 1e3,
-            h * 1e3,
-            m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
-            e3(mean(&m.rmse)),
-            e3(max(&m.peak_torque)),
-            m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max(v))),
+            &[
+                &cell(&r.label),
+                &(sim.ts * 1e3),
+                &(h * 1e3),
+                &m.diverged_at.map_or("—".into(), |t| format!("{t:.4}")),
+                &e3(mean(&m.rmse)),
+                &e3(max(&m.peak_torque)),
+                &m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(max(v))),
+            ],
         );
     }
     out.push('\n');
@@ -581,7 +585,7 @@ fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
         }) {
             let check = HalvingCheck::compare(full.metrics(), soe.metrics());
             let (name, worst) = check.worst().map_or(("—", 0.0), |(m, w)| (m.name(), w));
-            let _ = writeln!(out, "| {} | {} | {} | {} |", cell(&full.label), cell(&soe.label), e3(worst), name);
+            row(out, &[&cell(&full.label), &cell(&soe.label), &e3(worst), &name]);
         }
     }
     out.push('\n');

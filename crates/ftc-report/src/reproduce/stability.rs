@@ -3,6 +3,7 @@
 //! figures rerun in the continuous loop — each from the records' typed coordinates and
 //! results, never from labels.
 
+use crate::table::row;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -248,18 +249,19 @@ pub(super) fn linearization_section(out: &mut String, records: &[ExperimentRecor
                 Some(Ok(lins)) => {
                     for l in &lins.points {
                         let ln = l.spectral_radius.ln();
-                        let _ = writeln!(
+                        row(
                             out,
-                            "| {} | {:.4} | {} | {:.4} | {} | {:.3} | {} | {:.1e} | {} |",
-                            cell(&r.label),
-                            l.t,
-                            l.dim,
-                            l.spectral_radius,
-                            l.unstable,
-                            ln,
-                            if ln > 1e-6 { time(r.scenario().simulation.ts / ln) } else { "—".into() },
-                            l.fd_agreement,
-                            e3(l.error_norm)
+                            &[
+                                &cell(&r.label),
+                                &format!("{:.4}", l.t),
+                                &l.dim,
+                                &format!("{:.4}", l.spectral_radius),
+                                &l.unstable,
+                                &format!("{:.3}", ln),
+                                &if ln > 1e-6 { time(r.scenario().simulation.ts / ln) } else { "—".into() },
+                                &format!("{:.1e}", l.fd_agreement),
+                                &e3(l.error_norm),
+                            ],
                         );
                     }
                     if let Some(why) = &lins.stopped {
@@ -327,17 +329,20 @@ pub(super) fn continuous_section(out: &mut String, records: &[ExperimentRecord])
                 let c = h.changes.iter().map(|(_, c)| *c).fold(0.0, f64::max);
                 format!("{c:.1e}{}", if h.passed() { "" } else { " (not converged)" })
             });
-            let _ = writeln!(
+            row(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} | {} |",
-                cell(&r.label),
-                cell(r.setting.as_deref().unwrap_or("")),
-                m.diverged_at.map_or("—".into(), time),
-                e3(super::markdown::mean(&m.rmse)),
-                m.max_abs_error_after_2s.as_ref().map_or("—".into(), |v| e3(v.iter().copied().fold(0.0, f64::max))),
-                if settle.is_finite() { format!("{settle:.3}") } else { "—".into() },
-                e3(m.peak_torque.iter().copied().fold(0.0, f64::max)),
-                check
+                &[
+                    &cell(&r.label),
+                    &cell(r.setting.as_deref().unwrap_or("")),
+                    &m.diverged_at.map_or("—".into(), time),
+                    &e3(super::markdown::mean(&m.rmse)),
+                    &m.max_abs_error_after_2s
+                        .as_ref()
+                        .map_or("—".into(), |v| e3(v.iter().copied().fold(0.0, f64::max))),
+                    &if settle.is_finite() { format!("{settle:.3}") } else { "—".into() },
+                    &e3(m.peak_torque.iter().copied().fold(0.0, f64::max)),
+                    &check,
+                ],
             );
         }
         out.push('\n');
