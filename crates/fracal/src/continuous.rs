@@ -50,7 +50,7 @@ use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::error::{FracalError, Result, positive};
+use crate::error::{Result, invalid_if, positive};
 use crate::operator::Operation;
 use crate::soe::{self, Target};
 use crate::special::gamma;
@@ -133,13 +133,7 @@ impl ContinuousOperator {
     /// tolerance the fit cannot reach.
     pub fn new(operation: Operation, representation: Representation) -> Result<Self> {
         let alpha = positive("alpha", operation.alpha())?;
-        if alpha >= 1.0 {
-            return Err(FracalError::InvalidParameter {
-                name: "alpha",
-                value: alpha,
-                reason: "continuous representations need 0 < alpha < 1",
-            });
-        }
+        invalid_if(alpha >= 1.0, "alpha", alpha, "continuous representations need 0 < alpha < 1")?;
         let form = match representation {
             Representation::Diffusive { tolerance, resolution, horizon } => {
                 diffusive(operation, tolerance, resolution, horizon)?
@@ -311,23 +305,16 @@ impl ContinuousOperator {
 }
 
 fn diffusive(operation: Operation, tolerance: f64, resolution: f64, horizon: f64) -> Result<Form> {
-    if !(1e-14..=1e-2).contains(&tolerance) {
-        return Err(FracalError::InvalidParameter {
-            name: "tolerance",
-            value: tolerance,
-            reason: "must be in [1e-14, 1e-2]",
-        });
-    }
+    invalid_if(!(1e-14..=1e-2).contains(&tolerance), "tolerance", tolerance, "must be in [1e-14, 1e-2]")?;
     let tau = positive("resolution", resolution)?;
     let horizon = positive("horizon", horizon)?;
     let lags = horizon / tau;
-    if !(lags > 1.0 && lags <= (1u64 << 53) as f64) {
-        return Err(FracalError::InvalidParameter {
-            name: "horizon",
-            value: horizon,
-            reason: "must exceed the resolution, by at most 2^53 times",
-        });
-    }
+    invalid_if(
+        !(lags > 1.0 && lags <= (1u64 << 53) as f64),
+        "horizon",
+        horizon,
+        "must exceed the resolution, by at most 2^53 times",
+    )?;
     let (beta, derivative) = match operation {
         Operation::Integral(a) => (a, false),
         Operation::Derivative(a) | Operation::CaputoDerivative(a) => (1.0 - a, true),

@@ -105,6 +105,12 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
     }
 }
 
+/// Fails with [`FracalError::InvalidParameter`] `{ name, value, reason }` when `condition`
+/// holds.
+pub(crate) fn invalid_if(condition: bool, name: &'static str, value: f64, reason: &'static str) -> Result<()> {
+    if condition { Err(FracalError::InvalidParameter { name, value, reason }) } else { Ok(()) }
+}
+
 /// Checks that a count is at least one.
 pub(crate) fn nonzero(name: &'static str, value: usize) -> Result<usize> {
     if value == 0 { Err(FracalError::InvalidSize { name, value, reason: "must be at least 1" }) } else { Ok(value) }

@@ -3,7 +3,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use crate::error::{FracalError, Result, nonzero, positive};
+use crate::error::{FracalError, Result, invalid_if, nonzero, positive};
 use crate::operator::Operation;
 use crate::spec::{Backend, Method, OperatorSpec};
 use crate::stream::FractionalStream;
@@ -74,13 +74,7 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> CaputoFde<F> {
     /// `alpha` outside (0, 1), a bad step, an empty `y0`, or a backend error.
     pub fn new(alpha: f64, h: f64, y0: &[f64], backend: Backend, mut rhs: F) -> Result<Self> {
         positive("alpha", alpha)?;
-        if alpha >= 1.0 {
-            return Err(FracalError::InvalidParameter {
-                name: "alpha",
-                value: alpha,
-                reason: "the solver needs 0 < alpha < 1",
-            });
-        }
+        invalid_if(alpha >= 1.0, "alpha", alpha, "the solver needs 0 < alpha < 1")?;
         positive("h", h)?;
         let dim = nonzero("dimension", y0.len())?;
         let spec = OperatorSpec::new(Operation::Integral(alpha), h, dim).with_backend(backend);

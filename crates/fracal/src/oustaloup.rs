@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::error::{FracalError, Result, nonzero, positive};
+use crate::error::{FracalError, Result, invalid_if, nonzero, positive};
 use crate::operator::{Operation, StreamingOperator, check_sample};
 
 /// `s^γ ≈ K Π_{k=−N}^{N} (s + ω'_k)/(s + ω_k)` on the band `[ω_b, ω_h]` (Oustaloup et al.,
@@ -51,13 +51,7 @@ pub(crate) fn zeros_and_poles(
     order: usize,
 ) -> Result<impl Iterator<Item = (f64, f64)>> {
     positive("low", low)?;
-    if !(high.is_finite() && high > low) {
-        return Err(FracalError::InvalidParameter {
-            name: "high",
-            value: high,
-            reason: "must be finite and above low",
-        });
-    }
+    invalid_if(!(high.is_finite() && high > low), "high", high, "must be finite and above low")?;
     if order == 0 || order > crate::Backend::MAX_OUSTALOUP_ORDER {
         return Err(FracalError::InvalidSize {
             name: "order",
@@ -82,13 +76,7 @@ impl Oustaloup {
     /// zero or above [`Backend::MAX_OUSTALOUP_ORDER`](crate::Backend::MAX_OUSTALOUP_ORDER).
     pub fn new(operation: Operation, h: f64, channels: usize, (low, high): (f64, f64), order: usize) -> Result<Self> {
         let alpha = positive("alpha", operation.alpha())?;
-        if alpha >= 1.0 {
-            return Err(FracalError::InvalidParameter {
-                name: "alpha",
-                value: alpha,
-                reason: "Oustaloup filters need 0 < alpha < 1",
-            });
-        }
+        invalid_if(alpha >= 1.0, "alpha", alpha, "Oustaloup filters need 0 < alpha < 1")?;
         let h = positive("h", h)?;
         let channels = nonzero("channels", channels)?;
         let gamma = operation.signed_order();
@@ -100,13 +88,7 @@ impl Oustaloup {
                 reason: "at most 2^24 channels",
             });
         }
-        if high >= core::f64::consts::PI / h {
-            return Err(FracalError::InvalidParameter {
-                name: "high",
-                value: high,
-                reason: "must satisfy low < high < π/h",
-            });
-        }
+        invalid_if(high >= core::f64::consts::PI / h, "high", high, "must satisfy low < high < π/h")?;
         let two = 2.0 / h;
         let sections: Vec<(f64, f64, f64)> = zeros_and_poles
             .map(|(zero, pole)| {

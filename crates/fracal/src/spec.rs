@@ -228,59 +228,42 @@ pub enum Operator {
     Oustaloup(Oustaloup),
 }
 
+/// `$call` on whichever operator `$self` holds, bound to `$op` (static dispatch).
+macro_rules! each {
+    ($self:ident, $op:ident => $call:expr) => {
+        match $self {
+            Operator::Stream($op) => $call,
+            Operator::Oustaloup($op) => $call,
+        }
+    };
+}
+
 impl StreamingOperator for Operator {
     fn channels(&self) -> usize {
-        match self {
-            Operator::Stream(s) => s.channels(),
-            Operator::Oustaloup(o) => o.channels(),
-        }
+        each!(self, op => op.channels())
     }
     fn step_size(&self) -> f64 {
-        match self {
-            Operator::Stream(s) => s.step_size(),
-            Operator::Oustaloup(o) => o.step_size(),
-        }
+        each!(self, op => op.step_size())
     }
     fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
-        match self {
-            Operator::Stream(s) => s.step(input, output),
-            Operator::Oustaloup(o) => o.step(input, output),
-        }
+        each!(self, op => op.step(input, output))
     }
     fn undo(&mut self) -> Result<()> {
-        match self {
-            Operator::Stream(s) => s.undo(),
-            Operator::Oustaloup(o) => o.undo(),
-        }
+        each!(self, op => op.undo())
     }
     fn reset(&mut self) {
-        match self {
-            Operator::Stream(s) => s.reset(),
-            Operator::Oustaloup(o) => o.reset(),
-        }
+        each!(self, op => op.reset())
     }
     fn len(&self) -> usize {
-        match self {
-            Operator::Stream(s) => s.len(),
-            Operator::Oustaloup(o) => o.len(),
-        }
+        each!(self, op => op.len())
     }
     fn state_len(&self) -> usize {
-        match self {
-            Operator::Stream(s) => s.state_len(),
-            Operator::Oustaloup(o) => o.state_len(),
-        }
+        each!(self, op => op.state_len())
     }
     fn read_state(&self, out: &mut [f64]) {
-        match self {
-            Operator::Stream(s) => s.read_state(out),
-            Operator::Oustaloup(o) => o.read_state(out),
-        }
+        each!(self, op => op.read_state(out))
     }
     fn write_state(&mut self, x: &[f64]) -> Result<()> {
-        match self {
-            Operator::Stream(s) => s.write_state(x),
-            Operator::Oustaloup(o) => o.write_state(x),
-        }
+        each!(self, op => op.write_state(x))
     }
 }

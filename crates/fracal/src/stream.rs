@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::error::{FracalError, Result, nonzero, positive};
+use crate::error::{FracalError, Result, invalid_if, nonzero, positive};
 use crate::modes::ModeState;
 use crate::operator::{Operation, StreamingOperator, check_sample};
 use crate::soe::{self, Target};
@@ -176,13 +176,7 @@ impl FractionalStream {
         graded: bool,
         weight: &dyn Fn(usize) -> f64,
     ) -> Result<ModeState> {
-        if !(1e-14..=1e-2).contains(&tolerance) {
-            return Err(FracalError::InvalidParameter {
-                name: "tolerance",
-                value: tolerance,
-                reason: "must be in [1e-14, 1e-2]",
-            });
-        }
+        invalid_if(!(1e-14..=1e-2).contains(&tolerance), "tolerance", tolerance, "must be in [1e-14, 1e-2]")?;
         if horizon < window as u64 || horizon > 1 << 53 {
             return Err(FracalError::InvalidSize {
                 name: "horizon",

@@ -224,46 +224,29 @@ fn oustaloup_time_domain_in_band() {
 
 #[test]
 fn errors_are_typed() {
-    let gl = |op, n| OperatorSpec::new(op, 1e-3, 1).with_backend(Backend::full(n)).build();
-    assert!(matches!(gl(Operation::Derivative(-0.5), 10), Err(FracalError::InvalidParameter { name: "alpha", .. })));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1).with_backend(Backend::full(10)).build(),
-        Err(FracalError::InvalidParameter { name: "h", .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0).with_backend(Backend::full(10)).build(),
-        Err(FracalError::InvalidSize { name: "channels", .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Derivative(0.5), 1e-3, 1)
-            .with_backend(Backend::full(10))
-            .with_method(Method::Rectangle)
-            .build(),
-        Err(FracalError::Unsupported { .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::CaputoDerivative(1.5), 1e-3, 1)
-            .with_backend(Backend::full(10))
-            .with_method(Method::Trapezoid)
-            .build(),
-        Err(FracalError::Unsupported { .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(1.5), 1e-3, 1).with_backend(Backend::SOE_DEFAULT).build(),
-        Err(FracalError::Unsupported { .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
-            .with_backend(Backend::Soe { tolerance: 1e-20, window: 64, horizon: 100 })
-            .build(),
-        Err(FracalError::InvalidParameter { name: "tolerance", .. })
-    ));
-    assert!(matches!(
-        OperatorSpec::new(Operation::Integral(0.5), 1e-3, 1)
-            .with_backend(Backend::Oustaloup { low: 1.0, high: 1e5, order: 4 })
-            .build(),
-        Err(FracalError::InvalidParameter { name: "high", .. })
-    ));
+    // Each spec, and the parameter its error names (`unsupported` for a combination).
+    let full = |op| OperatorSpec::new(op, 1e-3, 1).with_backend(Backend::full(10));
+    let cases = [
+        (full(Operation::Derivative(-0.5)), "alpha"),
+        (OperatorSpec::new(Operation::Integral(0.5), f64::NAN, 1).with_backend(Backend::full(10)), "h"),
+        (OperatorSpec::new(Operation::Integral(0.5), 1e-3, 0).with_backend(Backend::full(10)), "channels"),
+        (full(Operation::Derivative(0.5)).with_method(Method::Rectangle), "unsupported"),
+        (full(Operation::CaputoDerivative(1.5)).with_method(Method::Trapezoid), "unsupported"),
+        (full(Operation::Integral(1.5)).with_backend(Backend::SOE_DEFAULT), "unsupported"),
+        (
+            full(Operation::Integral(0.5)).with_backend(Backend::Soe { tolerance: 1e-20, window: 64, horizon: 100 }),
+            "tolerance",
+        ),
+        (full(Operation::Integral(0.5)).with_backend(Backend::Oustaloup { low: 1.0, high: 1e5, order: 4 }), "high"),
+    ];
+    for (spec, expected) in cases {
+        let named = match spec.build() {
+            Err(FracalError::InvalidParameter { name, .. } | FracalError::InvalidSize { name, .. }) => name,
+            Err(FracalError::Unsupported { .. }) => "unsupported",
+            other => panic!("{spec:?}: {other:?}"),
+        };
+        assert_eq!(named, expected, "{spec:?}");
+    }
 
     let mut op = OperatorSpec::new(Operation::Integral(0.5), 1e-3, 2).with_backend(Backend::full(2)).build().unwrap();
     let mut y = [0.0; 2];

@@ -5,7 +5,7 @@ use smc_ftc::Controller;
 use smc_ftc::reference::Trajectory;
 
 use crate::error::Result;
-use crate::integrator::Integrator;
+use crate::integrator::{Hold, Integrator};
 use crate::observer::{Observer, Outcome, Sample};
 use crate::plant::{Plant, State};
 use crate::settings::{Divergence, SimSettings};
@@ -77,7 +77,7 @@ where
             return Ok(outcome);
         }
         let t_next = (k + 1) as f64 * settings.ts;
-        match integrator.advance(&*plant, (t, t_next), x, &tau, &settings.bounds) {
+        match integrator.advance(&*plant, x, Hold { interval: (t, t_next), tau: &tau, bounds: &settings.bounds }) {
             Ok(next) => x = next,
             Err(d) => {
                 outcome.divergence = Some(d);

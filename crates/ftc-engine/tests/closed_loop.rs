@@ -201,21 +201,20 @@ fn known_samples(observer: &mut dyn Observer<1>) {
     }
 }
 
+/// One sample of a one-joint run at `t = k` s: position `q`, velocity, reference and torque
+/// zero, no surface and no estimates.
+fn feed(observer: &mut dyn Observer<1>, k: u64, q: f64) {
+    let state = State { q: Vector::<1>::repeat(q), qd: Vector::zeros() };
+    let zero = Vector::<1>::zeros();
+    observer.sample(&Sample { k, t: k as f64, state: &state, q_ref: &zero, tau: &zero, surface: None, estimates: &[] });
+}
+
 /// The metrics of a 1-joint run at Ts = 1 s whose error at sample `k` is `errors[k]` (at rest,
 /// no torque), with the first fault at `fault_onset`.
 fn metrics_of_errors(fault_onset: Option<f64>, errors: &[f64]) -> ftc_engine::metrics::Metrics {
     let mut acc = MetricsAccumulator::<1>::new(1.0, fault_onset);
     for (k, e) in errors.iter().enumerate() {
-        let state = State { q: Vector::<1>::repeat(*e), qd: Vector::zeros() };
-        acc.sample(&Sample {
-            k: k as u64,
-            t: k as f64,
-            state: &state,
-            q_ref: &Vector::zeros(),
-            tau: &Vector::zeros(),
-            surface: None,
-            estimates: &[],
-        });
+        feed(&mut acc, k as u64, *e);
     }
     acc.finish(&Outcome { samples: errors.len() as u64, t_end: (errors.len() - 1) as f64, divergence: None }).0
 }
@@ -314,17 +313,7 @@ fn traces_round_trip_and_envelopes_keep_extremes() {
     // 10 000 samples into 2000 buckets of 5: at most two points each, the extremes kept.
     let mut env = Envelope::new(10_000, 1);
     for k in 0..10_000u64 {
-        let q = if k == 4321 { 7.0 } else { (k as f64 * 1e-3).sin() };
-        let state = State { q: Vector::<1>::repeat(q), qd: Vector::zeros() };
-        env.sample(&Sample {
-            k,
-            t: k as f64,
-            state: &state,
-            q_ref: &Vector::zeros(),
-            tau: &Vector::zeros(),
-            surface: None,
-            estimates: &[],
-        });
+        feed(&mut env, k, if k == 4321 { 7.0 } else { (k as f64 * 1e-3).sin() });
     }
     env.finish();
     let q = env.series(Signal::Q, 0).unwrap();

@@ -215,15 +215,7 @@ pub fn markdown(campaign: &Campaign, groups: &[Group]) -> String {
     }
     s.push_str("| cell | controller | runs | diverged | failure rate |\n|---|---|---|---|---|\n");
     for g in groups {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {:.1} % |",
-            g.label,
-            g.controller,
-            g.runs,
-            g.failures,
-            100.0 * g.failure_rate()
-        );
+        row(&mut s, &[&g.label, &g.controller, &g.runs, &g.failures, &format!("{:.1} %", 100.0 * g.failure_rate())]);
     }
     for (i, m) in STATISTICS.iter().enumerate() {
         if groups.iter().all(|g| g.values[i].is_empty()) {

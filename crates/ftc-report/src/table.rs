@@ -1,4 +1,4 @@
-//! Markdown tables: one row from its cells.
+//! Markdown pieces written many times: a table row from its cells, an experiment's heading.
 
 use std::fmt::{Display, Write};
 
@@ -10,6 +10,23 @@ pub(crate) fn row(out: &mut String, cells: &[&dyn Display]) {
     out.push_str("|\n");
 }
 
+/// Appends a table's header: the column names, written `"a | b | c"`, and the separator row.
+pub(crate) fn header(out: &mut String, columns: &str) {
+    let _ = writeln!(out, "| {columns} |\n|{}", "---|".repeat(columns.split(" | ").count()));
+}
+
+/// Appends an experiment's heading, `{prefix}`id`: title`, and the line saying what of the
+/// paper it reproduces.
+pub(crate) fn heading(out: &mut String, prefix: &str, experiment: &ftc_studies::experiment::Experiment) {
+    let _ = writeln!(
+        out,
+        "{prefix}`{}`: {}\n\nReproduces: {}.\n",
+        experiment.id(),
+        experiment.spec.title,
+        experiment.spec.paper
+    );
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -17,5 +34,12 @@ mod tests {
         let mut out = String::new();
         super::row(&mut out, &[&"a", &1.5, &format!("{:.1e}", 1234.0)]);
         assert_eq!(out, "| a | 1.5 | 1.2e3 |\n");
+    }
+
+    #[test]
+    fn a_header_has_a_separator_cell_per_column() {
+        let mut out = String::new();
+        super::header(&mut out, "run | max\\|e\\| (rad) | τ");
+        assert_eq!(out, "| run | max\\|e\\| (rad) | τ |\n|---|---|---|\n");
     }
 }

@@ -10,7 +10,7 @@
 //! loop amplifies it there.
 
 use faer::Mat;
-use ftc_engine::integrator::Integrator;
+use ftc_engine::integrator::{Hold, Integrator};
 use ftc_engine::plant::{Plant, State};
 use ftc_engine::settings::Bounds;
 use ftc_runner::Runner;
@@ -73,8 +73,10 @@ where
         let r = self.trajectory.sample(t);
         let tau = self.controller.control(k, &x.q, &x.qd, &r).map_err(|e| e.to_string())?;
         self.controller.read_memory(&mut out[2 * N..]);
-        let next =
-            self.integrator.advance(self.plant, (t, t + self.ts), x, &tau, &NO_BOUNDS).map_err(|d| d.to_string())?;
+        let next = self
+            .integrator
+            .advance(self.plant, x, Hold { interval: (t, t + self.ts), tau: &tau, bounds: &NO_BOUNDS })
+            .map_err(|d| d.to_string())?;
         out[..N].copy_from_slice(next.q.as_slice());
         out[N..2 * N].copy_from_slice(next.qd.as_slice());
         Ok(())

@@ -1,30 +1,7 @@
-//! The dynamics algorithms do not allocate.
-
-// A counting global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! The dynamics algorithms do not allocate (counted per thread by `allocation-counter`).
 
 use robodyn::models::puma560;
 use robodyn::{Manipulator, Vector};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call unchanged to the system allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn algorithms_do_not_allocate() {
@@ -32,14 +9,15 @@ fn algorithms_do_not_allocate() {
     let q = Vector::<6>::new(0.1, -0.4, 0.7, 0.2, -0.3, 0.5);
     let qd = Vector::<6>::new(0.5, 0.1, -0.3, 0.8, -0.2, 0.4);
     let qdd = Vector::<6>::new(-1.0, 2.0, 0.5, -0.7, 1.2, 0.3);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut sink = 0.0;
-    for _ in 0..100 {
-        let tau = arm.rnea(&q, &qd, &qdd);
-        sink += arm.crba(&q)[(0, 0)] + arm.gravity_torque(&q)[1] + arm.nonlinear_effects(&q, &qd)[2];
-        sink += arm.aba(&q, &qd, &tau).unwrap()[3] + arm.forward_dynamics_cholesky(&q, &qd, &tau).unwrap()[4];
-        sink += arm.coriolis_matrix(&q, &qd)[(1, 2)] + arm.end_frame(&q).r.x;
-    }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "allocations during dynamics calls");
+    let counted = allocation_counter::measure(|| {
+        for _ in 0..100 {
+            let tau = arm.rnea(&q, &qd, &qdd);
+            sink += arm.crba(&q)[(0, 0)] + arm.gravity_torque(&q)[1] + arm.nonlinear_effects(&q, &qd)[2];
+            sink += arm.aba(&q, &qd, &tau).unwrap()[3] + arm.forward_dynamics_cholesky(&q, &qd, &tau).unwrap()[4];
+            sink += arm.coriolis_matrix(&q, &qd)[(1, 2)] + arm.end_frame(&q).r.x;
+        }
+    });
+    assert_eq!(counted.count_total, 0, "allocations during dynamics calls");
     assert!(sink.is_finite());
 }

@@ -1,11 +1,9 @@
 //! The C ABI as C calls it: the same bits as the Rust controller, every misuse a status code
 //! with a message, no allocation in a step.
 
-// Calls the `extern "C"` functions and counts allocations (a forwarding global allocator).
+// Calls the `extern "C"` functions; allocations are counted per thread by `allocation-counter`.
 #![allow(unsafe_code)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::{CStr, CString};
 use std::ptr;
 
@@ -14,33 +12,6 @@ use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 use smc_ftc::{Controller, Vector};
 use smc_ftc_ffi::*;
-
-struct Counting;
-
-thread_local! {
-    /// Allocations made by this thread: the tests of this file run in parallel threads, so a
-    /// process-wide count would see the others' allocations.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
-
-// SAFETY: forwards every call unchanged to the system allocator; the counter is a
-// const-initialised thread-local without destructor (touching it does not allocate).
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 const PUMA: &CStr = c"puma560-akb-explicit";
 
@@ -150,13 +121,14 @@ fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
         let t = k as f64 * ts;
         let (q, qd, r) = measured(t);
         let want = rust.control(k, &Vector::<3>::from(q), &Vector::<3>::from(qd), &r).unwrap();
-        let before = allocations();
-        let got = [
-            step_n(3, by_struct, k, &q, &qd, &r).unwrap(),
-            step_n(3, by_toml, k, &q, &qd, &r).unwrap(),
-            step_n(3, by_scenario, k, &q, &qd, &r).unwrap(),
-        ];
-        counted += allocations() - before;
+        let mut got = [Ok([f64::NAN; 3]); 3];
+        counted += allocation_counter::measure(|| {
+            for (g, c) in got.iter_mut().zip([by_struct, by_toml, by_scenario]) {
+                *g = step_n(3, c, k, &q, &qd, &r);
+            }
+        })
+        .count_total;
+        let got = got.map(Result::unwrap);
         for g in got {
             for j in 0..3 {
                 assert_eq!(g[j].to_bits(), want[j].to_bits(), "k = {k}, joint {j}");

@@ -1,10 +1,5 @@
-//! Control steps are allocation-free and deterministic.
-
-// A counting global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! Control steps are allocation-free (counted per thread by `allocation-counter`) and
+//! deterministic.
 
 use robodyn::Vector;
 use robodyn::models::Puma560AkbExplicit;
@@ -12,39 +7,23 @@ use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 use smc_ftc::{ComputedTorque, ComputedTorqueConfig, Controller, ControllerSpec};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call unchanged to the system allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
 /// Runs 500 steps against a synthetic measured motion and returns the torque bits and the
 /// number of allocations made during the steps.
-fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, usize) {
+fn run(ctrl: &mut dyn Controller<3>) -> (Vec<u64>, u64) {
     let traj = PaperTrajectory3::default();
     let ts = ctrl.sample_period();
     let mut bits = Vec::with_capacity(500 * 3);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut steps = [0.0f64; 1500];
-    for k in 0..500 {
-        let t = k as f64 * ts;
-        let r = traj.sample(t);
-        let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
-        let tau = ctrl.control(k as u64, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
-        steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let counted = allocation_counter::measure(|| {
+        for k in 0..500 {
+            let t = k as f64 * ts;
+            let r = traj.sample(t);
+            let wobble = Vector::<3>::new((7.0 * t).sin(), (5.0 * t).cos(), (3.0 * t).sin()) * 1e-2;
+            let tau = ctrl.control(k as u64, &(r.q + wobble), &(r.qd + wobble), &r).unwrap();
+            steps[3 * k..3 * k + 3].copy_from_slice(tau.as_slice());
+        }
+    });
+    let allocations = counted.count_total;
     bits.extend(steps.iter().map(|x| x.to_bits()));
     (bits, allocations)
 }

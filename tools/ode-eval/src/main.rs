@@ -149,28 +149,14 @@ fn diffsol_solve(p: &Problem, bdf: bool, rtol: f64, horizon: f64) -> (Vec<f64>, 
             );
         }
     };
-    let (end, note) = if bdf {
-        match problem.bdf::<NalgebraLU<f64>>() {
-            Ok(mut s) => match s.solve(horizon) {
-                Ok((ys, _, _)) => (
-                    ys.inner().column(ys.ncols() - 1).iter().copied().collect(),
-                    String::new(),
-                ),
-                Err(e) => (x0.clone(), format!("failed: {e}")),
-            },
-            Err(e) => (x0.clone(), format!("failed: {e}")),
-        }
+    let solved = if bdf {
+        problem.bdf::<NalgebraLU<f64>>().and_then(|mut s| s.solve(horizon))
     } else {
-        match problem.tsit45() {
-            Ok(mut s) => match s.solve(horizon) {
-                Ok((ys, _, _)) => (
-                    ys.inner().column(ys.ncols() - 1).iter().copied().collect(),
-                    String::new(),
-                ),
-                Err(e) => (x0.clone(), format!("failed: {e}")),
-            },
-            Err(e) => (x0.clone(), format!("failed: {e}")),
-        }
+        problem.tsit45().and_then(|mut s| s.solve(horizon))
+    };
+    let (end, note) = match solved {
+        Ok((ys, _, _)) => (ys.inner().column(ys.ncols() - 1).iter().copied().collect(), String::new()),
+        Err(e) => (x0.clone(), format!("failed: {e}")),
     };
     let row = Row {
         solver: if bdf {

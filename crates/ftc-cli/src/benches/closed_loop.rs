@@ -11,7 +11,7 @@ use smc_ftc::fonftsm::FonftsmConfig;
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 use smc_ftc::{ComputedTorqueConfig, Controller, ControllerSpec};
 
-use super::{Row, Timing, states, time_per_op};
+use super::{Row, Timing, on_states, states, time_per_op};
 use ftc_runner::{Runner, Shard};
 use ftc_scenario::Scenario;
 use ftc_scenario::build::Recording;
@@ -32,33 +32,19 @@ fn model_rows() -> Vec<Row> {
     let (q, qd) = (states::<3>(STATES, 2.0, 1), states::<3>(STATES, 2.0, 2));
     let tau: Vec<Vector<3>> = states::<3>(STATES, 50.0, 3);
     let ops = 50_000;
-    let mut i = 0usize;
-    let mut next = || {
-        i = (i + 1) % STATES;
-        i
-    };
     let name = |what: &str| format!("robodyn/{what}/puma560-akb-explicit");
     vec![
         Row::timed(
             name("fd-fused"),
-            time_per_op(7, ops, || {
-                let k = next();
-                black_box(arm.forward_dynamics(black_box(&q[k]), &qd[k], &tau[k]).ok());
-            }),
+            on_states(ops, STATES, |k| arm.forward_dynamics(black_box(&q[k]), &qd[k], &tau[k]).ok()),
         ),
         Row::timed(
             name("fd-fused-dyn"),
-            time_per_op(7, ops, || {
-                let k = next();
-                black_box(boxed.forward_dynamics(black_box(&q[k]), &qd[k], &tau[k]).ok());
-            }),
+            on_states(ops, STATES, |k| boxed.forward_dynamics(black_box(&q[k]), &qd[k], &tau[k]).ok()),
         ),
         Row::timed(
             name("fd-cholesky"),
-            time_per_op(7, ops, || {
-                let k = next();
-                black_box(arm.forward_dynamics_cholesky(black_box(&q[k]), &qd[k], &tau[k]).ok());
-            }),
+            on_states(ops, STATES, |k| arm.forward_dynamics_cholesky(black_box(&q[k]), &qd[k], &tau[k]).ok()),
         ),
     ]
 }

@@ -205,6 +205,16 @@ pub(crate) fn states<const N: usize>(count: usize, scale: f64, seed: u64) -> Vec
         .collect()
 }
 
+/// [`time_per_op`] of `op(k)` with `k` cycling through `0..states` (a new state every call:
+/// no result is reused); the result goes through `black_box`.
+pub(crate) fn on_states<R>(ops: usize, states: usize, mut op: impl FnMut(usize) -> R) -> Timing {
+    let mut k = 0usize;
+    time_per_op(7, ops, || {
+        k = (k + 1) % states;
+        black_box(op(k));
+    })
+}
+
 fn chain_rows<const N: usize>(model: &str, chain: &SerialChain<N>) -> Vec<Row> {
     const STATES: usize = 64;
     let (q, qd, qdd) = (states::<N>(STATES, 2.0, 1), states::<N>(STATES, 2.0, 2), states::<N>(STATES, 5.0, 3));
@@ -217,60 +227,16 @@ fn chain_rows<const N: usize>(model: &str, chain: &SerialChain<N>) -> Vec<Row> {
             ..Row::timed(format!("robodyn/{algorithm}/{model}"), timing)
         });
     };
-    let mut i = 0usize;
-    let mut next = || {
-        i = (i + 1) % STATES;
-        i
-    };
-    push(
-        "rnea",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.rnea(black_box(&q[k]), &qd[k], &qdd[k]));
-        }),
-    );
-    push(
-        "crba",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.crba(black_box(&q[k])));
-        }),
-    );
-    push(
-        "aba",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.aba(black_box(&q[k]), &qd[k], &tau[k]).ok());
-        }),
-    );
+    push("rnea", on_states(ops, STATES, |k| chain.rnea(black_box(&q[k]), &qd[k], &qdd[k])));
+    push("crba", on_states(ops, STATES, |k| chain.crba(black_box(&q[k]))));
+    push("aba", on_states(ops, STATES, |k| chain.aba(black_box(&q[k]), &qd[k], &tau[k]).ok()));
     push(
         "fd-cholesky",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.forward_dynamics_cholesky(black_box(&q[k]), &qd[k], &tau[k]).ok());
-        }),
+        on_states(ops, STATES, |k| chain.forward_dynamics_cholesky(black_box(&q[k]), &qd[k], &tau[k]).ok()),
     );
-    push(
-        "gravity",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.gravity_torque(black_box(&q[k])));
-        }),
-    );
-    push(
-        "nle",
-        time_per_op(7, ops, || {
-            let k = next();
-            black_box(chain.nonlinear_effects(black_box(&q[k]), &qd[k]));
-        }),
-    );
-    push(
-        "coriolis",
-        time_per_op(7, ops / 4, || {
-            let k = next();
-            black_box(chain.coriolis_matrix(black_box(&q[k]), &qd[k]));
-        }),
-    );
+    push("gravity", on_states(ops, STATES, |k| chain.gravity_torque(black_box(&q[k]))));
+    push("nle", on_states(ops, STATES, |k| chain.nonlinear_effects(black_box(&q[k]), &qd[k])));
+    push("coriolis", on_states(ops / 4, STATES, |k| chain.coriolis_matrix(black_box(&q[k]), &qd[k])));
     rows
 }
 

@@ -13,10 +13,10 @@
 
 use robodyn::Vector;
 
-use super::{Integrator, Rk4};
+use super::{Advanced, Hold, Integrator, Rk4};
 use crate::ode::{DP_A, DP_C, DP_E, Tolerances};
 use crate::plant::{Plant, State};
-use crate::settings::{Bounds, Divergence};
+use crate::settings::Divergence;
 
 /// Step attempts (accepted or rejected by error control) a sample may take before RK4
 /// finishes it. The halvings that locate a bound crossing do not count: they end when the
@@ -91,14 +91,8 @@ impl SampledDopri5 {
 }
 
 impl<const N: usize> Integrator<N> for SampledDopri5 {
-    fn advance<P: Plant<N> + ?Sized>(
-        &mut self,
-        plant: &P,
-        (t0, t1): (f64, f64),
-        x0: State<N>,
-        tau: &Vector<N>,
-        bounds: &Bounds,
-    ) -> core::result::Result<State<N>, Divergence> {
+    fn advance<P: Plant<N> + ?Sized>(&mut self, plant: &P, x0: State<N>, hold: Hold<'_, N>) -> Advanced<N> {
+        let Hold { interval: (t0, t1), tau, bounds } = hold;
         let tol = self.tol;
         if self.h <= 0.0 {
             self.h = tol.h_max.min((t1 - t0).max(tol.h_min)).min(1e-6_f64.max(tol.h_min));
@@ -115,7 +109,7 @@ impl<const N: usize> Integrator<N> for SampledDopri5 {
             if attempts > MAX_ATTEMPTS {
                 // Error control cannot pass this sample (a jump of the dynamics inside it).
                 self.h = t1 - t0;
-                return Rk4::over(t1 - t, 10).advance(plant, (t, t1), x, tau, bounds);
+                return Rk4::over(t1 - t, 10).advance(plant, x, Hold { interval: (t, t1), ..hold });
             }
             let breakpoint = plant.next_breakpoint(t).filter(|&b| b <= t1);
             let limit = breakpoint.unwrap_or(t1);

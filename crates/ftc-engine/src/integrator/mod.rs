@@ -16,23 +16,31 @@ use crate::ode::{Adaptive, Method, OdeFailure, OdeSystem, Tolerances};
 use crate::plant::{Plant, State};
 use crate::settings::{Bounds, Divergence};
 
+/// One control period as the plant sees it: the torque held over an interval (zero-order
+/// hold) and the bounds the state is checked against.
+#[derive(Debug, Clone, Copy)]
+pub struct Hold<'a, const N: usize> {
+    /// `(t0, t1)`, s.
+    pub interval: (f64, f64),
+    /// The commanded torque (N·m), constant over the interval.
+    pub tau: &'a Vector<N>,
+    /// The divergence bounds, checked after every step.
+    pub bounds: &'a Bounds,
+}
+
+/// The state at the end of a [`Hold`], or where and why the run diverged.
+pub type Advanced<const N: usize> = core::result::Result<State<N>, Divergence>;
+
 /// Advances a plant from one control sample to the next with the commanded torque held.
 pub trait Integrator<const N: usize> {
-    /// Integrates `plant` from `(t0, x0)` to `t1` with `tau` held, ending a step at every
-    /// breakpoint of the plant inside `(t0, t1]`, and checks the state against `bounds` after
-    /// every step.
+    /// Integrates `plant` from `(t0, x0)` to `t1` with the hold's torque, ending a step at
+    /// every breakpoint of the plant inside `(t0, t1]`, and checks the state against the
+    /// hold's bounds after every step.
     ///
     /// # Errors
     /// The [`Divergence`] (time, state, reason) if the state leaves the bounds, becomes
     /// non-finite, or the plant cannot be evaluated.
-    fn advance<P: Plant<N> + ?Sized>(
-        &mut self,
-        plant: &P,
-        interval: (f64, f64),
-        x0: State<N>,
-        tau: &Vector<N>,
-        bounds: &Bounds,
-    ) -> core::result::Result<State<N>, Divergence>;
+    fn advance<P: Plant<N> + ?Sized>(&mut self, plant: &P, x0: State<N>, hold: Hold<'_, N>) -> Advanced<N>;
 }
 
 /// How the plant is integrated between control samples (a scenario's
@@ -205,17 +213,11 @@ impl<P: Plant<N> + ?Sized, const N: usize> OdeSystem for HeldTorque<'_, P, N> {
 }
 
 impl<const N: usize> Integrator<N> for PlantIntegrator {
-    fn advance<P: Plant<N> + ?Sized>(
-        &mut self,
-        plant: &P,
-        interval: (f64, f64),
-        x0: State<N>,
-        tau: &Vector<N>,
-        bounds: &Bounds,
-    ) -> core::result::Result<State<N>, Divergence> {
+    fn advance<P: Plant<N> + ?Sized>(&mut self, plant: &P, x0: State<N>, hold: Hold<'_, N>) -> Advanced<N> {
+        let Hold { interval, tau, bounds } = hold;
         match self {
-            PlantIntegrator::Rk4(r) => r.advance(plant, interval, x0, tau, bounds),
-            PlantIntegrator::Dopri5(d) => d.advance(plant, interval, x0, tau, bounds),
+            PlantIntegrator::Rk4(r) => r.advance(plant, x0, hold),
+            PlantIntegrator::Dopri5(d) => d.advance(plant, x0, hold),
             PlantIntegrator::Adaptive(AdaptivePlant { solver, x }) => {
                 if x.len() != 2 * N {
                     x.resize(2 * N, 0.0);

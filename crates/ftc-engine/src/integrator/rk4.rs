@@ -3,9 +3,9 @@
 
 use robodyn::Vector;
 
-use super::Integrator;
+use super::{Advanced, Hold, Integrator};
 use crate::plant::{Plant, State};
-use crate::settings::{Bounds, Divergence};
+use crate::settings::Divergence;
 
 /// Fixed-step RK4: `substeps` steps of `h = Ts/substeps` per control period; a step ends at
 /// every breakpoint, and the last stage before a breakpoint is evaluated at its left limit
@@ -89,14 +89,8 @@ fn step_ends<'a>(
 }
 
 impl<const N: usize> Integrator<N> for Rk4 {
-    fn advance<P: Plant<N> + ?Sized>(
-        &mut self,
-        plant: &P,
-        interval: (f64, f64),
-        x0: State<N>,
-        tau: &Vector<N>,
-        bounds: &Bounds,
-    ) -> core::result::Result<State<N>, Divergence> {
+    fn advance<P: Plant<N> + ?Sized>(&mut self, plant: &P, x0: State<N>, hold: Hold<'_, N>) -> Advanced<N> {
+        let Hold { interval, tau, bounds } = hold;
         let mut x = x0;
         let mut t = interval.0;
         for (end, at_breakpoint) in step_ends(|after| plant.next_breakpoint(after), interval, self.substeps, self.h) {

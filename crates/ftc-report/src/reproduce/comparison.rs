@@ -2,7 +2,7 @@
 //! metrics side by side; the claims table; the digital redesign. Everything is read from the
 //! runs' typed tags (controller, setting, gains), tunings and scenarios.
 
-use crate::table::row;
+use crate::table::{header, heading, row};
 use std::fmt::Write;
 
 use super::markdown::{cell, e3, mean, of_kind};
@@ -129,13 +129,7 @@ fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
 /// Per comparison experiment: the laws and their sources, the tuning table and the metrics.
 pub(crate) fn comparisons(out: &mut String, records: &[ExperimentRecord]) {
     for rec in of_kind(records, ExperimentKind::Comparison) {
-        let _ = writeln!(
-            out,
-            "## Comparison `{}`: {}\n\nReproduces: {}.\n",
-            rec.experiment.id(),
-            rec.experiment.spec.title,
-            rec.experiment.spec.paper
-        );
+        heading(out, "## Comparison ", &rec.experiment);
         let mut laws: Vec<(String, &str)> = Vec::new();
         for r in &rec.runs {
             let law = r.scenario().controller.law();
@@ -213,12 +207,15 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
          bounded one.\n\n| claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
     );
     for (setting, holds, evidence) in alpha {
-        let _ = writeln!(
+        row(
             out,
-            "| α = 0.1 is the best order (§6.2) | α sweeps, 1 kHz | {} | {} | {} |",
-            cell(&setting),
-            cell(&evidence),
-            verdict(holds)
+            &[
+                &"α = 0.1 is the best order (§6.2)",
+                &"α sweeps, 1 kHz",
+                &cell(&setting),
+                &cell(&evidence),
+                &verdict(holds),
+            ],
         );
     }
     let worst_settling = |r: &RunRecord| {
@@ -232,6 +229,21 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
     let late_error = |r: &RunRecord| r.metrics().max_abs_error_after_2s.as_ref().map(|v| max_of(v));
     let fault_error = |r: &RunRecord| r.metrics().max_abs_error_after_fault.as_ref().map(|v| max_of(v));
     let chatter = |r: &RunRecord| Some(max_of(&r.metrics().control_tv));
+    // One row: the claim, the experiment, the setting, the evidence, the verdict.
+    let claim = |out: &mut String, text: &str, rec: &ExperimentRecord, setting: &str, evidence: String, v| {
+        row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &verdict(v)]);
+    };
+    let chattering = |out: &mut String, rec, a, b| {
+        let (v, e) = lower(a, b, chatter);
+        claim(
+            out,
+            "reduces chattering (control total variation)",
+            rec,
+            &cell(setting(a)),
+            format!("TV(τ), worst joint (N·m): {e}"),
+            v,
+        );
+    };
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "AFONTSM") {
         let (v1, e1) = lower(a, b, worst_settling);
         let (v2, e2) = lower(a, b, late_error);
@@ -239,49 +251,24 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
             (Some(x), Some(y)) => Some(x && y),
             _ => None,
         };
-        let _ = writeln!(
+        let evidence = format!("settling (1 mrad, s): {e1}; max\\|e\\| t≥2 s: {e2}");
+        claim(
             out,
-            "| converges faster and with smaller error than AFONTSM (§6.3) | `{}` | {} | settling (1 mrad, s): {}; max\\|e\\| t≥2 s: {} | {} |",
-            rec.experiment.id(),
-            cell(setting(a)),
-            e1,
-            e2,
-            verdict(both)
+            "converges faster and with smaller error than AFONTSM (§6.3)",
+            rec,
+            &cell(setting(a)),
+            evidence,
+            both,
         );
-        let (v, e) = lower(a, b, chatter);
-        let _ = writeln!(
-            out,
-            "| reduces chattering (control total variation) | `{}` | {} | TV(τ), worst joint (N·m): {} | {} |",
-            rec.experiment.id(),
-            cell(setting(a)),
-            e,
-            verdict(v)
-        );
+        chattering(out, rec, a, b);
     }
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "NFTSMC-FTC") {
         let (v, e) = lower(a, b, fault_error);
-        let _ = writeln!(
-            out,
-            "| compensates the faults better than NFTSMC-FTC (§6.4) | `{}` | {}{} | max\\|e\\| after the first fault (rad): {} | {} |",
-            rec.experiment.id(),
-            cell(setting(a)),
-            if a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. })) {
-                ", incipient fault"
-            } else {
-                ""
-            },
-            e,
-            verdict(v)
-        );
-        let (v, e) = lower(a, b, chatter);
-        let _ = writeln!(
-            out,
-            "| reduces chattering (control total variation) | `{}` | {} | TV(τ), worst joint (N·m): {} | {} |",
-            rec.experiment.id(),
-            cell(setting(a)),
-            e,
-            verdict(v)
-        );
+        let incipient = a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }));
+        let setting = format!("{}{}", cell(setting(a)), if incipient { ", incipient fault" } else { "" });
+        let evidence = format!("max\\|e\\| after the first fault (rad): {e}");
+        claim(out, "compensates the faults better than NFTSMC-FTC (§6.4)", rec, &setting, evidence, v);
+        chattering(out, rec, a, b);
     }
     out.push('\n');
 }
@@ -291,10 +278,11 @@ pub(crate) fn redesign(out: &mut String, records: &[ExperimentRecord]) {
     for rec in of_kind(records, ExperimentKind::DigitalRedesign) {
         let _ = writeln!(
             out,
-            "## Digital redesign (experiment `{}`)\n\n{}.\n\n| run | setting | Ts (ms) | diverged at (s) | max\\|e\\| after fault (rad) | peak \\|τ\\| (N·m) |\n|---|---|---|---|---|---|",
+            "## Digital redesign (experiment `{}`)\n\n{}.\n",
             rec.experiment.id(),
             rec.experiment.spec.title
         );
+        header(out, "run | setting | Ts (ms) | diverged at (s) | max\\|e\\| after fault (rad) | peak \\|τ\\| (N·m)");
         for r in &rec.runs {
             let m = r.metrics();
             row(

@@ -1,7 +1,7 @@
 //! `report.md`: what was run, what diverged and why, the figures, the metrics tables, the
 //! step-halving check and the findings, all from the numbers of this run.
 
-use crate::table::row;
+use crate::table::{header, heading, row};
 use std::fmt::Write;
 
 use smc_ftc::ControllerSpec;
@@ -387,17 +387,19 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
         for r in &e.runs {
             let Some(h) = &r.halving else { continue };
             for c in h.convergence() {
-                let _ = writeln!(
+                let vs_limit = (c.values[0] - c.limit) / c.limit.abs().max(1e-300) * 100.0;
+                row(
                     out,
-                    "| {} | {} | {} | {} | {} | {:.2} | {} | {:+.2} % |",
-                    e.experiment.id(),
-                    cell(&r.label),
-                    c.metric,
-                    c.joint + 1,
-                    list(&c.values),
-                    c.order,
-                    short(c.limit),
-                    (c.values[0] - c.limit) / c.limit.abs().max(1e-300) * 100.0
+                    &[
+                        &e.experiment.id(),
+                        &cell(&r.label),
+                        &c.metric,
+                        &(c.joint + 1),
+                        &list(&c.values),
+                        &format!("{:.2}", c.order),
+                        &short(c.limit),
+                        &format!("{vs_limit:+.2} %"),
+                    ],
                 );
             }
         }
@@ -511,10 +513,10 @@ fn sampling_finding(out: &mut String, records: &[ExperimentRecord]) {
     let Some(rec) = of_kind(records, ExperimentKind::SamplingStudy).next() else {
         return;
     };
-    let _ = writeln!(
+    let _ = writeln!(out, "## Where the method works: control period (experiment `{}`)\n", rec.experiment.id());
+    header(
         out,
-        "## Where the method works: control period (experiment `{}`)\n\n| run | Ts (ms) | h (ms) | diverged at (s) | RMSE mean (rad) | peak \\|τ\\| (N·m) | max\\|e\\| t≥2 s (rad) |\n|---|---|---|---|---|---|---|",
-        rec.experiment.id()
+        "run | Ts (ms) | h (ms) | diverged at (s) | RMSE mean (rad) | peak \\|τ\\| (N·m) | max\\|e\\| t≥2 s (rad)",
     );
     for r in &rec.runs {
         let m = r.metrics();
@@ -572,11 +574,9 @@ fn backends_section(out: &mut String, records: &[ExperimentRecord]) {
     let Some(rec) = of_kind(records, ExperimentKind::Backends).next() else {
         return;
     };
-    let _ = writeln!(
-        out,
-        "## Full history against sum-of-exponentials history (experiment `{}`)\n\n| full-history run | SOE run | largest relative difference of any metric | in metric |\n|---|---|---|---|",
-        rec.experiment.id()
-    );
+    let _ =
+        writeln!(out, "## Full history against sum-of-exponentials history (experiment `{}`)\n", rec.experiment.id());
+    header(out, "full-history run | SOE run | largest relative difference of any metric | in metric");
     let backend = |r: &RunRecord| r.scenario().controller.backend();
     for full in rec.runs.iter().filter(|r| matches!(backend(r), Some(fracal::Backend::Full { .. }))) {
         let base = without_backend(full.scenario());
@@ -616,13 +616,7 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
     super::stability::sensitivity_section(&mut out, records);
     out.push_str("## Experiments\n\n");
     for rec in records {
-        let _ = writeln!(
-            out,
-            "### `{}`: {}\n\nReproduces: {}.\n",
-            rec.experiment.id(),
-            rec.experiment.spec.title,
-            rec.experiment.spec.paper
-        );
+        heading(&mut out, "### ", &rec.experiment);
         if let Some((_, files)) = figures.iter().find(|(id, _)| id == rec.experiment.id()) {
             for f in files {
                 let _ = writeln!(out, "![{}]({})\n\n*{}*\n", f.caption, f.file, f.caption);

@@ -3,7 +3,7 @@
 //! figures rerun in the continuous loop — each from the records' typed coordinates and
 //! results, never from labels.
 
-use crate::table::row;
+use crate::table::{header, row};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -238,11 +238,10 @@ pub(super) fn linearization_section(out: &mut String, records: &[ExperimentRecor
             );
             first = false;
         }
-        let _ = writeln!(
+        let _ = writeln!(out, "### `{}`: {}\n", rec.experiment.id(), rec.experiment.spec.title);
+        header(
             out,
-            "### `{}`: {}\n\n| run | t (s) | dim | ρ | unstable eigenvalues | ln ρ per sample | e-folding time | FD agreement | max\\|e\\| (rad) |\n|---|---|---|---|---|---|---|---|---|",
-            rec.experiment.id(),
-            rec.experiment.spec.title
+            "run | t (s) | dim | ρ | unstable eigenvalues | ln ρ per sample | e-folding time | FD agreement | max\\|e\\| (rad)",
         );
         for r in &rec.runs {
             match &r.linearization {
@@ -265,17 +264,20 @@ pub(super) fn linearization_section(out: &mut String, records: &[ExperimentRecor
                         );
                     }
                     if let Some(why) = &lins.stopped {
-                        let _ = writeln!(out, "| {} | — | — | — | — | — | — | — | {} |", cell(&r.label), cell(why));
+                        stopped(out, &r.label, why);
                     }
                 }
-                Some(Err(e)) => {
-                    let _ = writeln!(out, "| {} | — | — | — | — | — | — | — | {} |", cell(&r.label), cell(e));
-                }
+                Some(Err(e)) => stopped(out, &r.label, e),
                 None => {}
             }
         }
         out.push('\n');
     }
+}
+
+/// A linearisation row without a point: the run's label and why (the other cells are dashes).
+fn stopped(out: &mut String, label: &str, why: &str) {
+    let _ = writeln!(out, "| {} | — | — | — | — | — | — | — | {} |", cell(label), cell(why));
 }
 
 /// The first torques of each sensitivity run against the first run's.
@@ -289,10 +291,11 @@ pub(super) fn sensitivity_section(out: &mut String, records: &[ExperimentRecord]
         let reference = torques(base);
         let _ = writeln!(
             out,
-            "## Rounding-level sensitivity (experiment `{}`)\n\n{}. The law's rate term k2 r |e|^(r−1) ė has r − 1 = 0.05: its derivative in e is infinite at e = 0, so an initial error at the level of rounding changes the torque by a finite amount. τ at t = 0 per joint, and the largest change of any torque over the first samples against the first run:\n\n| run | τ(0) (N·m) | max\\|Δτ\\| first samples (N·m) |\n|---|---|---|",
+            "## Rounding-level sensitivity (experiment `{}`)\n\n{}. The law's rate term k2 r |e|^(r−1) ė has r − 1 = 0.05: its derivative in e is infinite at e = 0, so an initial error at the level of rounding changes the torque by a finite amount. τ at t = 0 per joint, and the largest change of any torque over the first samples against the first run:\n",
             rec.experiment.id(),
             rec.experiment.spec.title
         );
+        header(out, "run | τ(0) (N·m) | max\\|Δτ\\| first samples (N·m)");
         for r in &rec.runs {
             let t = torques(r);
             let tau0: Vec<String> = t.iter().map(|s| s.first().map_or("—".into(), |v| format!("{v:.4}"))).collect();
@@ -301,14 +304,8 @@ pub(super) fn sensitivity_section(out: &mut String, records: &[ExperimentRecord]
                 .zip(&reference)
                 .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
                 .fold(0.0, f64::max);
-            let _ = writeln!(
-                out,
-                "| {} ({}) | ({}) | {} |",
-                cell(&r.label),
-                cell(r.setting.as_deref().unwrap_or("")),
-                tau0.join(", "),
-                e3(delta)
-            );
+            let run = format!("{} ({})", cell(&r.label), cell(r.setting.as_deref().unwrap_or("")));
+            row(out, &[&run, &format!("({})", tau0.join(", ")), &e3(delta)]);
         }
         out.push('\n');
     }
@@ -319,8 +316,12 @@ pub(super) fn continuous_section(out: &mut String, records: &[ExperimentRecord])
     for rec in of_kind(records, ExperimentKind::ContinuousRerun) {
         let _ = writeln!(
             out,
-            "## The paper's figures in the continuous loop (experiment `{}`)\n\nThe law evaluated inside the ODE (no sampling): its fractional operators as diffusive exponential modes, its estimates as states, plant and controller integrated together by ROS34PW2 with error control (the figures are under the experiment below). The check column tightens the tolerances tenfold.\n\n| run | setting | diverged at | RMSE mean (rad) | max\\|e\\| t≥2 s (rad) | settling (s) | peak \\|τ\\| (N·m) | tenfold tighter: max change |\n|---|---|---|---|---|---|---|---|",
+            "## The paper's figures in the continuous loop (experiment `{}`)\n\nThe law evaluated inside the ODE (no sampling): its fractional operators as diffusive exponential modes, its estimates as states, plant and controller integrated together by ROS34PW2 with error control (the figures are under the experiment below). The check column tightens the tolerances tenfold.\n",
             rec.experiment.id()
+        );
+        header(
+            out,
+            "run | setting | diverged at | RMSE mean (rad) | max\\|e\\| t≥2 s (rad) | settling (s) | peak \\|τ\\| (N·m) | tenfold tighter: max change",
         );
         for r in &rec.runs {
             let m = r.metrics();

@@ -9,44 +9,7 @@ use crate::hostile::{f64_in, floats_around, len, mutate};
 use crate::{Outcome, finite, rejected};
 
 /// Every effect and profile kind, in scenario-file syntax.
-const EXAMPLE: &str = r#"
-[[faults]]
-joint = 1
-profile = { kind = "abrupt", onset = 1.0 }
-effect = { kind = "additive", terms = [
-    { coefficient = 20.0, variable = { of = "position", joint = 1 }, basis = { fn = "power", p = 2 } },
-    { coefficient = 15.0, variable = { of = "velocity", joint = 1 }, basis = { fn = "power", p = 2 } },
-    { coefficient = 25.0, variable = { of = "position", joint = 1 }, basis = { fn = "cos" } },
-] }
-[[faults]]
-joint = 2
-profile = { kind = "incipient", onset = 2.0, rate = 1.0 }
-effect = { kind = "loss_of_effectiveness", loss = 0.75 }
-[[faults]]
-joint = 0
-profile = { kind = "intermittent", onset = 0.5, on = 0.2, off = 0.3 }
-effect = { kind = "bias", bias = 3.0 }
-[[faults]]
-joint = 0
-profile = { kind = "abrupt", onset = 0.0 }
-effect = { kind = "drift", rate = 0.5 }
-[[faults]]
-joint = 1
-profile = { kind = "abrupt", onset = 0.1 }
-effect = { kind = "stuck", value = 0.5 }
-[[faults]]
-joint = 2
-profile = { kind = "abrupt", onset = 0.1 }
-effect = { kind = "float" }
-[[faults]]
-joint = 2
-profile = { kind = "abrupt", onset = 0.1 }
-effect = { kind = "saturation", limit = 5.0 }
-[[faults]]
-joint = 0
-profile = { kind = "abrupt", onset = 0.1 }
-effect = { kind = "rate_limit", rate = 100.0 }
-"#;
+const EXAMPLE: &str = include_str!("faults.toml");
 
 #[derive(Debug)]
 pub enum Input {

@@ -173,6 +173,31 @@ fn any(m: AnyModel, states: &[[Vec<f64>; 3]]) -> Outcome {
     }
 }
 
+/// Where a chain comes from.
+enum Chain<'a> {
+    Dh(&'a DhTable),
+    Urdf(&'a str),
+}
+
+/// `exercise` of the chain of `n` joints (2, 3, else 6) built from `source`, or its rejection.
+fn by_dof(n: usize, source: &Chain<'_>, states: &[[Vec<f64>; 3]]) -> Outcome {
+    fn of<const N: usize>(source: &Chain<'_>, states: &[[Vec<f64>; 3]]) -> Outcome {
+        let chain = match source {
+            Chain::Dh(table) => table.to_chain::<N>(),
+            Chain::Urdf(text) => robodyn::urdf::chain_from_urdf::<N>(text),
+        };
+        match chain {
+            Ok(c) => exercise(&c, states),
+            Err(e) => rejected("robodyn", &e),
+        }
+    }
+    match n {
+        2 => of::<2>(source, states),
+        3 => of::<3>(source, states),
+        _ => of::<6>(source, states),
+    }
+}
+
 pub fn execute(input: &Input) -> Outcome {
     match input {
         Input::Catalog { name, adjustments, states } => {
@@ -195,35 +220,11 @@ pub fn execute(input: &Input) -> Outcome {
                 links: links.clone(),
                 gravity: *gravity,
             };
-            macro_rules! chain {
-                ($n:literal) => {
-                    match table.to_chain::<$n>() {
-                        Ok(c) => exercise(&c, states),
-                        Err(e) => rejected("robodyn", &e),
-                    }
-                };
-            }
-            match n {
-                2 => chain!(2),
-                3 => chain!(3),
-                _ => chain!(6),
-            }
+            by_dof(*n, &Chain::Dh(&table), states)
         }
         Input::Urdf { text, dof, states } => {
             let _ = robodyn::urdf::urdf_dof(text);
-            macro_rules! chain {
-                ($n:literal) => {
-                    match robodyn::urdf::chain_from_urdf::<$n>(text) {
-                        Ok(c) => exercise(&c, states),
-                        Err(e) => rejected("robodyn", &e),
-                    }
-                };
-            }
-            match dof {
-                2 => chain!(2),
-                3 => chain!(3),
-                _ => chain!(6),
-            }
+            by_dof(*dof, &Chain::Urdf(text), states)
         }
     }
 }
