@@ -10,8 +10,9 @@
 //! * `cargo xtask tune [--only IDS] [--check]`: the tunings of the manifest, written to the
 //!   committed gains files `scenarios/paper/tuned/` that reproduce reads; `--check` runs each
 //!   committed best point against its recorded cost (`ftc tune`).
-//! * `cargo xtask bench [--json] [--filter S]`: the micro-benchmarks (`ftc bench`), ns per
-//!   operation measured in one run; `--json` prints one object per line.
+//! * `cargo xtask bench [--json] [--filter S] [--quick]`: the benchmarks (`ftc bench`), ns per
+//!   operation measured in one run, then the wall time of `ftc reproduce` cold and warm
+//!   (skipped with `--quick` or `--filter`); `--json` prints one object per line.
 //! * `cargo xtask regress [ARGS…]`: the latest reproduce run's `metrics.json` against
 //!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
 //! * `cargo xtask campaigns [--fresh] [--only NAMES]`: the campaigns of `scenarios/campaigns/`
@@ -41,7 +42,7 @@ mod tidy;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S] [--quick]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -58,6 +59,62 @@ pub(crate) fn run_ftc(args: &[String]) -> Result<(), String> {
         .status()
         .map_err(|e| format!("could not start cargo: {e}"))?;
     if status.success() { Ok(()) } else { Err(format!("`ftc {}` failed ({status})", args.join(" "))) }
+}
+
+/// `cargo build --release -p ftc-cli`; returns the path of the `ftc` binary.
+pub(crate) fn build_ftc(root: &Path) -> Result<PathBuf, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    package::run(Command::new(cargo).current_dir(root).args([
+        "build",
+        "--quiet",
+        "--release",
+        "--package",
+        "ftc-cli",
+        "--bin",
+        "ftc",
+    ]))?;
+    Ok(root.join("target").join("release").join("ftc"))
+}
+
+/// `ftc bench`, then (unless `--quick` or `--filter`) the wall time of `ftc reproduce` cold
+/// (`--fresh`, an empty cache) and warm (the same cache, the same build) as two more rows.
+fn bench(rest: &[String]) -> Result<(), String> {
+    let quick = rest.iter().any(|a| a == "--quick");
+    let pass: Vec<String> = rest.iter().filter(|a| *a != "--quick").cloned().collect();
+    run_ftc(&[vec!["bench".to_owned()], pass.clone()].concat())?;
+    if quick || pass.iter().any(|a| a == "--filter" || a.starts_with("--filter=")) {
+        return Ok(());
+    }
+    let root = workspace_root();
+    let ftc = build_ftc(&root)?;
+    let out = root.join("target").join("bench-reproduce");
+    let cache = out.join("cache");
+    let _ = std::fs::remove_dir_all(&out);
+    let time = |extra: &[&str]| -> Result<f64, String> {
+        let start = std::time::Instant::now();
+        package::run(
+            Command::new(&ftc)
+                .arg("reproduce")
+                .arg("--out")
+                .arg(out.join("report"))
+                .arg("--cache")
+                .arg(&cache)
+                .args(extra)
+                .stdout(std::process::Stdio::null()),
+        )?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    let cold = time(&["--fresh"])?;
+    let warm = time(&[])?;
+    let json = pass.iter().any(|a| a == "--json");
+    for (name, s) in [("xtask/reproduce/cold", cold), ("xtask/reproduce/warm", warm)] {
+        if json {
+            println!("{{\"name\":\"{name}\",\"seconds\":{s:.2}}}");
+        } else {
+            println!("{name:<44} {s:>10.1} s (wall, every core)");
+        }
+    }
+    Ok(())
 }
 
 /// `ftc <task>` with the workspace's result cache (`target/ftc-cache`, keyed by the build
@@ -83,7 +140,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("reproduce") => cached("reproduce", Some("reproduce"), &args[1..]),
         Some("tune") => cached("tune", None, &args[1..]),
-        Some("bench") => run_ftc(&[vec!["bench".to_owned()], args[1..].to_vec()].concat()),
+        Some("bench") => bench(&args[1..]),
         Some("regress") => run_ftc(&[vec!["regress".to_owned()], args[1..].to_vec()].concat()),
         Some("campaigns") => campaigns::campaigns(&workspace_root(), &args[1..]),
         Some("package") => package::package(&workspace_root(), &args[1..]),

@@ -1,12 +1,14 @@
 //! `cargo xtask package`: the library crates as crates.io would receive them.
 //!
-//! 1. `cargo package --workspace` packages and verifies every published crate (a crate that
-//!    depends on an unpublished sibling is built against the packaged sibling);
+//! 1. `cargo package --workspace --no-verify` packages every published crate (step 2 builds
+//!    and tests what the archives hold, so cargo's own verification build, a third build of
+//!    every crate, is skipped);
 //! 2. each `.crate` archive is unpacked into `target/packaged/`, a workspace of its own that
 //!    points crates.io's `fracal`, `robodyn`, … at the unpacked copies (`[patch.crates-io]`)
 //!    and keeps the repository's `Cargo.lock`, and `cargo test --workspace` runs there: the
 //!    tests see only what the archives hold (their reference data included);
-//! 3. `cargo publish --dry-run --workspace` checks what an upload would check.
+//! 3. `cargo publish --dry-run --workspace --no-verify` checks what an upload would check
+//!    (metadata, dependency versions, sizes) without building again.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -81,7 +83,7 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo package --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args(["package", "--workspace", "--exclude", "xtask", "--exclude", "stress", "--locked"])
+        .args(["package", "--workspace", "--exclude", "xtask", "--exclude", "stress", "--locked", "--no-verify"])
         .args(dirty))?;
 
     let packaged = root.join("target").join("packaged");
@@ -107,7 +109,17 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== cargo publish --dry-run --workspace");
     run(Command::new(&cargo)
         .current_dir(root)
-        .args(["publish", "--dry-run", "--workspace", "--exclude", "xtask", "--exclude", "stress", "--locked"])
+        .args([
+            "publish",
+            "--dry-run",
+            "--workspace",
+            "--exclude",
+            "xtask",
+            "--exclude",
+            "stress",
+            "--locked",
+            "--no-verify",
+        ])
         .args(dirty))?;
     println!("package: every crate packaged, its tests passed from the archive, publish dry run clean");
     Ok(())

@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use crate::build_ftc;
 use crate::package::run;
 
 const TASKS: u32 = 8;
@@ -137,21 +138,6 @@ fn write_conf(dir: &Path) -> Result<PathBuf, String> {
     let path = dir.join("slurm.conf");
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
-}
-
-/// `cargo build --release -p ftc-cli`; returns the binary.
-fn build_ftc(root: &Path) -> Result<PathBuf, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    run(Command::new(cargo).current_dir(root).args([
-        "build",
-        "--quiet",
-        "--release",
-        "--package",
-        "ftc-cli",
-        "--bin",
-        "ftc",
-    ]))?;
-    Ok(root.join("target").join("release").join("ftc"))
 }
 
 /// Starts `slurmctld` (fresh state) and `slurmd`, and waits until the node is idle.

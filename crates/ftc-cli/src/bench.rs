@@ -34,11 +34,24 @@ fn print_table(out: &mut dyn Write, rows: &[Row]) -> std::io::Result<()> {
             r.bytes_per_channel.map_or("—".into(), |b| b.to_string()),
             r.modes.map_or("—".into(), |m| m.to_string()),
             r.pinocchio_ns.map_or("—".into(), |p| format!("{p:.0}")),
-            r.pinocchio_ns.map_or("—".into(), |p| format!("{:.2}", r.ns_per_op / p)),
+            match (&r.pinocchio_ns, &r.ratio) {
+                (Some(p), _) => format!("{:.2}", r.ns_per_op / p),
+                (None, Some(q)) => format!("{:.1}", q.median),
+                (None, None) => "—".into(),
+            },
             r.per_minute.map_or("—".into(), |p| format!("{p:.0}")),
         )?;
     }
     // Ratios measured in this run.
+    for r in rows {
+        if let Some(q) = &r.ratio {
+            writeln!(
+                out,
+                "ratio {} / {}: {:.1}x (rounds: {:.1}–{:.1})",
+                r.name, q.to, q.median, q.spread[0], q.spread[1]
+            )?;
+        }
+    }
     for r in rows.iter().filter(|r| r.name.starts_with("fracal/full/")) {
         let soe_name = r.name.replace("/full/", "/soe/");
         if let Some(s) = rows.iter().find(|s| s.name == soe_name && s.history == r.history) {

@@ -235,6 +235,17 @@ const RW_B: [f64; 4] =
     [2.421_238_070_609_535e-1, -1.223_250_583_904_514_7, 1.545_260_255_335_102, 4.358_665_215_084_59e-1];
 const RW_BHAT: [f64; 4] = [3.781_090_314_581_937e-1, -9.604_229_221_242_318e-2, 0.5, 2.179_332_607_542_295e-1];
 
+/// `out = Σ_j coef_j terms_j` elementwise, summed in `j` order from 0.0 (one pass per term,
+/// so the loops vectorise; the same bits as the sum written per element).
+fn combine(out: &mut [f64], coef: &[f64], terms: &[&mut Vec<f64>]) {
+    out.fill(0.0);
+    for (&c, t) in coef.iter().zip(terms) {
+        for (o, &v) in out.iter_mut().zip(t.iter()) {
+            *o += c * v;
+        }
+    }
+}
+
 impl Adaptive {
     /// An integrator for systems of dimension `dim`.
     ///
@@ -324,66 +335,56 @@ impl Adaptive {
         }
         match self.method {
             Method::Dopri5 => {
+                let [k0, k1, k2, k3, k4, k5, k6] = &mut self.k;
+                let mut k = [k0, k1, k2, k3, k4, k5, k6];
                 for s in 1..7 {
-                    for (i, y) in self.stage.iter_mut().enumerate() {
-                        let mut acc = 0.0;
-                        for (j, a) in DP_A[s].iter().enumerate().take(s) {
-                            acc += a * self.k[j][i];
-                        }
-                        *y = x[i] + h * acc;
+                    let (prev, cur) = k.split_at_mut(s);
+                    // stage = x + h Σ_{j<s} a_sj k_j
+                    combine(&mut self.stage, &DP_A[s][..s], prev);
+                    for (y, &xi) in self.stage.iter_mut().zip(x) {
+                        *y = xi + h * *y;
                     }
-                    let (head, tail) = self.k.split_at_mut(s);
-                    let _ = head;
-                    rhs(at(DP_C[s]), &self.stage, &mut tail[0], &mut evals)?;
+                    rhs(at(DP_C[s]), &self.stage, cur[0], &mut evals)?;
                 }
                 // Stage 7 is at the new point: y_new = stage.
                 self.new.copy_from_slice(&self.stage);
-                for (i, e) in self.err.iter_mut().enumerate() {
-                    let mut acc = 0.0;
-                    for (j, c) in DP_E.iter().enumerate() {
-                        acc += c * self.k[j][i];
-                    }
-                    *e = h * acc;
+                combine(&mut self.err, &DP_E, &k);
+                for e in &mut self.err {
+                    *e *= h;
                 }
             }
             Method::RosenbrockW => {
                 sys.decay_rates(&mut self.rates);
-                // k_0 holds f(t, x); the increments K_s = h k_s go to k[1..=4].
+                // k_0 holds f(t, x); the increments K_s = h k_s go to k[1..=4], f at the
+                // stages to k[5].
+                let [k0, k1, k2, k3, k4, k5, _] = &mut self.k;
+                let mut incr = [k1, k2, k3, k4];
                 for s in 0..4 {
-                    for (i, y) in self.stage.iter_mut().enumerate() {
-                        let mut acc = 0.0;
-                        for (j, a) in RW_A[s].iter().enumerate().take(s) {
-                            acc += a * self.k[1 + j][i];
-                        }
-                        *y = x[i] + acc;
-                    }
+                    let (prev, cur) = incr.split_at_mut(s);
                     if s > 0 {
-                        let c: f64 = RW_A[s].iter().sum();
-                        let (head, tail) = self.k.split_at_mut(5);
-                        rhs(at(c), &self.stage, &mut tail[0], &mut evals)?;
-                        let _ = head;
-                    }
-                    let f = if s == 0 { 0 } else { 5 };
-                    for i in 0..self.stage.len() {
-                        let mut g = 0.0;
-                        for (j, gm) in RW_GAMMA[s].iter().enumerate().take(s) {
-                            g += gm * self.k[1 + j][i];
+                        // stage = x + Σ_{j<s} α_sj K_j
+                        combine(&mut self.stage, &RW_A[s][..s], prev);
+                        for (y, &xi) in self.stage.iter_mut().zip(x) {
+                            *y = xi + *y;
                         }
-                        let l = -self.rates[i];
-                        let rhs_i = h * self.k[f][i] + h * l * g;
-                        self.k[1 + s][i] = rhs_i / (1.0 - h * RW_G * l);
+                        let c: f64 = RW_A[s].iter().sum();
+                        rhs(at(c), &self.stage, k5, &mut evals)?;
+                    }
+                    let f: &[f64] = if s == 0 { k0 } else { k5 };
+                    // g = Σ_{j<s} γ_sj K_j (in `new`, free until the end), then
+                    // (I − h γ J) K_s = h f + h J g with J the stiff diagonal −ω.
+                    combine(&mut self.new, &RW_GAMMA[s][..s], prev);
+                    for (((out, &fi), &g), &rate) in cur[0].iter_mut().zip(f).zip(&self.new).zip(&self.rates) {
+                        let l = -rate;
+                        *out = (h * fi + h * l * g) / (1.0 - h * RW_G * l);
                     }
                 }
-                for (i, (new, err)) in self.new.iter_mut().zip(self.err.iter_mut()).enumerate() {
-                    let mut acc = 0.0;
-                    let mut e = 0.0;
-                    for s in 0..4 {
-                        acc += RW_B[s] * self.k[1 + s][i];
-                        e += (RW_B[s] - RW_BHAT[s]) * self.k[1 + s][i];
-                    }
-                    *new = x[i] + acc;
-                    *err = e;
+                combine(&mut self.new, &RW_B, &incr);
+                for (y, &xi) in self.new.iter_mut().zip(x) {
+                    *y = xi + *y;
                 }
+                let e: [f64; 4] = core::array::from_fn(|s| RW_B[s] - RW_BHAT[s]);
+                combine(&mut self.err, &e, &incr);
             }
         }
         self.stats.evaluations += evals;

@@ -11,7 +11,7 @@ use smc_ftc::fonftsm::FonftsmConfig;
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 use smc_ftc::{ComputedTorqueConfig, Controller, ControllerSpec};
 
-use super::{Row, Timing, on_states, states, time_per_op};
+use super::{Ratio, Row, Timing, on_states, states, time_per_op};
 use ftc_runner::{Runner, Shard};
 use ftc_scenario::Scenario;
 use ftc_scenario::build::Recording;
@@ -72,6 +72,35 @@ fn step_row(name: &str, spec: &ControllerSpec, warmup: u64) -> Result<Row, Strin
     Ok(Row::timed(name, timing))
 }
 
+/// One control period of the §6.4 run over one fused evaluation of the PUMA model, in
+/// alternating rounds (the fused evaluation timed, then one whole run) so that the ratio is
+/// not the machine's mood: the period's median and spread, and the ratio's over the rounds.
+fn period_per_fd_fused(scenario: &Scenario, rounds: usize) -> Result<Row, String> {
+    const STATES: usize = 64;
+    let arm = Puma560AkbExplicit::new();
+    let (q, qd, tau) = (states::<3>(STATES, 2.0, 1), states::<3>(STATES, 2.0, 2), states::<3>(STATES, 50.0, 3));
+    let samples = scenario.samples().map_err(|e| e.to_string())? as f64;
+    let (mut periods, mut ratios) = (Vec::new(), Vec::new());
+    for _ in 0..rounds.max(1) {
+        let fd = on_states(50_000, STATES, |k| arm.forward_dynamics(black_box(&q[k]), &qd[k], &tau[k]).ok());
+        let start = Instant::now();
+        scenario.run(Recording::default()).map_err(|e| e.to_string())?;
+        let period = start.elapsed().as_secs_f64() * 1e9 / samples;
+        periods.push(period);
+        ratios.push(period / fd.median);
+    }
+    let (period, ratio) = (Timing::of(periods), Timing::of(ratios));
+    Ok(Row {
+        per_minute: Some(60e9 / (period.median * samples)),
+        ratio: Some(Ratio {
+            to: "robodyn/fd-fused/puma560-akb-explicit".into(),
+            median: ratio.median,
+            spread: ratio.spread,
+        }),
+        ..Row::timed("bench-sims/control-period/section-6-4", period)
+    })
+}
+
 /// Wall time (s) of `f`, `repeats` times: median and quartiles.
 fn wall(repeats: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<Timing, String> {
     let mut samples = Vec::with_capacity(repeats);
@@ -90,7 +119,8 @@ fn wall(repeats: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<Tim
 /// * `smc-ftc/step/*`: one control step of FONFTSM-FTC (SOE history, after 30 000 steps)
 ///   and of computed torque;
 /// * `bench-sims/control-period/section-6-4`: one control period of the 30 s §6.4 run
-///   (controller, 10 RK4 steps of the plant, metrics), its runs per minute on one core;
+///   (controller, the plant's Dormand–Prince step spanning the sample, metrics), its runs per
+///   minute on one core, and its ratio to one fused PUMA evaluation measured in turns;
 /// * `bench-sims/campaign/section-6-4`: a campaign of 16 such runs (±20 % inertia draws) on
 ///   every core: ns per run and runs per minute.
 ///
@@ -104,15 +134,7 @@ pub fn closed_loop_rows() -> Result<Vec<Row>, String> {
     rows.push(step_row("smc-ftc/step/computed-torque", &ctc, 1000)?);
 
     let scenario = section_6_4();
-    let samples = scenario.samples().map_err(|e| e.to_string())? as f64;
-    let run = wall(3, || scenario.run(Recording::default()).map(drop).map_err(|e| e.to_string()))?;
-    rows.push(Row {
-        per_minute: Some(60.0 / run.median),
-        ..Row::timed(
-            "bench-sims/control-period/section-6-4",
-            Timing { median: run.median * 1e9 / samples, spread: run.spread.map(|s| s * 1e9 / samples) },
-        )
-    });
+    rows.push(period_per_fd_fused(&scenario, 5)?);
 
     let runs = 16u64;
     let spec = CampaignSpec {

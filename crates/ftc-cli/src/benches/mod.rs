@@ -38,6 +38,21 @@ pub struct Row {
     /// (ns), where known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pinocchio_ns: Option<f64>,
+    /// A ratio measured in turns with another row's operation in this run: its median and
+    /// spread over the rounds, and what it is the ratio to.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio: Option<Ratio>,
+}
+
+/// `this ÷ that`, measured in alternating rounds so that both see the same machine.
+#[derive(Debug, Clone, Serialize)]
+pub struct Ratio {
+    /// The row whose operation is the denominator.
+    pub to: String,
+    /// Median over the rounds.
+    pub median: f64,
+    /// 25 % and 75 % quantiles over the rounds.
+    pub spread: [f64; 2],
 }
 
 /// The timings of one benchmark: median and spread over the repeats (ns per call).
@@ -70,6 +85,7 @@ impl Row {
             bytes_per_channel: None,
             modes: None,
             pinocchio_ns: None,
+            ratio: None,
         }
     }
 }
