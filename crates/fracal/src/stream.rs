@@ -85,6 +85,10 @@ fn unsupported(reason: &'static str) -> FracalError {
     FracalError::Unsupported { reason }
 }
 
+/// A weight kernel to fit with exponentials: its key in the per-process memory of fits, its
+/// density and its exponent.
+type Kernel<'a> = (alloc::string::String, &'a dyn Fn(f64) -> f64, f64);
+
 impl FractionalStream {
     /// Builds the stream for `spec` (which must not name the Oustaloup backend).
     ///
@@ -188,7 +192,7 @@ impl FractionalStream {
         let product_density;
         // The kernel to fit: its key (for the per-process memory), density and exponent; none
         // for an integer-order derivative, whose weights vanish beyond lag ν.
-        let kernel: Option<(alloc::string::String, &dyn Fn(f64) -> f64, f64)> = match rule {
+        let kernel: Option<Kernel<'_>> = match rule {
             Rule::Gl { nu } => {
                 if nu <= -1.0 {
                     return Err(unsupported("SOE Grünwald–Letnikov integrals need alpha < 1 (the weights must decay)"));

@@ -40,7 +40,7 @@ impl Display {
             bar.set_position(p.done);
             return;
         }
-        let tenth = if p.total == 0 { 10 } else { p.done * 10 / p.total };
+        let tenth = (p.done * 10).checked_div(p.total).unwrap_or(10);
         let Ok(mut last) = self.logged.lock() else { return };
         if last.0 != p.phase || last.1 != tenth {
             *last = (p.phase.to_owned(), tenth);

@@ -365,7 +365,7 @@ impl Adaptive {
                         // stage = x + Σ_{j<s} α_sj K_j
                         combine(&mut self.stage, &RW_A[s][..s], prev);
                         for (y, &xi) in self.stage.iter_mut().zip(x) {
-                            *y = xi + *y;
+                            *y += xi; // x + Σ (IEEE addition commutes: the same bits)
                         }
                         let c: f64 = RW_A[s].iter().sum();
                         rhs(at(c), &self.stage, k5, &mut evals)?;
@@ -381,7 +381,7 @@ impl Adaptive {
                 }
                 combine(&mut self.new, &RW_B, &incr);
                 for (y, &xi) in self.new.iter_mut().zip(x) {
-                    *y = xi + *y;
+                    *y += xi; // x + Σ (IEEE addition commutes: the same bits)
                 }
                 let e: [f64; 4] = core::array::from_fn(|s| RW_B[s] - RW_BHAT[s]);
                 combine(&mut self.err, &e, &incr);

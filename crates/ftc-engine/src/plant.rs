@@ -188,7 +188,7 @@ impl<M: Manipulator<N>, U: Uncertainty<N>, const N: usize> ManipulatorPlant<M, U
     /// `uncertainty`, and actuator `faults`.
     ///
     /// # Errors
-    /// [`SimError::Scenario`] if the fault set was built for another number of joints.
+    /// [`SimError::Mismatch`] if the fault set was built for another number of joints.
     pub fn new(model: M, uncertainty: U, faults: FaultSet) -> Result<Self, SimError> {
         if faults.dof() != N {
             return Err(SimError::Mismatch(format!("fault set is for {} joints, the plant has {N}", faults.dof())));

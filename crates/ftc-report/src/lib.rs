@@ -6,7 +6,7 @@
 //!   comparisons, the analyses), `metrics.json`, `results.jsonl` and `figures/*.svg`, from
 //!   `ftc-studies`' records;
 //! * [`campaign`]: a campaign's summary — per grid cell and controller the failure rate and
-//!   the distribution of each [`Statistic`](campaign::Statistic) — as CSV, Markdown and
+//!   the distribution of each statistic ([`campaign::STATISTICS`]) — as CSV, Markdown and
 //!   distribution figures, and the survival table of a fault campaign;
 //! * [`run`]: the figures of one run (`ftc run --out`);
 //! * [`plot`] and [`heatmap`]: SVG line figures and heat maps (plotters).

@@ -156,7 +156,7 @@ fn prune(root: &Path, current: &str) {
         .filter(|e| e.file_name() != current && e.path().join("results.jsonl").exists())
         .filter_map(|e| Some((e.metadata().ok()?.modified().ok()?, e.path())))
         .collect();
-    others.sort_by(|a, b| b.0.cmp(&a.0));
+    others.sort_by_key(|b| std::cmp::Reverse(b.0));
     for (_, dir) in others.into_iter().skip(KEEP_BUILDS) {
         let _ = std::fs::remove_dir_all(dir);
     }

@@ -3,7 +3,7 @@
 //!
 //! An output directory holds `campaign.json` (the [`Manifest`]: the campaign, its id, the
 //! slice), `results.jsonl` (one [`RunResult`] line per run, appended as runs finish and
-//! rewritten in index order at the end) and a lock. A run whose [`RunId`] the directory
+//! rewritten in index order at the end) and a lock. A run whose [`RunId`](ftc_scenario::result::RunId) the directory
 //! already holds is not computed again: a crashed campaign resumes where it stopped, and runs
 //! of equal scenarios are computed once. The summary tables and figures are `ftc-report`'s.
 
@@ -99,10 +99,11 @@ pub fn run(runner: Runner<'_>, campaign: &Campaign, dir: Option<&Path>, shard: S
         probes
             .par_iter()
             .map(|&i| {
-                let r = campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: e })?;
+                let r =
+                    campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: Box::new(e) })?;
                 let b = r.scenario.build().map_err(|e| RunnerError::Run {
                     label: format!("run {i}"),
-                    source: campaign.source(&r).locate(e),
+                    source: Box::new(campaign.source(&r).locate(e)),
                 })?;
                 Ok((i, b))
             })
@@ -117,7 +118,7 @@ pub fn run(runner: Runner<'_>, campaign: &Campaign, dir: Option<&Path>, shard: S
         let mut points = Vec::with_capacity(chunk.len());
         let mut jobs = Vec::with_capacity(chunk.len());
         for &i in chunk {
-            let r = campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: e })?;
+            let r = campaign.run(i).map_err(|e| RunnerError::Run { label: format!("run {i}"), source: Box::new(e) })?;
             let mut job = Job::new(format!("run {i}"), r.scenario.clone()).with_source(Some(campaign.source(&r)));
             job.built = prebuilt.remove(&i);
             jobs.push(job);

@@ -11,8 +11,8 @@ pub enum RunnerError {
     Run {
         /// The run (its experiment and label, or its index in a campaign).
         label: String,
-        /// What went wrong.
-        source: ScenarioError,
+        /// What went wrong (boxed: the variant stays small).
+        source: Box<ScenarioError>,
     },
     /// A campaign or scenario could not be read.
     #[error("{0}")]

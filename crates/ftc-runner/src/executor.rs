@@ -211,10 +211,10 @@ impl<'p> Runner<'p> {
     fn compute(&self, job: &mut Job, envelope: bool) -> Result<Arc<Entry>> {
         let fail = |e: ScenarioError, label: &str, source: &Option<Source>| RunnerError::Run {
             label: label.to_owned(),
-            source: match source {
+            source: Box::new(match source {
                 Some(s) => s.locate(e),
                 None => e,
-            },
+            }),
         };
         let built = match job.built.take() {
             Some(b) => b,

@@ -44,15 +44,16 @@ pub struct RunOutput {
     pub envelope: Option<Envelope>,
 }
 
-/// A setting that cannot be built: its key path and why.
-type Issue = (String, ScenarioError);
+/// A setting that cannot be built: its key path and why (boxed: the build's `Result`s stay
+/// small on the path that succeeds).
+type Issue = Box<(String, ScenarioError)>;
 
 fn issue(path: &str, e: impl Into<ScenarioError>) -> Issue {
-    (path.to_owned(), e.into())
+    Box::new((path.to_owned(), e.into()))
 }
 
 fn scenario_issue(path: &str, message: String) -> Issue {
-    (path.to_owned(), ScenarioError::Invalid(message))
+    Box::new((path.to_owned(), ScenarioError::Invalid(message)))
 }
 
 /// A model behind a pointer: the plant's and the nominal model's type in a built run.
@@ -209,8 +210,10 @@ impl Scenario {
     /// [`ScenarioError::At`] naming the key path of a setting that cannot be built.
     pub fn build(&self) -> Result<BuiltRun> {
         BUILDS.fetch_add(1, Ordering::Relaxed);
-        let joints =
-            self.build_joints().map_err(|(path, source)| ScenarioError::At { path, source: Box::new(source) })?;
+        let joints = self.build_joints().map_err(|i| {
+            let (path, source) = *i;
+            ScenarioError::At { path, source: Box::new(source) }
+        })?;
         Ok(BuiltRun { scenario: self.clone(), joints })
     }
 
@@ -531,5 +534,5 @@ fn controller_issue(e: &smc_ftc::ControlError, source: smc_ftc::ControlError) ->
         smc_ftc::ControlError::Fractional(_) => "controller.backend".to_owned(),
         _ => "controller".to_owned(),
     };
-    (path, source.into())
+    Box::new((path, source.into()))
 }

@@ -45,9 +45,10 @@ pub enum ScenarioError {
         reason: &'static str,
     },
     /// The engine refused a setting, or a part (controller, model, fault) could not be built:
-    /// [`SimError`](ftc_engine::SimError) carries the typed error of the part's crate.
+    /// [`SimError`](ftc_engine::SimError) carries the typed error of the part's crate (boxed:
+    /// it is the largest variant, and every `Result` of the build carries this type).
     #[error("{0}")]
-    Sim(#[from] ftc_engine::SimError),
+    Sim(#[source] Box<ftc_engine::SimError>),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -62,12 +63,12 @@ macro_rules! through_engine {
     ($($error:ty),*) => {$(
         impl From<$error> for ScenarioError {
             fn from(e: $error) -> Self {
-                ScenarioError::Sim(e.into())
+                ScenarioError::Sim(Box::new(e.into()))
             }
         }
     )*};
 }
-through_engine!(smc_ftc::ControlError, robodyn::RobodynError, faults::FaultError);
+through_engine!(ftc_engine::SimError, smc_ftc::ControlError, robodyn::RobodynError, faults::FaultError);
 
 /// Shorthand for results of this crate.
 pub type Result<T> = core::result::Result<T, ScenarioError>;

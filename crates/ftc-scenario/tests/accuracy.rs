@@ -6,6 +6,9 @@
 //! diverging runs and the chaotic ones (NFTSMC-FTC, the 0.05 ms sampling study) move by more
 //! than that whatever the integrator, and are not compared here.
 
+// The distances are printed (`cargo test -- --nocapture`): they are the evidence the note cites.
+#![allow(clippy::print_stderr)]
+
 use std::path::Path;
 
 use ftc_engine::integrator::IntegratorSpec;

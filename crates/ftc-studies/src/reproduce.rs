@@ -152,7 +152,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
         |&i| {
             let r = flat[i].run();
             linearize::cached(runner, &r.scenario, &flat[i].experiment.spec.linearize_at).map_err(|e| {
-                StudyError::Runner(RunnerError::Run { label: flat[i].label(), source: r.source.locate(e) })
+                StudyError::Runner(RunnerError::Run { label: flat[i].label(), source: Box::new(r.source.locate(e)) })
             })
         },
     );

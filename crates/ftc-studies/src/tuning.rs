@@ -161,7 +161,7 @@ impl CostFunction for Problem<'_, '_> {
     type Output = f64;
 
     fn cost(&self, x: &Self::Param) -> core::result::Result<f64, ArgminError> {
-        self.bulk_cost(&[x.clone()]).map(|c| c[0])
+        self.bulk_cost(std::slice::from_ref(x)).map(|c| c[0])
     }
 
     fn bulk_cost<P>(&self, params: &[P]) -> core::result::Result<Vec<f64>, ArgminError>

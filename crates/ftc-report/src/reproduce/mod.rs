@@ -2,7 +2,7 @@
 //! line), `metrics.json` (the same runs keyed by experiment and label, for the regression
 //! check), `report.md` and `figures/*.svg`.
 //!
-//! [`RunResult`]: crate::result::RunResult
+//! [`RunResult`]: ftc_scenario::result::RunResult
 
 mod comparison;
 mod figures;
