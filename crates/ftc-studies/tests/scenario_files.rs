@@ -161,7 +161,7 @@ fn out_of_range_values_name_their_key_and_line() {
         ("k2 = 200.0", "k2 = [200.0, 200.0]", "controller.k2", "3 joints"),
         ("ts = 1e-3", "ts = -1e-3", "simulation", "simulation.ts"),
         ("horizon = 20.0", "horizon = 1e300", "simulation", "2^53"),
-        ("substeps = 10", "substeps = 0", "simulation.integrator", "substeps"),
+        ("rtol = 1e-12", "rtol = 0.5", "simulation.integrator", "rtol in [1e-14, 0.1]"),
         (
             "q = [-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]",
             "q = [0.0, 0.0]",
@@ -170,15 +170,15 @@ fn out_of_range_values_name_their_key_and_line() {
         ),
         ("viscous = [0.5, 1.3, -1.8]", "viscous = [0.5, 1.3]", "uncertainty.viscous", "2 entries"),
         ("name = \"puma560-akb-explicit\"", "name = \"puma561\"", "model.plant", "unknown model"),
-        ("horizon = 1073741824", "horizon = 8", "controller.backend", "horizon"),
+        ("horizon = 262144", "horizon = 8", "controller.backend.horizon", "raise the horizon"),
         (
-            "backend = { kind = \"soe\", tolerance = 1e-12, window = 64, horizon = 1073741824 }",
+            "backend = { kind = \"soe\", tolerance = 1e-12, window = 64, horizon = 262144 }",
             "backend = { kind = \"full\", capacity = 100 }",
             "controller.backend.capacity",
             "20001",
         ),
         (
-            "backend = { kind = \"soe\", tolerance = 1e-12, window = 64, horizon = 1073741824 }",
+            "backend = { kind = \"soe\", tolerance = 1e-12, window = 64, horizon = 262144 }",
             "backend = { kind = \"full\", capacity = 1000000000000 }",
             "controller.backend",
             "2^27",
