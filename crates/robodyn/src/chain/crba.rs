@@ -1,8 +1,26 @@
 //! The composite-rigid-body algorithm for the joint-space inertia matrix.
 
 use super::SerialChain;
-use super::rnea::{joint_force, joint_motion};
+use super::rnea::joint_force;
+use crate::chain::JointType;
 use crate::manipulator::{Matrix, Vector};
+use crate::spatial::{Force, Inertia, Vec3};
+
+/// `I S`: the force of a composite inertia moving with unit rate about (along) the joint's
+/// `z` axis, read off its columns (`I` applied to `S = (e_z; 0)` or `(0; e_z)` without the
+/// products by zero).
+#[inline(always)]
+fn joint_column(i: &Inertia, joint: JointType) -> Force {
+    let h = &i.h;
+    match joint {
+        // n = I_o e_z, f = e_z × h.
+        JointType::Revolute => {
+            Force { n: Vec3::new(i.io[(0, 2)], i.io[(1, 2)], i.io[(2, 2)]), f: Vec3::new(-h.y, h.x, 0.0) }
+        }
+        // n = h × e_z, f = m e_z.
+        JointType::Prismatic => Force { n: Vec3::new(h.y, -h.x, 0.0), f: Vec3::new(0.0, 0.0, i.m) },
+    }
+}
 
 impl<const N: usize> SerialChain<N> {
     /// `M(q)` by the composite-rigid-body algorithm (Walker & Orin 1982; Featherstone 2008,
@@ -17,7 +35,7 @@ impl<const N: usize> SerialChain<N> {
         let mut m = Matrix::<N>::zeros();
         for j in 0..N {
             let bj = &self.bodies[j];
-            let mut f = composite[j].apply(&joint_motion(bj.joint, 1.0));
+            let mut f = joint_column(&composite[j], bj.joint);
             m[(j, j)] = joint_force(bj.joint, &f) + bj.armature;
             for k in (0..j).rev() {
                 f = x[k + 1].force_to_parent(&f);
