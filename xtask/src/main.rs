@@ -17,7 +17,7 @@
 //!   `reference/regression.json` (`ftc regress`; `--write` updates the reference).
 //! * `cargo xtask campaigns [--fresh] [--only NAMES]`: the campaigns of `scenarios/campaigns/`
 //!   (`ftc sweep` each, resumable), summaries and figures in `target/campaigns/` (`campaigns.rs`).
-//! * `cargo xtask package [--allow-dirty]`: every library crate packaged, its tests run from the
+//! * `cargo xtask package [--allow-dirty] [--quick]`: every library crate packaged, its tests run from the
 //!   unpacked archive, and `cargo publish --dry-run` for the workspace (`package.rs`).
 //! * `cargo xtask ffi-check`: a C program steps the controller through the C ABI against the
 //!   Rust run and checks every torque bit for bit (`ffi_check.rs`).
@@ -42,7 +42,7 @@ mod tidy;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S] [--quick]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S] [--quick]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty] [--quick]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));

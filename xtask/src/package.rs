@@ -7,6 +7,8 @@
 //!    points crates.io's `fracal`, `robodyn`, … at the unpacked copies (`[patch.crates-io]`)
 //!    and keeps the repository's `Cargo.lock`, and `cargo test --workspace` runs there: the
 //!    tests see only what the archives hold (their reference data included);
+//!    With `--quick` (CI), `cargo check --workspace --all-targets` there instead, and the
+//!    tests of the crates that carry reference data (`fracal`, `robodyn`) only;
 //! 3. `cargo publish --dry-run --workspace --no-verify` checks what an upload would check
 //!    (metadata, dependency versions, sizes) without building again.
 
@@ -73,8 +75,9 @@ fn workspace_version(root: &Path) -> Result<String, String> {
 
 pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
     let allow_dirty = args.iter().any(|a| a == "--allow-dirty");
-    if let Some(other) = args.iter().find(|a| *a != "--allow-dirty") {
-        return Err(format!("unknown argument `{other}` (usage: cargo xtask package [--allow-dirty])"));
+    let quick = args.iter().any(|a| a == "--quick");
+    if let Some(other) = args.iter().find(|a| *a != "--allow-dirty" && *a != "--quick") {
+        return Err(format!("unknown argument `{other}` (usage: cargo xtask package [--allow-dirty] [--quick])"));
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let version = workspace_version(root)?;
@@ -99,12 +102,27 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", packaged.display()))?;
     std::fs::copy(root.join("Cargo.lock"), packaged.join("Cargo.lock")).map_err(|e| format!("Cargo.lock: {e}"))?;
 
-    println!("== cargo test --workspace in {} (the unpacked archives)", packaged.display());
     // The repository's target directory: the dependencies are not built twice.
-    run(Command::new(&cargo)
-        .current_dir(&packaged)
-        .env("CARGO_TARGET_DIR", root.join("target"))
-        .args(["test", "--workspace"]))?;
+    let in_archives = || {
+        let mut c = Command::new(&cargo);
+        c.current_dir(&packaged).env("CARGO_TARGET_DIR", root.join("target"));
+        c
+    };
+    if quick {
+        // CI: every target of every archive compiles, and the crates that carry reference
+        // data (`tests/data/`) run their tests from the archive; the other tests ran in the
+        // repository already.
+        println!("== cargo check --workspace --all-targets in {} (the unpacked archives)", packaged.display());
+        run(in_archives().args(["check", "--workspace", "--all-targets"]))?;
+        println!(
+            "== cargo test -p fracal -p robodyn in {} (their reference data from the archive)",
+            packaged.display()
+        );
+        run(in_archives().args(["test", "-p", "fracal", "-p", "robodyn"]))?;
+    } else {
+        println!("== cargo test --workspace in {} (the unpacked archives)", packaged.display());
+        run(in_archives().args(["test", "--workspace"]))?;
+    }
 
     println!("== cargo publish --dry-run --workspace");
     run(Command::new(&cargo)

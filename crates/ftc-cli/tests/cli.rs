@@ -404,12 +404,22 @@ fn sweep_shards_and_merge_through_the_binary() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The shipped §6.4 scenario runs on its own, through the command line.
+/// The §6.4 scenario (`ftc run --example`, the faults on the reference) runs on its own
+/// through the command line, and from the paper's initial state q(0) = −π/16 it diverges at
+/// 1 kHz, as the shipped `scenarios/paper/faults.toml` does (the repository's own test of the
+/// shipped files is ftc-studies'; this one needs nothing outside the crate).
 #[test]
-fn the_shipped_fault_scenario_runs() {
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/faults.toml");
-    let o = ftc(&["run", file.to_str().unwrap(), "--set", "simulation.horizon=0.1"], "");
+fn the_example_fault_scenario_runs_and_diverges_from_the_paper_state() {
+    let example = ftc(&["run", "--example"], "");
+    assert!(example.status.success());
+    let dir = std::env::temp_dir().join(format!("ftc-example-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("faults.toml");
+    std::fs::write(&file, &example.stdout).unwrap();
+    let q0 = "initial_state.q=[-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]";
+    let o = ftc(&["run", file.to_str().unwrap(), "--set", q0, "--set", "simulation.horizon=0.1"], "");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let metrics: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(metrics["diverged"], Value::Bool(true), "the paper's setting diverges at 1 kHz");
+    let _ = std::fs::remove_dir_all(&dir);
 }
