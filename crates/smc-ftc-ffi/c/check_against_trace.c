@@ -69,7 +69,7 @@ static FtcController *from_struct(const char *model, double ts) {
     cfg.backend.kind = FTC_BACKEND_SOE;
     cfg.backend.tolerance = 1e-12;
     cfg.backend.window = 64;
-    cfg.backend.horizon = 1073741824u;
+    cfg.backend.horizon = 262144u; /* 2^18 lags, as the file */
     FtcController *c = NULL;
     FtcStatus s = ftc_controller_new_fonftsm(&cfg, model, ts, &c);
     if (s != FTC_STATUS_OK) {
