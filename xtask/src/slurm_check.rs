@@ -188,7 +188,7 @@ fn check(ftc: &Path, campaign: &Path, work: &Path, conf: &Path) -> Result<(), St
     compare(&merged, &one)
 }
 
-/// Every file under `a` and `b`, by relative path.
+/// Every file under `dir`, by its path relative to `dir`, sorted.
 fn files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
