@@ -5,7 +5,7 @@
 #[non_exhaustive]
 pub enum FaultError {
     /// A real parameter is outside its valid range.
-    #[error("invalid fault parameter `{name}` = {value}: {reason}")]
+    #[error("invalid fault parameter `{name}` = {value:?}: {reason}")]
     InvalidParameter {
         /// Parameter name.
         name: &'static str,
@@ -34,7 +34,7 @@ pub enum FaultError {
     },
     /// A fault torque is not finite: finite but extreme states or commands overflowed, or an
     /// input was NaN or infinite.
-    #[error("non-finite fault torque {value} on joint {joint} at t = {t} s")]
+    #[error("non-finite fault torque {value:?} on joint {joint} at t = {t} s")]
     NonFiniteTorque {
         /// The joint (0-based).
         joint: usize,

@@ -5,7 +5,7 @@
 #[non_exhaustive]
 pub enum FracalError {
     /// An order, step or other real parameter is outside its valid range.
-    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    #[error("invalid parameter `{name}` = {value:?}: {reason}")]
     InvalidParameter {
         /// Name of the parameter as it appears in the constructor.
         name: &'static str,
@@ -15,7 +15,7 @@ pub enum FracalError {
         reason: &'static str,
     },
     /// A count (channels, capacity) is zero or otherwise unusable.
-    #[error("invalid size `{name}` = {value}: {reason}")]
+    #[error("invalid size `{name}` = {value:?}: {reason}")]
     InvalidSize {
         /// Name of the parameter.
         name: &'static str,
@@ -62,7 +62,7 @@ pub enum FracalError {
     #[error("nothing to undo: no step since construction, reset or the last undo")]
     NothingToUndo,
     /// A sample is NaN or infinite.
-    #[error("non-finite input {value} at sample {sample}, channel {channel}")]
+    #[error("non-finite input {value:?} at sample {sample}, channel {channel}")]
     NonFiniteInput {
         /// Index of the sample in the stream (0 = first).
         sample: usize,
@@ -74,7 +74,7 @@ pub enum FracalError {
     /// A step's output overflowed (finite but extreme inputs or parameters): the step was
     /// reverted, the operator is as before it (the step before it can then no longer be
     /// undone).
-    #[error("non-finite output {value} at sample {sample}, channel {channel}")]
+    #[error("non-finite output {value:?} at sample {sample}, channel {channel}")]
     NonFiniteOutput {
         /// Index of the sample in the stream (0 = first).
         sample: usize,

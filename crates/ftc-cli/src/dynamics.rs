@@ -95,7 +95,8 @@ pub fn run(args: &Args) -> Outcome {
         return Ok(());
     }
     if let Some(path) = &args.urdf {
-        let xml = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let xml = ftc_scenario::document::read_text(path, ftc_scenario::document::MAX_DOCUMENT_BYTES)
+            .map_err(|e| e.to_string())?;
         let dof = robodyn::urdf::urdf_dof(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
         macro_rules! urdf_report {
             ($($n:literal),*) => {

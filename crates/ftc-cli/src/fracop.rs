@@ -4,7 +4,33 @@ use std::io::{BufRead, Write};
 
 use fracal::{Backend, Method, Operation, OperatorSpec, StreamingOperator};
 
+use ftc_scenario::keypath::quoted;
+
 use crate::Outcome;
+
+/// Longest input line read (bytes): a number is a few dozen.
+const MAX_LINE: usize = 4096;
+
+/// The next line of `input` (without its newline) read into `bytes`, at most [`MAX_LINE`]
+/// bytes of it held: `None` at the end of the input.
+fn next_line<'a>(input: &mut impl BufRead, bytes: &'a mut Vec<u8>) -> Result<Option<&'a str>, String> {
+    bytes.clear();
+    let n = std::io::Read::take(&mut *input, MAX_LINE as u64 + 1)
+        .read_until(b'\n', bytes)
+        .map_err(|e| format!("reading stdin: {e}"))?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if bytes.last() == Some(&b'\n') {
+        bytes.pop();
+    } else if bytes.len() > MAX_LINE {
+        let head = String::from_utf8_lossy(&bytes[..64]);
+        return Err(format!("`{head}…` is longer than {MAX_LINE} bytes: not a number"));
+    }
+    std::str::from_utf8(bytes)
+        .map(Some)
+        .map_err(|_| format!("`{}` is not UTF-8 text", quoted(&String::from_utf8_lossy(bytes))))
+}
 
 /// Arguments of `ftc fracop`.
 #[derive(clap::Args)]
@@ -79,15 +105,17 @@ pub fn run(args: &Args) -> Outcome {
     let stdin = std::io::stdin();
     let mut out = std::io::stdout().lock();
     let mut y = [0.0];
-    for (i, line) in stdin.lock().lines().enumerate() {
-        let line = line.map_err(|e| format!("reading stdin: {e}"))?;
+    let mut input = stdin.lock();
+    let mut bytes = Vec::new();
+    for i in 1.. {
+        let Some(line) = next_line(&mut input, &mut bytes).map_err(|e| format!("line {i}: {e}"))? else { break };
         let text = line.trim();
         if text.is_empty() {
             continue;
         }
-        let x: f64 = text.parse().map_err(|_| format!("line {}: `{text}` is not a number", i + 1))?;
-        op.step(&[x], &mut y).map_err(|e| format!("line {}: {e}", i + 1))?;
-        writeln!(out, "{}", y[0])?;
+        let x: f64 = text.parse().map_err(|_| format!("line {i}: `{}` is not a number", quoted(text)))?;
+        op.step(&[x], &mut y).map_err(|e| format!("line {i}: {e}"))?;
+        writeln!(out, "{:?}", y[0])?;
         out.flush()?;
     }
     Ok(())

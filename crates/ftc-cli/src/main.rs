@@ -110,9 +110,21 @@ pub(crate) fn stdout() -> std::io::BufWriter<std::io::StdoutLock<'static>> {
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
+            // Help and version go to stdout with status 0, unless stdout cannot take them.
+            let mut out = std::io::stdout();
+            return match write!(out, "{}", e.render()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => {
+                    let _ = writeln!(std::io::stderr(), "ftc: writing stdout: {e}");
+                    ExitCode::FAILURE
+                }
+            };
+        }
         Err(e) => {
-            // clap's whole message (what is wrong, the usage, the help hint); help and
-            // version go to stdout with status 0, errors to stderr with status 2.
+            // clap's whole message (what is wrong, the usage, the help hint) to stderr with
+            // status 2.
             let _ = e.print();
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
         }

@@ -26,7 +26,8 @@ pub struct Args {
 }
 
 fn read(path: &PathBuf) -> Result<serde_json::Value, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    // A reproduction's metrics document is a few MB.
+    let text = ftc_scenario::document::read_text(path, 1 << 30).map_err(|e| e.to_string())?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 

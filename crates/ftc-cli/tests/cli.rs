@@ -423,3 +423,35 @@ fn the_example_fault_scenario_runs_and_diverges_from_the_paper_state() {
     assert_eq!(metrics["diverged"], Value::Bool(true), "the paper's setting diverges at 1 kHz");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `ftc --help > /dev/full`: help and version that cannot be written are a failure with the
+/// reason (they exited 0), a closed pipe still is not.
+#[test]
+#[cfg(target_os = "linux")]
+fn help_and_version_report_write_errors() {
+    for args in [vec!["--help"], vec!["--version"], vec!["run", "--help"], vec!["help", "sweep"]] {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let o =
+            Command::new(env!("CARGO_BIN_EXE_ftc")).args(&args).stdout(full).stderr(Stdio::piped()).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("writing stdout") && err.contains("No space left"), "{args:?}: {err}");
+        let o = ftc(&args, "");
+        assert!(o.status.success() && !o.stdout.is_empty(), "{args:?}");
+    }
+}
+
+/// A bad line of `ftc fracop`'s input is quoted cut, and a line of any length is never held
+/// whole (100 MB in gave 100 MB of stderr).
+#[test]
+fn fracop_quotes_bad_lines_cut() {
+    let args = ["fracop", "--op", "integral", "--alpha", "0.5", "--h", "0.01"];
+    for (line, what) in [("x".repeat(10_000_000), "longer than 4096 bytes"), ("1".repeat(3000) + "x", "characters)")] {
+        let o = ftc(&args, &format!("1.0\n{line}\n"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{err}");
+        assert!(err.starts_with("ftc: line 2: `") && err.contains(what), "{err}");
+        assert!(err.len() < 200, "{} bytes of stderr", err.len());
+        assert_eq!(stdout(&o).lines().count(), 1, "the first line is answered");
+    }
+}

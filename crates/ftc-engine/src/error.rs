@@ -8,7 +8,7 @@
 #[non_exhaustive]
 pub enum SimError {
     /// A numeric setting out of its range.
-    #[error("invalid simulation setting `{name}` = {value}: {reason}")]
+    #[error("invalid simulation setting `{name}` = {value:?}: {reason}")]
     InvalidSetting {
         /// The setting's key (its key path in a scenario file).
         name: &'static str,

@@ -82,7 +82,7 @@ impl SimSettings {
     ///
     /// # Errors
     /// [`SimError::InvalidSetting`] for a `Ts`, horizon or bound that is not finite and
-    /// positive, or more than [`MAX_SAMPLES`] samples.
+    /// positive, a `Ts` longer than the horizon, or more than [`MAX_SAMPLES`] samples.
     pub fn samples(&self) -> Result<u64> {
         let positive = |name, value: f64| {
             if value.is_finite() && value > 0.0 {
@@ -95,6 +95,13 @@ impl SimSettings {
         positive("simulation.horizon", self.horizon)?;
         positive("simulation.bounds.q", self.bounds.q)?;
         positive("simulation.bounds.qd", self.bounds.qd)?;
+        if self.ts > self.horizon {
+            return Err(SimError::InvalidSetting {
+                name: "simulation.ts",
+                value: self.ts,
+                reason: "must not exceed simulation.horizon: a run lasts at least one control period",
+            });
+        }
         let n = (self.horizon / self.ts + 1e-9).floor();
         if n.is_nan() || n >= MAX_SAMPLES as f64 {
             return Err(SimError::InvalidSetting {

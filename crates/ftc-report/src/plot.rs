@@ -124,9 +124,16 @@ fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Largest magnitude an axis shows: values beyond are drawn at the edge, so that the span
+/// `hi − lo` stays finite.
+const AXIS_LIMIT: f64 = 1e300;
+
+/// An axis range holding the finite values (positive ones on a log axis), padded; never
+/// empty, never of zero or infinite span (plotters does not finish ticking one).
 fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        let v = if log { v.clamp(1.0 / AXIS_LIMIT, AXIS_LIMIT) } else { v.clamp(-AXIS_LIMIT, AXIS_LIMIT) };
         lo = lo.min(v);
         hi = hi.max(v);
     }
@@ -139,6 +146,13 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let span = hi - lo;
     let pad = if span > 1e-12 * hi.abs().max(lo.abs()).max(1e-300) { 0.05 * span } else { 0.5 * lo.abs().max(1e-9) };
     (lo - pad, hi + pad)
+}
+
+/// `(x0, x1)` narrowed to the data's first and last abscissae `[first, last]` when those
+/// span an interval (a single sample keeps the padded range).
+fn clamp_to_data((x0, x1): (f64, f64), first: f64, last: f64) -> (f64, f64) {
+    let (a, b) = (x0.max(first), x1.min(last));
+    if b - a > 1e-12 * a.abs().max(b.abs()) { (a, b) } else { (x0, x1) }
 }
 
 fn plot_err(path: &Path) -> impl Fn(String) -> ReportError + '_ {
@@ -160,7 +174,7 @@ impl Figure {
         let rows = body.split_evenly((self.panels.len(), 1));
         let x_all = self.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
         let (x0, x1) = range(x_all, self.log_x);
-        let (x0, x1) = if self.log_x { (x0, x1) } else { (x0.max(self.min_x()), x1.min(self.max_x())) };
+        let (x0, x1) = if self.log_x { (x0, x1) } else { clamp_to_data((x0, x1), self.min_x(), self.max_x()) };
         for (i, (panel, row)) in self.panels.iter().zip(rows.iter()).enumerate() {
             let last = i + 1 == self.panels.len();
             let (plot, legend_area) = row.split_horizontally(960);
@@ -222,6 +236,10 @@ fn draw_panel(
                         pts.truncate(cut);
                     }
                 }
+                // What is left outside the axes (beyond AXIS_LIMIT, ≤ 0 on a log axis) is drawn
+                // at their edge; a non-finite point is not drawn.
+                pts.retain(|p| p.0.is_finite() && p.1.is_finite());
+                pts.iter_mut().for_each(|p| *p = (p.0.clamp(x0, x1), p.1.clamp(y0, y1)));
                 let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
                 if s.dashed {
                     chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style)).map_err(|e| e.to_string())?;
@@ -301,7 +319,7 @@ fn format_tick(v: f64, span: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::decades;
+    use super::{Figure, Panel, Series, decades};
 
     #[test]
     fn a_tick_at_every_decade() {
@@ -309,5 +327,39 @@ mod tests {
         assert_eq!(decades(1.1e6, 3.4e7), vec![1.1e6, 1e7, 3.4e7]);
         assert_eq!(decades(2.0, 3.0), vec![2.0, 3.0]);
         assert!(decades(-1.0, 3.0).is_empty());
+    }
+
+    /// Data plotters cannot tick unless the range is fixed: one sample (a zero-span x-axis:
+    /// this hung `ftc run` with `ts > horizon`), a constant series, spans that overflow, values
+    /// at the ends of f64, non-finite values only, and a log axis down to subnormals.
+    #[test]
+    fn degenerate_data_still_draws() {
+        let cases: Vec<(&str, Vec<f64>, Vec<f64>, bool)> = vec![
+            ("one sample", vec![0.0], vec![1.0], false),
+            ("one sample at 1e300", vec![1e300], vec![-1e300], true),
+            ("constant", vec![0.0, 1.0, 2.0], vec![5.0; 3], false),
+            ("overflowing span", vec![-f64::MAX, f64::MAX], vec![-f64::MAX, f64::MAX], false),
+            ("tiny span at a huge value", vec![0.0, 1.0], vec![1e300, 1e300 * (1.0 + 1e-15)], true),
+            ("non-finite only", vec![f64::NAN, f64::INFINITY], vec![f64::NAN, f64::NEG_INFINITY], true),
+            ("subnormal", vec![5e-324, 1e-320], vec![5e-324, 1e-310], true),
+        ];
+        let dir = std::env::temp_dir().join(format!("ftc-report-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, x, y, log) in cases {
+            let figure = Figure {
+                title: name.into(),
+                x_label: "t (s)".into(),
+                log_x: false,
+                panels: vec![Panel { y_label: "y".into(), series: vec![Series::line("y", x, y)], log_y: log }],
+            };
+            let path = dir.join("f.svg");
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let _ = tx.send(figure.write_svg(&path).is_ok());
+            });
+            let drawn = rx.recv_timeout(std::time::Duration::from_secs(60));
+            assert_eq!(drawn, Ok(true), "{name}: not drawn within 60 s");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -56,14 +56,21 @@ pub struct Lines<T> {
 /// unless `lenient` (a cache), which skips it.
 pub fn read_lines<T: DeserializeOwned>(path: &Path, lenient: bool) -> Result<Lines<T>> {
     let mut bytes = Vec::new();
-    match File::open(path) {
-        Ok(mut f) => {
-            f.read_to_end(&mut bytes).map_err(io_error(path))?;
-        }
+    match std::fs::metadata(path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Ok(Lines { lines: Vec::new(), torn_bytes: 0, complete_len: 0 });
         }
         Err(e) => return Err(io_error(path)(e)),
+        // Checked before opening: opening a FIFO waits for a writer.
+        Ok(m) if !m.is_file() => {
+            return Err(RunnerError::Mismatch(format!(
+                "{}: not a regular file (a directory, device or FIFO is not read)",
+                path.display()
+            )));
+        }
+        Ok(_) => {
+            File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(io_error(path))?;
+        }
     }
     let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let mut lines = Vec::new();
@@ -201,7 +208,7 @@ impl DirLock {
 /// [`RunnerError::Io`], or a file that is not a manifest.
 pub fn read_manifest<S: DeserializeOwned>(dir: &Path) -> Result<Manifest<S>> {
     let path = dir.join(MANIFEST);
-    let text = std::fs::read_to_string(&path).map_err(io_error(&path))?;
+    let text = ftc_scenario::document::read_text(&path, ftc_scenario::document::MAX_DOCUMENT_BYTES)?;
     serde_json::from_str(&text)
         .map_err(|e| RunnerError::Mismatch(format!("{}: not a campaign manifest: {e}", path.display())))
 }
@@ -219,7 +226,7 @@ pub fn held_id(dir: &Path) -> Result<Option<String>> {
         return Ok(None);
     }
     let path = dir.join(MANIFEST);
-    let text = std::fs::read_to_string(&path).map_err(io_error(&path))?;
+    let text = ftc_scenario::document::read_text(&path, ftc_scenario::document::MAX_DOCUMENT_BYTES)?;
     let id: Id = serde_json::from_str(&text)
         .map_err(|e| RunnerError::Mismatch(format!("{}: not a campaign manifest: {e}", path.display())))?;
     Ok(Some(id.id))

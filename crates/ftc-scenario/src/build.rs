@@ -173,7 +173,7 @@ fn vector<const N: usize>(path: &str, v: &[f64]) -> core::result::Result<Vector<
         return Err(scenario_issue(path, format!("has {} entries, the model has {N} joints", v.len())));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(scenario_issue(path, format!("{x} is not finite")));
+        return Err(scenario_issue(path, format!("{x:?} is not finite")));
     }
     Ok(Vector::<N>::from_column_slice(v))
 }
@@ -182,7 +182,7 @@ fn vector<const N: usize>(path: &str, v: &[f64]) -> core::result::Result<Vector<
 fn nonnegative<const N: usize>(path: &str, g: &smc_ftc::Gain) -> core::result::Result<Vector<N>, Issue> {
     let v = g.resolve::<N>("sensor").map_err(|e| issue(path, e))?;
     if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-        return Err(scenario_issue(path, format!("{x} must be finite and ≥ 0")));
+        return Err(scenario_issue(path, format!("{x:?} must be finite and ≥ 0")));
     }
     Ok(v)
 }
@@ -240,9 +240,8 @@ impl Scenario {
                 }
             }
             (None, Some(path)) => {
-                let xml = std::fs::read_to_string(path).map_err(|e| {
-                    issue("model.urdf", ScenarioError::Io { path: path.display().to_string(), source: e })
-                })?;
+                let xml = crate::document::read_text(path, crate::document::MAX_DOCUMENT_BYTES)
+                    .map_err(|e| issue("model.urdf", e))?;
                 let dof = robodyn::urdf::urdf_dof(&xml).map_err(|e| issue("model.urdf", e))?;
                 macro_rules! urdf {
                     ($n:literal) => {{
@@ -282,7 +281,7 @@ impl Scenario {
             TrajectorySpec::Feng2002 => return Err(misfit("Feng 2002", 2)),
             TrajectorySpec::Sinusoid { offset, amplitude, omega } => {
                 if !(omega.is_finite() && *omega > 0.0) {
-                    return Err(scenario_issue("trajectory.omega", format!("{omega} must be finite and > 0")));
+                    return Err(scenario_issue("trajectory.omega", format!("{omega:?} must be finite and > 0")));
                 }
                 Box::new(Sinusoid {
                     offset: vector::<N>("trajectory.offset", offset)?,
@@ -359,14 +358,34 @@ impl Scenario {
             Some(SaturationSpec::Limits(g)) => g.resolve::<N>("saturation").map_err(|e| issue(path, e))?,
         };
         if let Some(x) = limit.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-            return Err(scenario_issue(path, format!("{x}: a torque limit must be finite and > 0")));
+            return Err(scenario_issue(path, format!("{x:?}: a torque limit must be finite and > 0")));
         }
         Ok(Some(Saturation { limit }))
     }
 
     fn parts<const N: usize>(&self, plant: Model<N>, nominal: Model<N>) -> core::result::Result<Built<N>, Issue> {
         let settings = self.sim_settings();
-        let samples = settings.samples().map_err(|e| issue("simulation", e))?;
+        let samples = settings.samples().map_err(|e| match &e {
+            ftc_engine::SimError::InvalidSetting { name, .. } => issue(name, e),
+            _ => issue("simulation", e),
+        })?;
+        if samples > crate::spec::LONG_RUN_SAMPLES && !self.simulation.long_run {
+            return Err(scenario_issue(
+                "simulation.horizon",
+                format!(
+                    "horizon / ts = {:.3e} s / {:.3e} s is {samples} samples, more than {:e}: set `simulation.long_run = true` to run it",
+                    self.simulation.horizon,
+                    self.simulation.ts,
+                    crate::spec::LONG_RUN_SAMPLES as f64
+                ),
+            ));
+        }
+        if self.output.trace_stride == 0 {
+            return Err(scenario_issue(
+                "output.trace_stride",
+                "0: must be ≥ 1 (the trace writes every `trace_stride`-th sample)".into(),
+            ));
+        }
         let q0 = vector::<N>("initial_state.q", &self.initial_state.q)?;
         let qd0 = match &self.initial_state.qd {
             Some(qd) => vector::<N>("initial_state.qd", qd)?,

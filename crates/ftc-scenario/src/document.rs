@@ -11,7 +11,7 @@ use crate::error::{Result, ScenarioError, io_error};
 use crate::keypath::{self, Override, Segment, quoted, segments};
 use crate::spec::Scenario;
 
-/// Largest scenario or campaign document read (bytes): far above any real one.
+/// Largest scenario, campaign or URDF document read (bytes): far above any real one.
 pub const MAX_DOCUMENT_BYTES: u64 = 16 << 20;
 
 /// The syntax of a scenario document.
@@ -197,6 +197,10 @@ fn key_path_at(text: &str, offset: usize) -> Option<String> {
             }
             line_start = end;
             continue;
+        }
+        // A table header given twice names itself (not a key of the table above it).
+        if let Some(name) = trimmed.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            return Some(name.trim_start_matches('[').trim().to_owned());
         }
         let at = offset - line_start;
         let key_end = line[at..]
@@ -476,7 +480,7 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String> {
             what: path.display().to_string(),
             size: u128::from(meta.len().max(limit + 1)),
             limit: u128::from(limit),
-            reason: "bytes: a document this large is not a scenario",
+            reason: "bytes: more than a scenario, campaign, model or results document of this project holds",
         });
     }
     String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid(format!("{}: not UTF-8 text ({e})", path.display())))
@@ -526,6 +530,8 @@ mod tests {
             ("[c]\nx = 1\nx = 3\n", "c.x"),
             ("[[f]]\nj = 1\n[[f]]\nj = 1\nj = 2\n", "f[1].j"),
             ("a = { b = 1, b = 2 }\n", "a.b"),
+            ("[c]\nx = 1\n[d]\ny = 1\n[c]\nz = 1\n", "c"),
+            ("[d]\ny = 1\n[ c.e ]\nx = 1\n[c.e]\n", "c.e"),
         ] {
             match table(text, Format::Toml, "t.toml") {
                 Err(ScenarioError::File { path, message, .. }) => {

@@ -96,6 +96,7 @@ impl Scenario {
                 horizon,
                 integrator: IntegratorSpec::default(),
                 bounds: Bounds::default(),
+                long_run: false,
             },
             output: OutputSpec::default(),
         }

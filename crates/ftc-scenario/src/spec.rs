@@ -292,7 +292,16 @@ pub struct SimulationSpec {
     /// Divergence bounds (default: `q = 4π` rad, `qd = 1000` rad/s).
     #[serde(default)]
     pub bounds: Bounds,
+    /// Allow a run of more than [`LONG_RUN_SAMPLES`] control samples (default `false`: such
+    /// a run, hours of computing at the least, is refused as a likely mistake in `ts` or
+    /// `horizon`).
+    #[serde(default, skip_serializing_if = "core::ops::Not::not")]
+    pub long_run: bool,
 }
+
+/// Most control samples a run has without `simulation.long_run = true`: 10¹⁰ samples, about
+/// eight hours of one core at the §6.4 control period's ~3 µs.
+pub const LONG_RUN_SAMPLES: u64 = 10_000_000_000;
 
 fn one() -> u64 {
     1

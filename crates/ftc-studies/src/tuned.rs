@@ -101,7 +101,7 @@ impl TunedGains {
     /// # Errors
     /// A file that cannot be read or is not a gains file.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+        let text = ftc_scenario::document::read_text(path, ftc_scenario::document::MAX_DOCUMENT_BYTES)?;
         toml::from_str(&text).map_err(|e| {
             StudyError::Invalid(format!("{}: not a tuned-gains file: {}", path.display(), e.message().trim()))
         })

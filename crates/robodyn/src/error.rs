@@ -15,7 +15,7 @@ pub enum RobodynError {
         dof: usize,
     },
     /// A state or torque entry is NaN or infinite.
-    #[error("non-finite {what}[{index}] = {value}")]
+    #[error("non-finite {what}[{index}] = {value:?}")]
     NonFinite {
         /// Which argument (`"q"`, `"qd"`, `"tau"`…).
         what: &'static str,
@@ -27,7 +27,7 @@ pub enum RobodynError {
     /// A parameter of a chain or model is outside its valid range (a body's mass, armature,
     /// friction, transform, limit or inertia; a DH link's parameter; a scale; gravity). Static
     /// text and numbers only, so that it is the same without `std`.
-    #[error("invalid {}: {value} {reason}", Indexed { what, index: *index })]
+    #[error("invalid {}: {value:?} {reason}", Indexed { what, index: *index })]
     InvalidParameter {
         /// The parameter (`"body mass"`, `"inertia_scale"`, `"gravity"`, `"DH link parameter"` …).
         what: &'static str,

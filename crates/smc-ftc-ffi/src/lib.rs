@@ -424,7 +424,7 @@ pub unsafe extern "C" fn ftc_controller_free(c: *mut FtcController) {
 
 /// The paper's 3-joint reference (§6.1) at time `t` (s): `q_d`, `q̇_d`, `q̈_d` into three arrays
 /// of 3 entries. `reading` 0 is `ωt` with `ω = π/5` (the project's reading of `t/5π`), 1 the
-/// literal `t/(5π)`.
+/// literal `t/(5π)`. A non-finite `t` is `FTC_INVALID_ARGUMENT` (the arrays are not written).
 ///
 /// # Safety
 /// Each array pointer is null or valid for 3 writes.
@@ -447,6 +447,9 @@ pub unsafe extern "C" fn ftc_reference_paper(
                 return fail(FtcStatus::InvalidArgument, format_args!("`reading` = {v}: unknown code"));
             }
         };
+        if !t.is_finite() {
+            return fail(FtcStatus::InvalidArgument, format_args!("`t` = {t:?}: must be finite"));
+        }
         let r = PaperTrajectory3 { reading }.sample(t);
         for i in 0..3 {
             // SAFETY: non-null, valid for 3 writes by contract.

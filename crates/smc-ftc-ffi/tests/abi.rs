@@ -324,4 +324,15 @@ fn the_reference_is_the_rust_trajectory() {
         unsafe { ftc_reference_paper(0.0, 2, q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr()) },
         FtcStatus::InvalidArgument
     );
+    // A non-finite time is refused and writes nothing (it returned Ok with NaN outputs).
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let (mut q, mut qd, mut qdd) = ([7.0; 3], [7.0; 3], [7.0; 3]);
+        // SAFETY: arrays of 3.
+        assert_eq!(
+            unsafe { ftc_reference_paper(t, 0, q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr()) },
+            FtcStatus::InvalidArgument,
+            "t = {t}"
+        );
+        assert!([q, qd, qdd].iter().flatten().all(|&x| (x - 7.0).abs() < 1e-300), "t = {t}: written");
+    }
 }

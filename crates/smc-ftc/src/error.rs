@@ -8,7 +8,7 @@
 #[non_exhaustive]
 pub enum ControlError {
     /// A gain or other parameter is outside its valid range.
-    #[error("invalid controller parameter `{}` = {value}: {reason}", ParameterName { name, index: *index })]
+    #[error("invalid controller parameter `{}` = {value:?}: {reason}", ParameterName { name, index: *index })]
     InvalidParameter {
         /// Parameter name as in the paper (`alpha`, `r`, `phi`, `k1`…).
         name: &'static str,
@@ -39,7 +39,7 @@ pub enum ControlError {
     },
     /// A measured state, reference, intermediate value or computed torque is NaN or
     /// infinite: the numbers blew up (for a closed loop, a divergence).
-    #[error("non-finite {what}[{index}] = {value} at t = {t} s")]
+    #[error("non-finite {what}[{index}] = {value:?} at t = {t} s")]
     NonFinite {
         /// Which quantity.
         what: &'static str,

@@ -155,7 +155,7 @@ impl AkbConstants {
         let invalid =
             |reason: String| crate::RobodynError::InvalidModel { model: Puma560AkbExplicit::NAME.to_owned(), reason };
         if !value.is_finite() {
-            return Err(invalid(format!("constant `{name}` = {value} must be finite")));
+            return Err(invalid(format!("constant `{name}` = {value:?} must be finite")));
         }
         let mut fields = self.fields_mut();
         let names: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
