@@ -63,7 +63,8 @@ pub fn finite(what: &str, values: &[f64]) -> Outcome {
     }
 }
 
-const FAMILIES: [&str; 5] = ["fracal", "robodyn", "faults", "smc-ftc", "scenarios"];
+const FAMILIES: [&str; 9] =
+    ["fracal", "robodyn", "faults", "smc-ftc", "scenarios", "sizes", "overrides", "files", "writers"];
 
 fn rng_for(seed: u64, family: &str, case: u64) -> StdRng {
     // FNV-1a of the family name, mixed with the seed and the case index.
@@ -90,6 +91,10 @@ fn case(family: &str, seed: u64, case: u64) -> Option<(String, Box<dyn FnOnce() 
         "faults" => of!(faults),
         "smc-ftc" => of!(controllers),
         "scenarios" => of!(scenarios),
+        "sizes" => of!(sizes),
+        "overrides" => of!(overrides),
+        "files" => of!(files),
+        "writers" => of!(writers),
         _ => None,
     }
 }

@@ -2,6 +2,10 @@
 
 pub mod controllers;
 pub mod faults;
+pub mod files;
 pub mod fracal;
+pub mod overrides;
 pub mod robodyn;
 pub mod scenarios;
+pub mod sizes;
+pub mod writers;

@@ -89,6 +89,18 @@ pub fn execute(input: &Input) -> Outcome {
         Ok(d) => d.scenario,
         Err(e) => return rejected("bench-sims", &e),
     };
+    // Accepted settings must mean a run: at least one control period, a trace stride ≥ 1,
+    // not beyond the long-run limit unless asked for (`ts = 1e308` and `trace_stride = 0`
+    // were accepted).
+    if let Ok(samples) = scenario.samples() {
+        let long = samples > bench_sims::scenario::LONG_RUN_SAMPLES && !scenario.simulation.long_run;
+        if scenario.build().is_ok() && (samples < 2 || scenario.output.trace_stride == 0 || long) {
+            return Outcome::Violation(format!(
+                "built: {samples} samples, trace stride {}, long_run {}",
+                scenario.output.trace_stride, scenario.simulation.long_run
+            ));
+        }
+    }
     let ts = scenario.simulation.ts;
     scenario.simulation.horizon = scenario.simulation.horizon.min(MAX_SAMPLES * ts);
     match scenario.run(Recording::default()) {
