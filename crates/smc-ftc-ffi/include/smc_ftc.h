@@ -226,7 +226,7 @@ void ftc_controller_free(struct FtcController *c);
 
 // The paper's 3-joint reference (§6.1) at time `t` (s): `q_d`, `q̇_d`, `q̈_d` into three arrays
 // of 3 entries. `reading` 0 is `ωt` with `ω = π/5` (the project's reading of `t/5π`), 1 the
-// literal `t/(5π)`.
+// literal `t/(5π)`. A non-finite `t` is `FTC_INVALID_ARGUMENT` (the arrays are not written).
 //
 // # Safety
 // Each array pointer is null or valid for 3 writes.

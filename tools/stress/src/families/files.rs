@@ -182,16 +182,14 @@ fn not_regular(kind: u8, role: u8) -> Outcome {
         },
         _ => refused("journal", read_lines::<RunResult>(&path, false).map(drop).map_err(|e| e.to_string())),
     };
-    if path.starts_with(&dir) {
-        let _ = std::fs::remove_file(&path);
-        let _ = std::fs::remove_dir(&path);
-    }
     outcome
 }
 
 pub fn execute(input: &Input) -> Outcome {
-    match *input {
+    let outcome = match *input {
         Input::Torn { lines, cut, damaged } => torn(lines, cut, damaged),
         Input::NotRegular { kind, role } => not_regular(kind, role),
-    }
+    };
+    let _ = std::fs::remove_dir_all(scratch());
+    outcome
 }
