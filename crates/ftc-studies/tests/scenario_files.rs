@@ -159,8 +159,10 @@ fn out_of_range_values_name_their_key_and_line() {
         ("phi = 1.5", "phi = 1.0", "controller.phi", "> r"),
         ("k = 10.0", "k = [10.0, -1.0, 10.0]", "controller.k[1]", "> 0"),
         ("k2 = 200.0", "k2 = [200.0, 200.0]", "controller.k2", "3 joints"),
-        ("ts = 1e-3", "ts = -1e-3", "simulation", "simulation.ts"),
-        ("horizon = 20.0", "horizon = 1e300", "simulation", "2^53"),
+        ("ts = 1e-3", "ts = -1e-3", "simulation.ts", "must be finite and > 0"),
+        ("horizon = 20.0", "horizon = 1e300", "simulation.horizon", "2^53"),
+        ("horizon = 20.0", "horizon = 1e-4", "simulation.ts", "must not exceed simulation.horizon"),
+        ("horizon = 20.0", "horizon = 1e8", "simulation.horizon", "simulation.long_run = true"),
         ("rtol = 1e-12", "rtol = 0.5", "simulation.integrator", "rtol in [1e-14, 0.1]"),
         (
             "q = [-0.19634954084936207, -0.19634954084936207, -0.19634954084936207]",
