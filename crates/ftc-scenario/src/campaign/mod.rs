@@ -389,4 +389,39 @@ mod tests {
         let e = c.run(0).unwrap_err().to_string();
         assert!(e.contains("controller.alpha") && e.contains("run 0"), "{e}");
     }
+
+    /// A key a `[sweep]` table does not have, at any depth, is refused with its whole path.
+    #[test]
+    fn unknown_keys_of_the_sweep_are_named_by_their_path() {
+        let base = Scenario::paper(0.1, vec![0.0; 3], 0.1).to_toml().unwrap();
+        let draw = "[[sweep.monte_carlo.draws]]\nkeys = [\"model.plant.inertia_scale\"]\n";
+        for (sweep, path) in [
+            (
+                format!(
+                    "[sweep.monte_carlo]\nruns = 2\n{draw}distribution = {{ kind = \"uniform\", low = 0.9, high = 1.1, bogus = 1 }}\n"
+                ),
+                "sweep.monte_carlo.draws[0].distribution.bogus",
+            ),
+            (
+                format!("[sweep.monte_carlo]\nruns = 2\n{draw}distribution = {{ kind = \"seed\" }}\nextra = 2\n"),
+                "sweep.monte_carlo.draws[0].extra",
+            ),
+            ("[sweep.monte_carlo]\nruns = 2\nseeds = 1\n".to_owned(), "sweep.monte_carlo.seeds"),
+            ("[[sweep.vary]]\nkey = \"controller.alpha\"\nvalues = [0.2]\nwhat = 1\n".to_owned(), "sweep.vary[0].what"),
+        ] {
+            let dir = std::env::temp_dir().join(format!("ftc-scenario-sweep-keys-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let file = dir.join("c.toml");
+            std::fs::write(&file, format!("{base}\n{sweep}")).unwrap();
+            let e = Campaign::read(&file, &[], &[], None).unwrap_err();
+            let _ = std::fs::remove_dir_all(&dir);
+            match &e {
+                ScenarioError::File { path: p, message, .. } => {
+                    assert_eq!(p, path, "{message}");
+                    assert!(message.contains("unknown field"), "{message}");
+                }
+                other => panic!("{path}: {other}"),
+            }
+        }
+    }
 }
