@@ -23,6 +23,9 @@
 //!   Rust run and checks every torque bit for bit (`ffi_check.rs`).
 //! * `cargo xtask stress [ARGS…]`: random hostile inputs against every public API family
 //!   (`tools/stress`, 100 000 cases per family by default; `stress.rs`).
+//! * `cargo xtask mcu`: the embedded loop (`tools/mcu`) on emulated Cortex-M7 and Cortex-M4F
+//!   under QEMU, bit for bit against its host build, with instructions per controller step,
+//!   heap and stack (`mcu.rs`).
 //! * `cargo xtask slurm-check [--campaign FILE] [--keep]`: a shipped campaign as an 8-task
 //!   Slurm job array on a one-node cluster of this machine (installed and started if
 //!   needed), merged and compared file for file with one machine's run (`slurm_check.rs`).
@@ -33,6 +36,7 @@
 
 mod campaigns;
 mod ffi_check;
+mod mcu;
 mod package;
 mod slurm_check;
 mod stress;
@@ -42,7 +46,7 @@ mod tidy;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S] [--quick]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty] [--quick]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
+const USAGE: &str = "usage: cargo xtask reproduce [--out DIR] [--threads N] [--only IDS] [--backend soe|full] [--model NAME] [--set KEY=VALUE] [--fresh | --no-cache]\n       cargo xtask tune [--only IDS] [--check] [--fresh | --no-cache]\n       cargo xtask bench [--json] [--filter S] [--quick]\n       cargo xtask regress [--metrics F] [--write]\n       cargo xtask campaigns [--fresh] [--only NAMES]\n       cargo xtask package [--allow-dirty] [--quick]\n       cargo xtask ffi-check\n       cargo xtask stress [--cases N] [--seed S] [--families F,G] [--time-limit S] [--report FILE]\n       cargo xtask mcu\n       cargo xtask slurm-check [--campaign FILE] [--keep]";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -146,6 +150,7 @@ fn main() -> ExitCode {
         Some("package") => package::package(&workspace_root(), &args[1..]),
         Some("ffi-check") => ffi_check::ffi_check(&workspace_root(), &args[1..]),
         Some("stress") => stress::stress(&workspace_root(), &args[1..]),
+        Some("mcu") => mcu::mcu(&workspace_root(), &args[1..]),
         Some("slurm-check") => slurm_check::slurm_check(&workspace_root(), &args[1..]),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
