@@ -133,6 +133,7 @@ pub fn mcu(root: &Path, args: &[String]) -> Result<(), String> {
         return Err(format!("the host build printed:\n{host}"));
     }
     let mut rows = Vec::new();
+    let mut costs: Vec<(String, Vec<f64>)> = Vec::new();
     for cpu in &CPUS {
         println!("== {} ({}, -C target-cpu={})", cpu.name, cpu.board, cpu.target_cpu);
         let dir = out.join(cpu.target_cpu);
@@ -160,6 +161,14 @@ pub fn mcu(root: &Path, args: &[String]) -> Result<(), String> {
             ));
         }
         let per_tick = CALIBRATION_INSTRUCTIONS / number(&text, "calibration-ticks")?;
+        for (k, line) in text.lines().filter_map(|l| l.strip_prefix("cost ")).enumerate() {
+            let (ticks, name) = line.split_once(' ').ok_or_else(|| format!("cost line `{line}`"))?;
+            let ticks: f64 = ticks.parse().map_err(|e| format!("cost line `{line}`: {e}"))?;
+            if k == costs.len() {
+                costs.push((name.to_owned(), Vec::new()));
+            }
+            costs[k].1.push(ticks * per_tick);
+        }
         for c in 0..configs {
             let n = |what: &str| number(&text, &format!("{c}.{what}"));
             let (heap_build, heap_run) = (n("heap-build")?, n("heap-run")?);
@@ -189,6 +198,13 @@ pub fn mcu(root: &Path, args: &[String]) -> Result<(), String> {
     println!("|---|---|---|---|---|---|---|");
     for r in rows {
         println!("{r}");
+    }
+    println!("\nThe parts of a step (instructions per call, the mean of 64 calls with their loop; the history of configuration 1):\n");
+    println!("| part | {} |", CPUS.map(|c| c.name).join(" | "));
+    println!("|---|{}", "---|".repeat(CPUS.len()));
+    for (name, per_cpu) in costs {
+        let cells: Vec<String> = per_cpu.iter().map(|x| format!("{x:.0}")).collect();
+        println!("| {name} | {} |", cells.join(" | "));
     }
     Ok(())
 }

@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! calibration-ticks N          # SysTick ticks of a 2 000 000-instruction loop
+//! cost T NAME                  # mean ticks of one part of a step (costs.rs)
 //! 0.config FONFTSM-FTC …       # per history configuration c (run::BACKENDS):
 //! 0.checksum 5c1f…             #   FNV-1a of q, q̇, τ at every sample
 //! 0.q … / 0.qd … / 0.tau …     #   the final values, f64 bits in hex
@@ -16,6 +17,8 @@
 
 extern crate alloc;
 
+#[cfg_attr(not(target_os = "none"), allow(dead_code))]
+mod costs;
 mod run;
 
 #[cfg(target_os = "none")]
@@ -133,6 +136,10 @@ mod target {
         p.SYST.enable_counter();
         let mut clock = SysTick(p.SYST);
         hprintln!("calibration-ticks {}", calibration(&mut clock));
+        // The parts of a step, with the history of configuration 1 (fracal's default horizon).
+        for (name, ticks) in crate::costs::parts(&mut clock, run::BACKENDS[1]) {
+            hprintln!("cost {} {}", ticks, name);
+        }
         for (c, backend) in run::BACKENDS.into_iter().enumerate() {
             let top = paint();
             let outcome = run::run(backend, &mut clock, || ALLOCATOR.next.load(Ordering::Relaxed));
