@@ -199,7 +199,9 @@ pub fn mcu(root: &Path, args: &[String]) -> Result<(), String> {
     for r in rows {
         println!("{r}");
     }
-    println!("\nThe parts of a step (instructions per call, the mean of 64 calls with their loop; the history of configuration 1):\n");
+    println!(
+        "\nThe parts of a step (instructions per call, the mean of 64 calls with their loop; the history of configuration 1):\n"
+    );
     println!("| part | {} |", CPUS.map(|c| c.name).join(" | "));
     println!("|---|{}", "---|".repeat(CPUS.len()));
     for (name, per_cpu) in costs {

@@ -7,7 +7,6 @@
 use core::hint::black_box;
 
 use fracal::{Operation, OperatorSpec, StreamingOperator};
-use num_traits::Float as _;
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
 
@@ -31,8 +30,8 @@ pub fn parts(clock: &mut impl Clock, backend: fracal::Backend) -> [(&'static str
     let arm = Puma560AkbExplicit::new();
     let q = |i: u32| Vector::<3>::new(0.1 + 1e-3 * f64::from(i), -0.2, 0.3);
     let mut sink = 0.0;
-    let pow = mean(clock, |i| sink += black_box(0.3 + 1e-3 * f64::from(i)).powf(black_box(1.05)));
-    let sin = mean(clock, |i| sink += black_box(0.3 + 1e-3 * f64::from(i)).sin());
+    let pow = mean(clock, |i| sink += num_traits::Float::powf(black_box(0.3 + 1e-3 * f64::from(i)), black_box(1.05)));
+    let sin = mean(clock, |i| sink += num_traits::Float::sin(black_box(0.3 + 1e-3 * f64::from(i))));
     let mul = mean(clock, |i| sink += black_box(0.3 + f64::from(i)) * black_box(1.000_1) + black_box(0.5));
     let mass = mean(clock, |i| sink += arm.mass_matrix(&q(i))[(0, 0)]);
     let h = mean(clock, |i| sink += arm.nonlinear_effects(&q(i), &Vector::<3>::new(0.1, 0.2, 0.3))[1]);

@@ -158,7 +158,7 @@ fn not_regular(kind: u8, role: u8) -> Outcome {
         Err(_) => Outcome::Rejected(format!("refused-{what}")),
     };
     let err = |e: ScenarioError| e.to_string();
-    let outcome = match role {
+    match role {
         0 => refused("scenario", read(&path, &[]).map(drop).map_err(err)),
         1 => refused("campaign", Campaign::read(&path, &[], &[], None).map(drop).map_err(err)),
         2 => {
@@ -181,8 +181,7 @@ fn not_regular(kind: u8, role: u8) -> Outcome {
             }
         },
         _ => refused("journal", read_lines::<RunResult>(&path, false).map(drop).map_err(|e| e.to_string())),
-    };
-    outcome
+    }
 }
 
 pub fn execute(input: &Input) -> Outcome {
