@@ -1,0 +1,107 @@
+"""FONFTSM-FTC from Python: fault-tolerant control of robot manipulators.
+
+The Rust crates of this workspace on numpy arrays:
+
+* :func:`run` / :func:`run_toml` — a scenario (a file, a dict, TOML text) with overrides by key
+  path (the ``--set`` of ``ftc run``), run with the GIL released; a :class:`RunResult` with the
+  metrics, the divergence, the warnings and the trace as arrays. The same bits as ``ftc run``.
+* :class:`Operator` — fracal's streaming fractional integrals and derivatives, ``step(x)`` and
+  ``run(signal)`` over many channels; :func:`mittag_leffler` over real and complex arrays.
+* :class:`Model` — robodyn's models (the catalog or a URDF file): ``mass_matrix``,
+  ``nonlinear_effects``, ``gravity``, ``inverse_dynamics``, ``forward_dynamics`` on one state or
+  a batch of rows.
+* :class:`Controller` — any smc-ftc law from its ``[controller]`` table, stepped with numpy
+  arrays: close the loop around your own Python plant.
+
+Errors are :class:`FtcError` (a ``ValueError``) with the message ``ftc`` prints.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from typing import Any, Dict, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _native
+from ._native import Controller, FtcError, Model, Operator, mittag_leffler, reference_paper
+
+__version__ = _native.__version__
+__all__ = [
+    "Controller",
+    "FtcError",
+    "Model",
+    "Operator",
+    "RunResult",
+    "mittag_leffler",
+    "reference_paper",
+    "run",
+    "run_toml",
+]
+
+# Trace columns that are one signal per joint: `q1`, `q2`, … stacked into `q` of shape (n, N).
+_PER_JOINT = re.compile(r"^(q|qd|q_ref|e|tau|S)(\d+)$")
+_SIGNAL_NAMES = {"S": "surface"}
+
+
+def _group(columns: Mapping[str, np.ndarray]) -> Dict[str, np.ndarray]:
+    """Trace columns by signal: ``t`` (n,), ``q``, ``qd``, ``q_ref``, ``e``, ``tau``, ``surface``
+    (n, N) and ``estimates`` (n, k) when recorded."""
+    out: Dict[str, np.ndarray] = {}
+    joints: Dict[str, list] = {}
+    estimates = []
+    for name, col in columns.items():
+        m = _PER_JOINT.match(name)
+        if name == "t":
+            out["t"] = col
+        elif m:
+            joints.setdefault(_SIGNAL_NAMES.get(m.group(1), m.group(1)), []).append((int(m.group(2)), col))
+        else:
+            estimates.append((name, col))
+    for signal, cols in joints.items():
+        out[signal] = np.column_stack([c for _, c in sorted(cols, key=lambda x: x[0])])
+    if estimates:
+        order = [n for n in columns if n in dict(estimates)]
+        out["estimates"] = np.column_stack([columns[n] for n in order])
+        out["estimate_names"] = np.array(order)
+    return out
+
+
+class RunResult:
+    """One run: ``result`` (the whole ``ftc run`` result as a dict), ``metrics`` (dict),
+    ``divergence`` (dict or ``None``), ``warnings`` (list), ``id`` (the run's identity) and
+    ``trace`` (dict of numpy arrays, empty when the run was asked for no trace)."""
+
+    def __init__(self, result_json: str, columns: Mapping[str, np.ndarray]):
+        self.result: Dict[str, Any] = json.loads(result_json)
+        self.metrics: Dict[str, Any] = self.result["metrics"]
+        self.divergence: Optional[Dict[str, Any]] = self.result.get("divergence")
+        self.warnings = list(self.result.get("warnings", []))
+        self.id: str = self.result["id"]
+        self.trace: Dict[str, np.ndarray] = _group(columns) if columns else {}
+
+    def __repr__(self) -> str:
+        state = "diverged" if self.divergence else "bounded"
+        return f"RunResult(id={self.id!r}, {state}, {len(self.trace.get('t', []))} trace rows)"
+
+
+def run(
+    scenario: Union[str, "os.PathLike[str]", Mapping[str, Any]],
+    set: Optional[Mapping[str, Any]] = None,
+    trace: bool = True,
+) -> RunResult:
+    """Runs a scenario: a file path (TOML, or JSON for ``.json``; a relative ``model.urdf`` is
+    taken relative to it) or a dict of the file's tables. ``set`` changes keys by path before the
+    scenario is checked, exactly as ``ftc run --set KEY=VALUE``: ``{"controller.alpha": 0.3}``."""
+    overrides = dict(set) if set else None
+    if isinstance(scenario, Mapping):
+        text = json.dumps(scenario, allow_nan=True)
+        return RunResult(*_native.run_text(text, json=True, set=overrides, trace=trace, name="<dict>"))
+    return RunResult(*_native.run_file(os.fspath(scenario), set=overrides, trace=trace))
+
+
+def run_toml(text: str, set: Optional[Mapping[str, Any]] = None, trace: bool = True) -> RunResult:
+    """Runs a scenario given as TOML text (see :func:`run`)."""
+    return RunResult(*_native.run_text(text, json=False, set=dict(set) if set else None, trace=trace))

@@ -1,0 +1,83 @@
+//! Scenario runs: a file or a document, with overrides by key path (as `ftc run --set`), run
+//! with the GIL released; the result as JSON text (the `ftc run` result) and the trace as
+//! columns.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use ftc_scenario::build::Recording;
+use ftc_scenario::document::{Document, Format, parse, read};
+use ftc_scenario::keypath::Override;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{error, to_toml};
+
+/// The overrides of a `{key path: value}` dict, in its order.
+fn overrides(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
+    let Some(set) = set else { return Ok(Vec::new()) };
+    set.iter().map(|(k, v)| Ok(Override::set(k.extract::<String>()?, to_toml(&v)?))).collect()
+}
+
+/// The trace CSV (`t,q1,…`) as columns by name.
+fn columns(csv: &[u8]) -> PyResult<BTreeMap<String, Vec<f64>>> {
+    let text = std::str::from_utf8(csv).map_err(error)?;
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap_or_default().split(',').map(str::to_owned).collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for line in lines {
+        for (c, cell) in cols.iter_mut().zip(line.split(',')) {
+            c.push(cell.parse::<f64>().map_err(|e| error(format!("trace cell `{cell}`: {e}")))?);
+        }
+    }
+    Ok(names.into_iter().zip(cols).collect())
+}
+
+/// A run's result as JSON text and its trace as numpy columns by name.
+type Ran<'py> = (String, BTreeMap<String, Bound<'py, PyArray1<f64>>>);
+
+/// Builds and runs `doc` without the GIL: `(result JSON, trace columns)`.
+fn execute<'py>(py: Python<'py>, doc: Document, trace: bool) -> PyResult<Ran<'py>> {
+    let (json, csv) = py
+        .detach(|| -> Result<(String, Vec<u8>), String> {
+            let built = doc.build().map_err(|e| e.to_string())?;
+            let mut csv = Vec::new();
+            let out = built
+                .run(Recording { trace: trace.then_some(&mut csv as &mut dyn std::io::Write), envelope: false })
+                .map_err(|e| e.to_string())?;
+            Ok((serde_json::to_string(&out.result).map_err(|e| e.to_string())?, csv))
+        })
+        .map_err(error)?;
+    let cols = if trace { columns(&csv)? } else { BTreeMap::new() };
+    Ok((json, cols.into_iter().map(|(k, v)| (k, PyArray1::from_vec(py, v))).collect()))
+}
+
+/// Runs the scenario file at `path` with `set` (`{key path: value}`).
+#[pyfunction]
+#[pyo3(signature = (path, set=None, trace=true))]
+pub fn run_file<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    set: Option<&Bound<'_, PyDict>>,
+    trace: bool,
+) -> PyResult<Ran<'py>> {
+    let doc = read(&path, &overrides(set)?).map_err(error)?;
+    execute(py, doc, trace)
+}
+
+/// Runs a scenario document: TOML text, or JSON text when `json` (a dict dumped by Python).
+#[pyfunction]
+#[pyo3(signature = (text, json=false, set=None, trace=true, name="<scenario>"))]
+pub fn run_text<'py>(
+    py: Python<'py>,
+    text: &str,
+    json: bool,
+    set: Option<&Bound<'_, PyDict>>,
+    trace: bool,
+    name: &str,
+) -> PyResult<Ran<'py>> {
+    let format = if json { Format::Json } else { Format::Toml };
+    let doc = parse(text, format, name, &overrides(set)?).map_err(error)?;
+    execute(py, doc, trace)
+}
