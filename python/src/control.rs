@@ -1,7 +1,7 @@
 //! smc-ftc from Python: a controller of any law from its `[controller]` table (a dict or TOML
 //! text), on a catalog model, stepped with numpy arrays: close the loop around your own plant.
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use robodyn::catalog::{self, Adjustments, AnyModel};
 use robodyn::{Manipulator, Vector};
@@ -28,8 +28,12 @@ pub struct Controller {
     any: Any,
 }
 
-fn vector<const N: usize>(a: &PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<Vector<N>> {
-    let s = a.as_slice()?;
+/// The entries of a 1-D float64 array as a vector of `N`.
+fn vector<const N: usize>(a: &Bound<'_, PyArray1<f64>>, what: &str) -> PyResult<Vector<N>> {
+    // SAFETY: the GIL is held and the entries are copied out at once, before any Python code
+    // (or another thread of this module) can run; this skips the borrow registry of
+    // `PyReadonlyArray`, most of a call's overhead.
+    let s = unsafe { a.as_slice() }.map_err(|e| FtcError::new_err(format!("`{what}`: {e}")))?;
     if s.len() != N {
         return Err(FtcError::new_err(format!("`{what}` has {} entries, the controller {N} joints", s.len())));
     }
@@ -69,20 +73,20 @@ impl Controller {
         &mut self,
         py: Python<'py>,
         k: u64,
-        q: PyReadonlyArray1<'py, f64>,
-        qd: PyReadonlyArray1<'py, f64>,
-        q_ref: PyReadonlyArray1<'py, f64>,
-        qd_ref: PyReadonlyArray1<'py, f64>,
-        qdd_ref: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyArray1<f64>>,
+        qd: &Bound<'py, PyArray1<f64>>,
+        q_ref: &Bound<'py, PyArray1<f64>>,
+        qd_ref: &Bound<'py, PyArray1<f64>>,
+        qdd_ref: &Bound<'py, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         macro_rules! step {
             ($c:expr, $n:literal) => {{
                 let r = ReferenceSample::<$n> {
-                    q: vector(&q_ref, "q_ref")?,
-                    qd: vector(&qd_ref, "qd_ref")?,
-                    qdd: vector(&qdd_ref, "qdd_ref")?,
+                    q: vector(q_ref, "q_ref")?,
+                    qd: vector(qd_ref, "qd_ref")?,
+                    qdd: vector(qdd_ref, "qdd_ref")?,
                 };
-                let tau = $c.control(k, &vector(&q, "q")?, &vector(&qd, "qd")?, &r).map_err(error)?;
+                let tau = $c.control(k, &vector(q, "q")?, &vector(qd, "qd")?, &r).map_err(error)?;
                 PyArray1::from_slice(py, tau.as_slice())
             }};
         }
