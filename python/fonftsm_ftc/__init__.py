@@ -5,6 +5,8 @@ The Rust crates of this workspace on numpy arrays:
 * :func:`run` / :func:`run_toml` — a scenario (a file, a dict, TOML text) with overrides by key
   path (the ``--set`` of ``ftc run``), run with the GIL released; a :class:`RunResult` with the
   metrics, the divergence, the warnings and the trace as arrays. The same bits as ``ftc run``.
+* :func:`sweep` — a campaign file (grid axes, Monte Carlo draws: ``ftc sweep``'s semantics) on
+  every core; a list of flat records (:func:`records_frame` makes a pandas DataFrame of them).
 * :class:`Operator` — fracal's streaming fractional integrals and derivatives, ``step(x)`` and
   ``run(signal)`` over many channels; :func:`mittag_leffler` over real and complex arrays.
 * :class:`Model` — robodyn's models (the catalog or a URDF file): ``mass_matrix``,
@@ -37,8 +39,10 @@ __all__ = [
     "RunResult",
     "mittag_leffler",
     "reference_paper",
+    "records_frame",
     "run",
     "run_toml",
+    "sweep",
 ]
 
 # Trace columns that are one signal per joint: `q1`, `q2`, … stacked into `q` of shape (n, N).
@@ -105,3 +109,54 @@ def run(
 def run_toml(text: str, set: Optional[Mapping[str, Any]] = None, trace: bool = True) -> RunResult:
     """Runs a scenario given as TOML text (see :func:`run`)."""
     return RunResult(*_native.run_text(text, json=False, set=dict(set) if set else None, trace=trace))
+
+
+def _record(result: Dict[str, Any]) -> Dict[str, Any]:
+    """One campaign run as a flat record: its place, the values its cell and case set, the
+    controller, divergence and every metric (per-joint metrics as ``name_1``, ``name_2``, …)."""
+    point = result.get("point") or {}
+    rec: Dict[str, Any] = {
+        "index": point.get("index"),
+        "cell": point.get("cell"),
+        "case": point.get("case"),
+        "id": result["id"],
+        "controller": result["controller"],
+    }
+    for key, value in (point.get("values") or {}).items():
+        rec[key] = value
+    div = result.get("divergence")
+    rec["diverged"] = div is not None
+    rec["diverged_at"] = div["t"] if div else None
+    for name, value in result["metrics"].items():
+        if isinstance(value, list):
+            for j, v in enumerate(value):
+                rec[f"{name}_{j + 1}"] = v
+        elif not isinstance(value, dict):
+            rec[name] = value
+    return rec
+
+
+def sweep(
+    path: Union[str, "os.PathLike[str]"],
+    set: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    results: bool = False,
+) -> list:
+    """Runs a campaign file on ``threads`` workers (default: every core) with ``set`` on its base
+    scenario, the GIL released. With ``out``, writes and resumes that directory as
+    ``ftc sweep --out`` does. Returns one flat record per run, in index order (or the whole
+    results as dicts with ``results=True``)."""
+    texts = _native.sweep(os.fspath(path), set=dict(set) if set else None, threads=threads,
+                          out=os.fspath(out) if out is not None else None)
+    parsed = [json.loads(t) for t in texts]
+    return parsed if results else [_record(r) for r in parsed]
+
+
+def records_frame(records: list):
+    """The records of :func:`sweep` as a pandas DataFrame (pandas is needed only here)."""
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("records_frame needs pandas: pip install pandas") from e
+    return pd.DataFrame.from_records(records)

@@ -27,6 +27,16 @@ def run(
 ) -> RunResult: ...
 def run_toml(text: str, set: Optional[Mapping[str, Any]] = None, trace: bool = True) -> RunResult: ...
 
+def sweep(
+    path: Union[str, os.PathLike[str]],
+    set: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+    out: Optional[Union[str, os.PathLike[str]]] = None,
+    results: bool = False,
+) -> List[Dict[str, Any]]: ...
+def records_frame(records: List[Dict[str, Any]]) -> Any:
+    """A pandas DataFrame of sweep records (needs pandas)."""
+
 class Operator:
     """A streaming fractional operator (fracal)."""
     def __init__(

@@ -17,6 +17,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(scenario::run_file, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::run_text, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(fractional::mittag_leffler, m)?)?;
     m.add_function(wrap_pyfunction!(control::reference_paper, m)?)?;
     m.add_class::<fractional::Operator>()?;

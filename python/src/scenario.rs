@@ -81,3 +81,27 @@ pub fn run_text<'py>(
     let doc = parse(text, format, name, &overrides(set)?).map_err(error)?;
     execute(py, doc, trace)
 }
+
+/// Runs a campaign file (a scenario with a `[sweep]` table: grid axes and Monte Carlo draws,
+/// the semantics of `ftc sweep`) on `threads` workers (default: the cores), with `set` on the
+/// base scenario; with `out`, writes and resumes that directory as `ftc sweep --out` does (its
+/// `campaign.json` and `results.jsonl`). The runs' results as JSON texts, in index order.
+#[pyfunction]
+#[pyo3(signature = (path, set=None, threads=None, out=None))]
+pub fn sweep(
+    py: Python<'_>,
+    path: PathBuf,
+    set: Option<&Bound<'_, PyDict>>,
+    threads: Option<usize>,
+    out: Option<PathBuf>,
+) -> PyResult<Vec<String>> {
+    let campaign = ftc_scenario::campaign::Campaign::read(&path, &overrides(set)?, &[], None).map_err(error)?;
+    py.detach(|| -> Result<Vec<String>, String> {
+        let threads = threads.unwrap_or_else(ftc_runner::Runner::available_threads);
+        let runner = ftc_runner::Runner::new(threads).map_err(|e| e.to_string())?;
+        let outcome = ftc_runner::campaign::run(runner, &campaign, out.as_deref(), ftc_runner::Shard::WHOLE)
+            .map_err(|e| e.to_string())?;
+        outcome.results.iter().map(|r| serde_json::to_string(r).map_err(|e| e.to_string())).collect()
+    })
+    .map_err(error)
+}

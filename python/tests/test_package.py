@@ -140,3 +140,63 @@ def test_models_keep_their_invariants_on_batches():
         ftc.Model("puma560-akb-explicit").gravity(np.zeros(2))
     with pytest.raises(ftc.FtcError):
         ftc.Model("no-such-model")
+
+
+CAMPAIGN = """
+name = "two-gains"
+[model]
+name = "puma560-akb-explicit"
+[trajectory]
+kind = "paper"
+[controller]
+law = "computed_torque"
+kp = 400.0
+kd = 40.0
+[initial_state]
+q = [0.0, 0.0, 0.0]
+[simulation]
+ts = 1e-3
+horizon = 0.2
+[sweep]
+[[sweep.vary]]
+key = "controller.kp"
+values = [400.0, 900.0]
+[sweep.monte_carlo]
+runs = 2
+seed = 7
+[[sweep.monte_carlo.draws]]
+keys = ["model.plant.inertia_scale"]
+distribution = { kind = "uniform", low = 0.9, high = 1.1 }
+array = 3
+"""
+
+
+def test_a_sweep_is_the_cli_sweep(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text(CAMPAIGN)
+    records = ftc.sweep(path, threads=2)
+    assert [r["index"] for r in records] == [0, 1, 2, 3]
+    assert {r["controller.kp"] for r in records} == {400.0, 900.0}
+    assert all(r["rmse_1"] > 0 for r in records)
+    out = tmp_path / "cli"
+    subprocess.run([str(ftc_binary()), "sweep", str(path), "--out", str(out)], check=True, capture_output=True)
+    cli = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    full = ftc.sweep(path, results=True)
+    assert [r["metrics"] for r in full] == [r["metrics"] for r in cli]
+    assert [r["id"] for r in full] == [r["id"] for r in cli]
+    # Resuming a directory the CLI wrote computes nothing new and gives the same runs.
+    again = ftc.sweep(path, out=out, results=True)
+    assert [r["metrics"] for r in again] == [r["metrics"] for r in cli]
+    with pytest.raises(ftc.FtcError, match="sweep.vary"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(CAMPAIGN.replace('key = "controller.kp"', 'key = "controller.kp"\nwhat = 1'))
+        ftc.sweep(bad)
+
+
+def test_records_make_a_dataframe(tmp_path):
+    pd = pytest.importorskip("pandas")
+    path = tmp_path / "c.toml"
+    path.write_text(CAMPAIGN)
+    frame = ftc.records_frame(ftc.sweep(path))
+    assert isinstance(frame, pd.DataFrame) and len(frame) == 4
+    assert frame.groupby("controller.kp")["rmse_1"].count().tolist() == [2, 2]
