@@ -58,6 +58,22 @@ def test_a_run_is_the_cli_run_bit_for_bit(cli_run):
         assert np.array_equal(bits(r.trace["tau"][:, j]), bits(columns[f"tau{j + 1}"]))
 
 
+@pytest.mark.parametrize(
+    "name", ["section_6_2.toml", "faults.toml", "two_dof.toml", "harness_check.toml", "on_reference.toml"]
+)
+def test_every_shipped_scenario_runs_as_the_cli(name, tmp_path):
+    """0.3 s of each shipped scenario: the result's id, metrics and divergence as `ftc run`'s."""
+    path = ROOT / "scenarios" / "paper" / name
+    subprocess.run(
+        [str(ftc_binary()), "run", str(path), "--set", "simulation.horizon=0.3", "--out", str(tmp_path)],
+        check=True,
+        capture_output=True,
+    )
+    cli = json.loads((tmp_path / "result.json").read_text())
+    r = ftc.run(path, set={"simulation.horizon": 0.3}, trace=False)
+    assert (r.id, r.metrics, r.divergence) == (cli["id"], cli["metrics"], cli.get("divergence"))
+
+
 def test_a_dict_and_toml_text_run_as_the_file():
     a = ftc.run(SCENARIO, set={"simulation.horizon": 0.2}, trace=False)
     b = ftc.run_toml(SCENARIO.read_text(), set={"simulation.horizon": 0.2}, trace=False)
