@@ -66,10 +66,9 @@ def _group(columns: Mapping[str, np.ndarray]) -> Dict[str, np.ndarray]:
             estimates.append((name, col))
     for signal, cols in joints.items():
         out[signal] = np.column_stack([c for _, c in sorted(cols, key=lambda x: x[0])])
-    if estimates:
-        order = [n for n in columns if n in dict(estimates)]
-        out["estimates"] = np.column_stack([columns[n] for n in order])
-        out["estimate_names"] = np.array(order)
+    if estimates:  # in the trace's column order
+        out["estimates"] = np.column_stack([c for _, c in estimates])
+        out["estimate_names"] = np.array([n for n, _ in estimates])
     return out
 
 
@@ -78,13 +77,13 @@ class RunResult:
     ``divergence`` (dict or ``None``), ``warnings`` (list), ``id`` (the run's identity) and
     ``trace`` (dict of numpy arrays, empty when the run was asked for no trace)."""
 
-    def __init__(self, result_json: str, columns: Mapping[str, np.ndarray]):
+    def __init__(self, result_json: str, columns):
         self.result: Dict[str, Any] = json.loads(result_json)
         self.metrics: Dict[str, Any] = self.result["metrics"]
         self.divergence: Optional[Dict[str, Any]] = self.result.get("divergence")
         self.warnings = list(self.result.get("warnings", []))
         self.id: str = self.result["id"]
-        self.trace: Dict[str, np.ndarray] = _group(columns) if columns else {}
+        self.trace: Dict[str, np.ndarray] = _group(dict(columns)) if columns else {}
 
     def __repr__(self) -> str:
         state = "diverged" if self.divergence else "bounded"

@@ -18,7 +18,7 @@ class RunResult:
     warnings: List[str]
     id: str
     trace: Dict[str, np.ndarray]
-    def __init__(self, result_json: str, columns: Mapping[str, np.ndarray]) -> None: ...
+    def __init__(self, result_json: str, columns: Sequence[Tuple[str, np.ndarray]]) -> None: ...
 
 def run(
     scenario: Union[str, os.PathLike[str], Mapping[str, Any]],

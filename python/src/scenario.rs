@@ -2,7 +2,6 @@
 //! with the GIL released; the result as JSON text (the `ftc run` result) and the trace as
 //! columns.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use ftc_scenario::build::Recording;
@@ -20,8 +19,8 @@ fn overrides(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
     set.iter().map(|(k, v)| Ok(Override::set(k.extract::<String>()?, to_toml(&v)?))).collect()
 }
 
-/// The trace CSV (`t,q1,…`) as columns by name.
-fn columns(csv: &[u8]) -> PyResult<BTreeMap<String, Vec<f64>>> {
+/// The trace CSV (`t,q1,…`) as `(name, column)` pairs in the file's order.
+fn columns(csv: &[u8]) -> PyResult<Vec<(String, Vec<f64>)>> {
     let text = std::str::from_utf8(csv).map_err(error)?;
     let mut lines = text.lines();
     let names: Vec<String> = lines.next().unwrap_or_default().split(',').map(str::to_owned).collect();
@@ -34,8 +33,8 @@ fn columns(csv: &[u8]) -> PyResult<BTreeMap<String, Vec<f64>>> {
     Ok(names.into_iter().zip(cols).collect())
 }
 
-/// A run's result as JSON text and its trace as numpy columns by name.
-type Ran<'py> = (String, BTreeMap<String, Bound<'py, PyArray1<f64>>>);
+/// A run's result as JSON text and its trace as `(name, numpy column)` pairs in order.
+type Ran<'py> = (String, Vec<(String, Bound<'py, PyArray1<f64>>)>);
 
 /// Builds and runs `doc` without the GIL: `(result JSON, trace columns)`.
 fn execute<'py>(py: Python<'py>, doc: Document, trace: bool) -> PyResult<Ran<'py>> {
@@ -49,7 +48,7 @@ fn execute<'py>(py: Python<'py>, doc: Document, trace: bool) -> PyResult<Ran<'py
             Ok((serde_json::to_string(&out.result).map_err(|e| e.to_string())?, csv))
         })
         .map_err(error)?;
-    let cols = if trace { columns(&csv)? } else { BTreeMap::new() };
+    let cols = if trace { columns(&csv)? } else { Vec::new() };
     Ok((json, cols.into_iter().map(|(k, v)| (k, PyArray1::from_vec(py, v))).collect()))
 }
 
