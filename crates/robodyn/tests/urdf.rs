@@ -9,9 +9,21 @@ use robodyn::spatial::{Inertia, Transform};
 use robodyn::urdf::{chain_from_urdf, urdf_dof};
 use robodyn::{Manipulator, RobodynError, Vector};
 
+thread_local! {
+    /// The smallest |cos(pitch)| of the origins written since the last [`take_conditioning`]:
+    /// rpy angles near gimbal lock (pitch ±π/2) carry rounding ~ε / |cos(pitch)|.
+    static MIN_COS_PITCH: std::cell::Cell<f64> = const { std::cell::Cell::new(1.0) };
+}
+
 fn origin(t: &Transform) -> String {
     let (r, p, y) = Rotation3::from_matrix_unchecked(t.e).euler_angles();
+    MIN_COS_PITCH.with(|c| c.set(c.get().min(p.cos().abs())));
     format!(r#"<origin xyz="{} {} {}" rpy="{r} {p} {y}"/>"#, t.r.x, t.r.y, t.r.z)
+}
+
+/// How much the written rpy angles amplify rounding (1 away from gimbal lock), and reset.
+fn take_conditioning() -> f64 {
+    MIN_COS_PITCH.with(|c| 1.0 / c.replace(1.0).max(1e-6))
 }
 
 fn inertial(i: &Inertia) -> String {
@@ -115,14 +127,24 @@ proptest! {
     fn urdf_puma_equals_dh_puma(q in vec6(), qd in vec6(), qdd in vec6(), twist in prop::collection::vec(prop::array::uniform3(-3.0f64..3.0), 6)) {
         let dh = puma560::rtb_6dof().unwrap().rigid();
         let xml = to_urdf(&dh, &twist);
+        // Tolerances relative to the quantities' size and to the conditioning κ of the URDF's
+        // rpy angles: a frame pitched near ±π/2 (gimbal lock) is written with ~ε κ of rounding,
+        // κ = 1 / |cos(pitch)| (a twist of −1.57089 rad, κ = 1e4, gave 2.3e-11 N·m on 17 N·m
+        // of gravity and failed an absolute 1e-11).
+        let kappa = take_conditioning();
         prop_assert_eq!(urdf_dof(&xml).unwrap(), 6);
         let urdf = chain_from_urdf::<6>(&xml).unwrap();
-        prop_assert!((urdf.mass_matrix(&q) - dh.mass_matrix(&q)).abs().max() < 1e-12);
-        prop_assert!((urdf.coriolis_matrix(&q, &qd) - dh.coriolis_matrix(&q, &qd)).abs().max() < 1e-12);
-        prop_assert!((urdf.gravity(&q) - dh.gravity(&q)).abs().max() < 1e-11);
-        prop_assert!((urdf.inverse_dynamics(&q, &qd, &qdd) - dh.inverse_dynamics(&q, &qd, &qdd)).abs().max() < 1e-10);
+        let close = |a: f64, scale: f64, tol: f64| a < tol * kappa * (1.0 + scale);
+        let m = dh.mass_matrix(&q);
+        prop_assert!(close((urdf.mass_matrix(&q) - m).abs().max(), m.abs().max(), 1e-13));
+        let c = dh.coriolis_matrix(&q, &qd);
+        prop_assert!(close((urdf.coriolis_matrix(&q, &qd) - c).abs().max(), c.abs().max(), 1e-13));
+        let (g, tau) = (dh.gravity(&q), dh.inverse_dynamics(&q, &qd, &qdd));
+        let g_err = (urdf.gravity(&q) - g).abs().max();
+        prop_assert!(close(g_err, g.abs().max(), 1e-13), "gravity error {g_err:e} (κ = {kappa:e})");
+        prop_assert!(close((urdf.inverse_dynamics(&q, &qd, &qdd) - tau).abs().max(), tau.abs().max(), 1e-12));
         let (a, b) = (urdf.end_frame(&q), dh.end_frame(&q));
-        prop_assert!((a.e - b.e).abs().max() < 1e-12 && (a.r - b.r).norm() < 1e-12, "{} {} vs {} {}", a.e, a.r, b.e, b.r);
+        prop_assert!(close((a.e - b.e).abs().max(), 0.0, 1e-12) && close((a.r - b.r).norm(), b.r.norm(), 1e-12), "{} {} vs {} {}", a.e, a.r, b.e, b.r);
     }
 }
 
