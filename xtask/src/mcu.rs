@@ -3,8 +3,9 @@
 //!
 //! 1. The `thumbv7em-none-eabihf` target (`rustup target add`) and `qemu-system-arm`
 //!    (`apt-get install`) when missing.
-//! 2. `tools/mcu` built for the host and, with `-C target-cpu=cortex-m7` and `cortex-m4`, for
-//!    the target (release; `target/mcu/`).
+//! 2. `tools/mcu` built for the host (the dev profile: IEEE arithmetic and libm give the same
+//!    bits at any optimisation level, and it builds faster) and, with `-C target-cpu=cortex-m7`
+//!    and `cortex-m4`, for the target (release; `target/mcu/`).
 //! 3. Each embedded build run under QEMU (`mps2-an500`: Cortex-M7 with a double-precision FPU;
 //!    `mps2-an386`: Cortex-M4F, single precision only, so every f64 operation is a library
 //!    call) with `-icount shift=0` (one instruction per virtual nanosecond) and semihosting.
@@ -122,7 +123,7 @@ pub fn mcu(root: &Path, args: &[String]) -> Result<(), String> {
     println!("== the host build");
     let host = output(
         Command::new(&cargo)
-            .args(["run", "--quiet", "--release", "--locked", "--manifest-path"])
+            .args(["run", "--quiet", "--locked", "--manifest-path"])
             .arg(&manifest)
             .env("CARGO_TARGET_DIR", out.join("host")),
         Duration::from_secs(1800),

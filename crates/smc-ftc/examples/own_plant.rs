@@ -98,3 +98,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    /// `cargo test` runs the example (its `[[example]]` has `test = true`): CI checks it so.
+    #[test]
+    fn the_example_succeeds() {
+        assert!(super::main().is_ok());
+    }
+}
