@@ -86,9 +86,9 @@ pub enum FracalError {
 }
 
 /// The first non-finite entry of a step's output, as an error.
-pub(crate) fn check_output(output: &[f64], sample: usize) -> Result<()> {
+pub(crate) fn check_output<T: crate::Real>(output: &[T], sample: usize) -> Result<()> {
     match output.iter().position(|x| !x.is_finite()) {
-        Some(channel) => Err(FracalError::NonFiniteOutput { sample, channel, value: output[channel] }),
+        Some(channel) => Err(FracalError::NonFiniteOutput { sample, channel, value: output[channel].widen() }),
         None => Ok(()),
     }
 }

@@ -13,52 +13,52 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-/// Mode states below this magnitude are set to 0 (their contribution is below 1e-280 of a
-/// unit signal's).
-pub(crate) const FLUSH: f64 = 1e-280;
+use crate::real::Real;
 
 /// Steps between two flushes (the fastest mode, `1 − d ≥ 0.5`, takes more than 800 steps to
-/// fall from [`FLUSH`] to the subnormal range).
+/// fall from [`Real::FLUSH`] to the subnormal range in `f64`, 69 in `f32`).
 pub(crate) const FLUSH_EVERY: usize = 64;
 
 /// The compressed history of the SOE backend for every channel.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct ModeState {
+pub(crate) struct ModeState<T> {
     /// `1 − e^{−λ_i}`, kept directly so that slow modes do not drift.
-    pub decay: Vec<f64>,
+    pub decay: Vec<T>,
     /// `1 − d_i`, as the recursion rounds it.
-    keep: Vec<f64>,
+    keep: Vec<T>,
     /// Output coefficient of each mode, `c_i e^{−λ_i W}`.
-    pub coef: Vec<f64>,
+    pub coef: Vec<T>,
     /// Constant mode coefficient `c_0`.
-    pub constant: f64,
+    pub constant: T,
     /// Mode states, channel-major, each channel's `k` values followed by their `k`
     /// compensations; double-buffered.
-    pub state: [Vec<f64>; 2],
+    pub state: [Vec<T>; 2],
     /// Which buffer of `state` is current.
     pub active: usize,
     /// Running sum of the samples that left the window (the constant mode), per channel.
-    pub sum: Vec<f64>,
+    pub sum: Vec<T>,
     /// Per channel, `coef · values` and `coef · compensations` of the current state, as
     /// [`dot`](crate::stream::dot) sums them; valid right after a step.
-    dots: Vec<[f64; 2]>,
+    dots: Vec<[T; 2]>,
     dots_valid: bool,
 }
 
-impl ModeState {
-    /// The modes `(decay, coef)` and constant mode for `channels` channels, at rest.
-    pub fn new(decay: Vec<f64>, coef: Vec<f64>, constant: f64, channels: usize) -> Self {
+impl<T: Real> ModeState<T> {
+    /// The modes `(decay, coef)` and constant mode for `channels` channels, at rest, rounded
+    /// to `T`.
+    pub fn new(decay: &[f64], coef: &[f64], constant: f64, channels: usize) -> Self {
         let k = decay.len();
+        let decay: Vec<T> = decay.iter().map(|&d| T::narrow(d)).collect();
         Self {
-            keep: decay.iter().map(|d| 1.0 - d).collect(),
-            state: [vec![0.0; 2 * k * channels], vec![0.0; 2 * k * channels]],
+            keep: decay.iter().map(|&d| T::one() - d).collect(),
+            state: [vec![T::zero(); 2 * k * channels], vec![T::zero(); 2 * k * channels]],
             active: 0,
-            sum: vec![0.0; channels],
-            dots: vec![[0.0; 2]; channels],
+            sum: vec![T::zero(); channels],
+            dots: vec![[T::zero(); 2]; channels],
             dots_valid: false,
             decay,
-            coef,
-            constant,
+            coef: coef.iter().map(|&c| T::narrow(c)).collect(),
+            constant: T::narrow(constant),
         }
     }
 
@@ -68,25 +68,25 @@ impl ModeState {
     }
 
     /// The current state.
-    pub fn current(&self) -> &[f64] {
+    pub fn current(&self) -> &[T] {
         &self.state[self.active]
     }
 
     /// Channel `c`'s values and compensations in the current state.
-    pub fn channel(&self, c: usize) -> (&[f64], &[f64]) {
+    pub fn channel(&self, c: usize) -> (&[T], &[T]) {
         let k = self.len();
         self.current()[2 * c * k..2 * (c + 1) * k].split_at(k)
     }
 
     /// Channel `c`'s values and compensations in the current state, to overwrite.
-    pub fn channel_mut(&mut self, c: usize) -> (&mut [f64], &mut [f64]) {
+    pub fn channel_mut(&mut self, c: usize) -> (&mut [T], &mut [T]) {
         let k = self.len();
         self.dots_valid = false;
         self.state[self.active][2 * c * k..2 * (c + 1) * k].split_at_mut(k)
     }
 
     /// `coef · values + coef · compensations` of channel `c`'s current state.
-    pub fn output(&self, c: usize) -> f64 {
+    pub fn output(&self, c: usize) -> T {
         if self.dots_valid {
             let [v, e] = self.dots[c];
             return v + e;
@@ -98,7 +98,7 @@ impl ModeState {
     /// Advances channel `c`'s modes by the sample `old` leaving the window into the inactive
     /// buffer (step `n` of the stream), and the constant mode's sum; [`flip`](Self::flip)
     /// makes it current once every channel is advanced.
-    pub fn advance(&mut self, c: usize, old: f64, n: usize) {
+    pub fn advance(&mut self, c: usize, old: T, n: usize) {
         let k = self.len();
         let (a, b) = self.state.split_at_mut(1);
         let (cur, next) = if self.active == 0 { (&a[0], &mut b[0]) } else { (&b[0], &mut a[0]) };
@@ -120,7 +120,7 @@ impl ModeState {
     }
 
     /// Undoes the last [`flip`](Self::flip), with the constant mode's sums before it.
-    pub fn unflip(&mut self, sums: &[f64]) {
+    pub fn unflip(&mut self, sums: &[T]) {
         self.active ^= 1;
         self.sum.copy_from_slice(sums);
         self.dots_valid = false;
@@ -128,42 +128,42 @@ impl ModeState {
 
     /// Every state and sum to 0.
     pub fn clear(&mut self) {
-        self.state.iter_mut().for_each(|s| s.fill(0.0));
+        self.state.iter_mut().for_each(|s| s.fill(T::zero()));
         self.active = 0;
-        self.sum.fill(0.0);
+        self.sum.fill(T::zero());
         self.dots_valid = false;
     }
 }
 
 /// One channel's modes: the recursion's coefficients and the current state.
-struct Rows<'a> {
-    decay: &'a [f64],
-    keep: &'a [f64],
-    coef: &'a [f64],
-    values: &'a [f64],
-    comps: &'a [f64],
+struct Rows<'a, T> {
+    decay: &'a [T],
+    keep: &'a [T],
+    coef: &'a [T],
+    values: &'a [T],
+    comps: &'a [T],
 }
 
 /// Mode `i` advanced by `old`: `(y + comp)(1 − d) + old = y + delta`, summed exactly
-/// (TwoSum), flushed below [`FLUSH`] if `FLUSHING`.
+/// (TwoSum), flushed below [`Real::FLUSH`] if `FLUSHING`.
 #[inline(always)]
-fn mode<const FLUSHING: bool>((y, comp): (f64, f64), (decay, keep): (f64, f64), old: f64) -> (f64, f64) {
+fn mode<T: Real, const FLUSHING: bool>((y, comp): (T, T), (decay, keep): (T, T), old: T) -> (T, T) {
     let delta = (old - decay * y) + comp * keep;
     let sum = y + delta;
     let back = sum - y;
     let err = (y - (sum - back)) + (delta - back);
     if FLUSHING {
-        let live = sum.abs() >= FLUSH;
-        (if live { sum } else { 0.0 }, if live && err.abs() >= FLUSH { err } else { 0.0 })
+        let live = sum.abs() >= T::FLUSH;
+        (if live { sum } else { T::zero() }, if live && err.abs() >= T::FLUSH { err } else { T::zero() })
     } else {
         (sum, err)
     }
 }
 
-impl Rows<'_> {
+impl<T: Real> Rows<'_, T> {
     /// Every mode advanced by `old` into `next` (one pass the compiler vectorises), then the
     /// output sums `coef · next_values` and `coef · next_comps` by [`dot`](crate::stream::dot).
-    fn advance<const FLUSHING: bool>(&self, old: f64, next_values: &mut [f64], next_comps: &mut [f64]) -> [f64; 2] {
+    fn advance<const FLUSHING: bool>(&self, old: T, next_values: &mut [T], next_comps: &mut [T]) -> [T; 2] {
         for ((((nv, nc), (&y, &cp)), &d), &kp) in next_values
             .iter_mut()
             .zip(next_comps.iter_mut())
@@ -171,7 +171,7 @@ impl Rows<'_> {
             .zip(self.decay)
             .zip(self.keep)
         {
-            (*nv, *nc) = mode::<FLUSHING>((y, cp), (d, kp), old);
+            (*nv, *nc) = mode::<T, FLUSHING>((y, cp), (d, kp), old);
         }
         [crate::stream::dot(self.coef, next_values), crate::stream::dot(self.coef, next_comps)]
     }

@@ -1,6 +1,7 @@
 //! The streaming-operator interface shared by every method and history backend.
 
 use crate::error::Result;
+use crate::real::Real;
 
 /// Which operator a stream computes, with its order α > 0 (lower terminal 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,8 +41,10 @@ impl Operation {
 /// Channels are independent: the operator is applied to each one separately.
 ///
 /// Implementations preallocate at construction: `step` never allocates, and the same
-/// sequence of inputs always gives the same bits.
-pub trait StreamingOperator {
+/// sequence of inputs always gives the same bits. `T` is the float type of the samples and
+/// the state ([`Real`]: `f64` by default; [`FractionalStream<f32>`](crate::FractionalStream)
+/// for a single-precision FPU).
+pub trait StreamingOperator<T: Real = f64> {
     /// Number of channels (the length of every input and output slice).
     fn channels(&self) -> usize;
 
@@ -53,7 +56,7 @@ pub trait StreamingOperator {
     /// # Errors
     /// A slice of the wrong length, a non-finite sample, or a full history; the operator's
     /// state is unchanged when an error is returned.
-    fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()>;
+    fn step(&mut self, input: &[T], output: &mut [T]) -> Result<()>;
 
     /// Reverts the last successful [`step`](StreamingOperator::step) exactly, leaving the
     /// operator as it was before it (one level). A caller that steps several operators as
@@ -79,7 +82,7 @@ pub trait StreamingOperator {
     /// that does not depend on where a ring buffer stands. With
     /// [`write_state`](StreamingOperator::write_state) this makes the operator a state-space
     /// system for linearisation and checkpoints; the sample count is not part of it.
-    fn read_state(&self, out: &mut [f64]);
+    fn read_state(&self, out: &mut [T]);
 
     /// Overwrites the operator's memory with `x` (as [`read_state`](StreamingOperator::read_state)
     /// lays it out), keeping the sample count; the last step can no longer be undone.
@@ -87,7 +90,7 @@ pub trait StreamingOperator {
     /// # Errors
     /// [`FracalError::ChannelMismatch`](crate::FracalError::ChannelMismatch) if `x` does not
     /// have [`state_len`](StreamingOperator::state_len) entries.
-    fn write_state(&mut self, x: &[f64]) -> Result<()>;
+    fn write_state(&mut self, x: &[T]) -> Result<()>;
 
     /// `true` before the first sample.
     fn is_empty(&self) -> bool {
@@ -96,14 +99,14 @@ pub trait StreamingOperator {
 }
 
 /// Validates one input sample against the stream's channel count.
-pub(crate) fn check_sample(input: &[f64], output: &[f64], channels: usize, sample: usize) -> Result<()> {
+pub(crate) fn check_sample<T: Real>(input: &[T], output: &[T], channels: usize, sample: usize) -> Result<()> {
     for got in [input.len(), output.len()] {
         if got != channels {
             return Err(crate::FracalError::ChannelMismatch { expected: channels, got });
         }
     }
     if let Some((channel, &value)) = input.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(crate::FracalError::NonFiniteInput { sample, channel, value });
+        return Err(crate::FracalError::NonFiniteInput { sample, channel, value: value.widen() });
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 use crate::error::Result;
 use crate::operator::{Operation, StreamingOperator};
 use crate::oustaloup::Oustaloup;
+use crate::real::Real;
 use crate::stream::FractionalStream;
 
 /// The discretisation rule.
@@ -214,6 +215,17 @@ impl OperatorSpec {
             }
             _ => Ok(Operator::Stream(FractionalStream::new(self)?)),
         }
+    }
+
+    /// Builds the operator computing in the float type `T`: [`build`](Self::build) for
+    /// `f64`, a [`FractionalStream<f32>`] for `f32` (whose weights and SOE fit are computed in
+    /// `f64` and rounded once).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build); for `f32`, also [`FracalError::Unsupported`](crate::FracalError::Unsupported)
+    /// for the Oustaloup backend.
+    pub fn build_in<T: Real>(&self) -> Result<T::Operator> {
+        T::build(self)
     }
 }
 

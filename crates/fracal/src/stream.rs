@@ -8,6 +8,7 @@ use num_traits::Float as _;
 use crate::error::{FracalError, Result, invalid_if, nonzero, positive};
 use crate::modes::ModeState;
 use crate::operator::{Operation, StreamingOperator, check_sample};
+use crate::real::Real;
 use crate::soe::{self, Target};
 use crate::spec::{Backend, Method, OperatorSpec};
 use crate::special::gamma;
@@ -35,13 +36,13 @@ enum Post {
 
 /// What the last push overwrote, so that it can be undone exactly.
 #[derive(Debug, Clone, PartialEq)]
-struct UndoRecord {
+struct UndoRecord<T> {
     /// `true` right after a push: one level of undo is available.
     armed: bool,
     /// Per channel, the ring value the push overwrote.
-    ring: Vec<f64>,
+    ring: Vec<T>,
     /// Per channel, the constant-mode sum before the push.
-    sum: Vec<f64>,
+    sum: Vec<T>,
     /// Whether the push advanced the SOE modes (flipped their buffer).
     flipped: bool,
 }
@@ -53,31 +54,34 @@ struct UndoRecord {
 /// samples with exact weights, the older ones either exactly (full), not at all (short
 /// memory) or through the sum of exponentials (SOE), and the product rules' corrections on
 /// the first three samples. Memory is allocated at construction; a step never allocates.
+///
+/// `T` is the float type of the state and of the step ([`Real`]: `f64`, the default, or
+/// `f32`); the weights and the SOE fit are computed in `f64` and rounded once to `T`.
 #[derive(Debug, Clone)]
-pub struct FractionalStream {
+pub struct FractionalStream<T: Real = f64> {
     operation: Operation,
     method: Method,
     backend: Backend,
     h: f64,
-    scale: f64,
+    scale: T,
     channels: usize,
     capacity: Option<usize>,
     rule: Rule,
     post: Post,
     /// Exact weights `ω_0 … ω_{W−1}`.
-    weights: Vec<f64>,
+    weights: Vec<T>,
     /// Window length `W`.
     window: usize,
     /// Ring buffer newest-first, `channels × (W or 2W)`; mirrored (each sample written twice)
     /// when it wraps, so that the window is always one contiguous slice.
-    ring: Vec<f64>,
+    ring: Vec<T>,
     mirrored: bool,
     /// The first three (shifted) samples, for the start corrections: `first[j * channels + c]`.
-    first: Vec<f64>,
+    first: Vec<T>,
     /// `f(0)` per channel (Caputo by GL, RL singular term).
-    initial: Vec<f64>,
-    modes: Option<ModeState>,
-    undo: UndoRecord,
+    initial: Vec<T>,
+    modes: Option<ModeState<T>>,
+    undo: UndoRecord<T>,
     n: usize,
 }
 
@@ -89,7 +93,7 @@ fn unsupported(reason: &'static str) -> FracalError {
 /// density and its exponent.
 type Kernel<'a> = (alloc::string::String, &'a dyn Fn(f64) -> f64, f64);
 
-impl FractionalStream {
+impl<T: Real> FractionalStream<T> {
     /// Builds the stream for `spec` (which must not name the Oustaloup backend).
     ///
     /// # Errors
@@ -133,11 +137,12 @@ impl FractionalStream {
             Rule::Gl { nu } => gl_weight_unchecked(nu, m),
             Rule::Product(p) => p.weight(m),
         };
-        let mut weights = zeroed(window)?;
+        let mut weights = vec![0.0; window];
         match rule {
             Rule::Gl { nu } => gl_weights(nu, &mut weights)?,
             Rule::Product(_) => weights.iter_mut().enumerate().for_each(|(m, w)| *w = weight(m)),
         }
+        let weights = weights.into_iter().map(T::narrow).collect();
         let modes = match spec.backend {
             Backend::Soe { tolerance, window, horizon } => Some(Self::fit_modes(
                 rule,
@@ -155,7 +160,7 @@ impl FractionalStream {
             method: spec.method,
             backend: spec.backend,
             h,
-            scale: h.powf(-spec.operation.signed_order()),
+            scale: T::narrow(h.powf(-spec.operation.signed_order())),
             channels,
             capacity: spec.backend.capacity(),
             rule,
@@ -164,10 +169,15 @@ impl FractionalStream {
             window,
             ring: zeroed(ring_len * channels)?,
             mirrored,
-            first: vec![0.0; 3 * channels],
-            initial: vec![0.0; channels],
+            first: vec![T::zero(); 3 * channels],
+            initial: vec![T::zero(); channels],
             modes,
-            undo: UndoRecord { armed: false, ring: vec![0.0; channels], sum: vec![0.0; channels], flipped: false },
+            undo: UndoRecord {
+                armed: false,
+                ring: vec![T::zero(); channels],
+                sum: vec![T::zero(); channels],
+                flipped: false,
+            },
             n: 0,
         })
     }
@@ -179,7 +189,7 @@ impl FractionalStream {
         channels: usize,
         graded: bool,
         weight: &dyn Fn(usize) -> f64,
-    ) -> Result<ModeState> {
+    ) -> Result<ModeState<T>> {
         invalid_if(!(1e-14..=1e-2).contains(&tolerance), "tolerance", tolerance, "must be in [1e-14, 1e-2]")?;
         if horizon < window as u64 || horizon > 1 << 53 {
             return Err(FracalError::InvalidSize {
@@ -239,7 +249,7 @@ impl FractionalStream {
                 (m.constant, decay, coef)
             }
         };
-        Ok(ModeState::new(decay, coef, constant, channels))
+        Ok(ModeState::new(&decay, &coef, constant, channels))
     }
 
     /// The operation.
@@ -265,7 +275,7 @@ impl FractionalStream {
 
     /// The exact weights `ω_0 … ω_{W−1}` of the window (unscaled: the output multiplies by
     /// `h^±α`).
-    pub fn weights(&self) -> &[f64] {
+    pub fn weights(&self) -> &[T] {
         &self.weights
     }
 
@@ -278,7 +288,7 @@ impl FractionalStream {
     /// Memory held per channel, in bytes (window, history modes, first samples).
     pub fn bytes_per_channel(&self) -> usize {
         let ring = if self.mirrored { 2 * self.window } else { self.window };
-        8 * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 4 * m.len() + 1))
+        core::mem::size_of::<T>() * (ring + 3 + 1 + self.modes.as_ref().map_or(0, |m| 4 * m.len() + 1))
     }
 
     fn pos(&self, n: usize) -> usize {
@@ -289,7 +299,7 @@ impl FractionalStream {
         if self.mirrored { 2 * self.window } else { self.window }
     }
 
-    fn start_corrections(&self, n: usize) -> [f64; 3] {
+    fn start_corrections(&self, n: usize) -> [T; 3] {
         let mut c = [0.0; 3];
         if let Rule::Product(p) = self.rule {
             p.start_corrections(n, &mut c);
@@ -301,20 +311,20 @@ impl FractionalStream {
                 }
             }
         }
-        c
+        c.map(T::narrow)
     }
 
     /// Appends one sample to the history without computing an output.
     ///
     /// # Errors
     /// As [`StreamingOperator::step`].
-    pub fn push(&mut self, input: &[f64]) -> Result<()> {
+    pub fn push(&mut self, input: &[T]) -> Result<()> {
         check_sample(input, input, self.channels, self.n)?;
         self.push_checked(input)
     }
 
     /// [`push`](Self::push) for a sample whose length and values were already checked.
-    fn push_checked(&mut self, input: &[f64]) -> Result<()> {
+    fn push_checked(&mut self, input: &[T]) -> Result<()> {
         if let Some(capacity) = self.capacity {
             if self.n >= capacity {
                 return Err(FracalError::HistoryFull { capacity });
@@ -374,10 +384,10 @@ impl FractionalStream {
                 ring[pos + w] = self.undo.ring[c];
             }
             if n < 3 {
-                self.first[n * ch + c] = 0.0;
+                self.first[n * ch + c] = T::zero();
             }
             if n == 0 {
-                self.initial[c] = 0.0;
+                self.initial[c] = T::zero();
             }
         }
         if let Some(modes) = self.modes.as_mut().filter(|_| self.undo.flipped) {
@@ -387,7 +397,7 @@ impl FractionalStream {
     }
 
     /// The convolution (without the scale and post term) at the current time, for channel `c`.
-    fn convolve(&self, c: usize, corr: &[f64; 3]) -> f64 {
+    fn convolve(&self, c: usize, corr: &[T; 3]) -> T {
         let n = self.n - 1;
         let len = self.ring_len();
         let ring = &self.ring[c * len..(c + 1) * len];
@@ -397,21 +407,23 @@ impl FractionalStream {
         if let Some(m) = &self.modes {
             acc += m.output(c) + m.constant * m.sum[c];
         }
-        for (j, cj) in corr.iter().enumerate().take(n.min(2) + 1) {
-            acc += cj * self.first[j * self.channels + c];
+        for (j, &cj) in corr.iter().enumerate().take(n.min(2) + 1) {
+            acc = acc + cj * self.first[j * self.channels + c];
         }
         acc
     }
 
-    fn post_term(&self, c: usize, n: usize) -> f64 {
+    fn post_term(&self, c: usize, n: usize) -> T {
         match self.post {
-            Post::AddSingularTerm { alpha, c: k } if n > 0 => self.initial[c] * k * (n as f64 * self.h).powf(-alpha),
-            _ => 0.0,
+            Post::AddSingularTerm { alpha, c: k } if n > 0 => {
+                T::narrow(self.initial[c].widen() * k * (n as f64 * self.h).powf(-alpha))
+            }
+            _ => T::zero(),
         }
     }
 
     /// Writes the operator's value at the current (last pushed) time into `output`.
-    fn evaluate(&self, output: &mut [f64]) {
+    fn evaluate(&self, output: &mut [T]) {
         let n = self.n - 1;
         let corr = self.start_corrections(n);
         for (c, y) in output.iter_mut().enumerate() {
@@ -431,7 +443,7 @@ impl FractionalStream {
     ///
     /// # Errors
     /// [`FracalError::Unsupported`] for derivatives; [`FracalError::ChannelMismatch`].
-    pub fn predict(&self, history: &mut [f64]) -> Result<f64> {
+    pub fn predict(&self, history: &mut [T]) -> Result<T> {
         if !matches!(self.operation, Operation::Integral(_)) {
             return Err(unsupported("predict is for integrals"));
         }
@@ -442,36 +454,36 @@ impl FractionalStream {
         let corr = self.start_corrections(n1);
         let len = self.ring_len();
         for (c, out) in history.iter_mut().enumerate() {
-            let mut acc = 0.0;
+            let mut acc = T::zero();
             if n1 > 0 {
                 let ring = &self.ring[c * len..(c + 1) * len];
                 let pos = self.pos(n1 - 1);
                 // Lags 1 … at the next time are lags 0 … now.
                 let count = n1.min(self.window - 1);
-                acc += dot(&self.weights[1..=count], &ring[pos..pos + count]);
+                acc = acc + dot(&self.weights[1..=count], &ring[pos..pos + count]);
                 if let Some(m) = &self.modes {
-                    let entering = if n1 >= self.window { ring[pos + self.window - 1] } else { 0.0 };
+                    let entering = if n1 >= self.window { ring[pos + self.window - 1] } else { T::zero() };
                     let (values, comps) = m.channel(c);
-                    for (((y, comp), d), coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
+                    for (((&y, &comp), &d), &coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
                         let y = y + comp;
-                        acc += coef * (y + entering - d * y);
+                        acc = acc + coef * (y + entering - d * y);
                     }
-                    acc += m.constant * (m.sum[c] + entering);
+                    acc = acc + m.constant * (m.sum[c] + entering);
                 }
             }
-            for (j, cj) in corr.iter().enumerate().take(n1.min(2) + 1) {
+            for (j, &cj) in corr.iter().enumerate().take(n1.min(2) + 1) {
                 if j < n1 {
-                    acc += cj * self.first[j * self.channels + c];
+                    acc = acc + cj * self.first[j * self.channels + c];
                 }
             }
             *out = self.scale * acc;
         }
-        let newest = self.weights[0] + if n1 <= 2 { corr[n1] } else { 0.0 };
+        let newest = self.weights[0] + if n1 <= 2 { corr[n1] } else { T::zero() };
         Ok(self.scale * newest)
     }
 }
 
-impl StreamingOperator for FractionalStream {
+impl<T: Real> StreamingOperator<T> for FractionalStream<T> {
     fn channels(&self) -> usize {
         self.channels
     }
@@ -480,7 +492,7 @@ impl StreamingOperator for FractionalStream {
         self.h
     }
 
-    fn step(&mut self, input: &[f64], output: &mut [f64]) -> Result<()> {
+    fn step(&mut self, input: &[T], output: &mut [T]) -> Result<()> {
         check_sample(input, output, self.channels, self.n)?;
         self.push_checked(input)?;
         self.evaluate(output);
@@ -497,9 +509,9 @@ impl StreamingOperator for FractionalStream {
 
     fn reset(&mut self) {
         self.n = 0;
-        self.ring.fill(0.0);
-        self.first.fill(0.0);
-        self.initial.fill(0.0);
+        self.ring.fill(T::zero());
+        self.first.fill(T::zero());
+        self.initial.fill(T::zero());
         self.undo.armed = false;
         if let Some(m) = self.modes.as_mut() {
             m.clear();
@@ -514,7 +526,7 @@ impl StreamingOperator for FractionalStream {
         self.channels * self.state_per_channel()
     }
 
-    fn read_state(&self, out: &mut [f64]) {
+    fn read_state(&self, out: &mut [T]) {
         let per = self.state_per_channel();
         let (w, len) = (self.window, self.ring_len());
         let base = self.logical_origin();
@@ -528,12 +540,12 @@ impl StreamingOperator for FractionalStream {
             let (modes, rest) = rest.split_at_mut(k);
             if let Some(ms) = &self.modes {
                 let (values, comps) = ms.channel(c);
-                for ((o, y), e) in modes.iter_mut().zip(values).zip(comps) {
+                for ((o, &y), &e) in modes.iter_mut().zip(values).zip(comps) {
                     *o = y + e;
                 }
                 rest[0] = ms.sum[c];
             } else {
-                rest[0] = 0.0;
+                rest[0] = T::zero();
             }
             for j in 0..3 {
                 rest[1 + j] = self.first[j * self.channels + c];
@@ -542,7 +554,7 @@ impl StreamingOperator for FractionalStream {
         }
     }
 
-    fn write_state(&mut self, x: &[f64]) -> Result<()> {
+    fn write_state(&mut self, x: &[T]) -> Result<()> {
         if x.len() != self.state_len() {
             return Err(FracalError::ChannelMismatch { expected: self.state_len(), got: x.len() });
         }
@@ -564,7 +576,7 @@ impl StreamingOperator for FractionalStream {
             if let Some(ms) = self.modes.as_mut() {
                 let (values, comps) = ms.channel_mut(c);
                 values.copy_from_slice(modes);
-                comps.fill(0.0);
+                comps.fill(T::zero());
                 ms.sum[c] = rest[0];
             }
             for j in 0..3 {
@@ -577,7 +589,7 @@ impl StreamingOperator for FractionalStream {
     }
 }
 
-impl FractionalStream {
+impl<T: Real> FractionalStream<T> {
     /// State entries per channel: the window's lags, the modes, the constant mode's sum,
     /// the three first samples and `f(0)`.
     fn state_per_channel(&self) -> usize {
@@ -632,26 +644,26 @@ fn history_size(backend: Backend, channels: usize) -> Result<(usize, bool)> {
 
 /// A zeroed buffer of `len` values (`len` is bounded by the backend limits checked in
 /// [`history_size`]; the pages are zeroed lazily by the allocator).
-fn zeroed(len: usize) -> Result<Vec<f64>> {
-    Ok(vec![0.0; len])
+fn zeroed<T: Real>(len: usize) -> Result<Vec<T>> {
+    Ok(vec![T::zero(); len])
 }
 
 /// `Σ a_i b_i` with four independent accumulators (a fixed summation order, so the result is
 /// deterministic, and no loop-carried dependency on a single sum).
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     // Four partial sums, each the products of the lanes i ≡ 0, 1, 2, 3 (mod 4), added as
     // (s0 + s2) + (s1 + s3) and then the tail: the same numbers whatever the vector width
     // (the compiler keeps the pairs (s0, s1), (s2, s3) in vector registers).
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let full = n - n % 4;
-    let (mut s0, mut s1, mut s2, mut s3) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut s0, mut s1, mut s2, mut s3) = (T::zero(), T::zero(), T::zero(), T::zero());
     for (x, y) in a[..full].chunks_exact(4).zip(b[..full].chunks_exact(4)) {
-        s0 += x[0] * y[0];
-        s1 += x[1] * y[1];
-        s2 += x[2] * y[2];
-        s3 += x[3] * y[3];
+        s0 = s0 + x[0] * y[0];
+        s1 = s1 + x[1] * y[1];
+        s2 = s2 + x[2] * y[2];
+        s3 = s3 + x[3] * y[3];
     }
-    let tail: f64 = a[full..].iter().zip(&b[full..]).map(|(x, y)| x * y).sum();
+    let tail: T = a[full..].iter().zip(&b[full..]).map(|(&x, &y)| x * y).sum();
     (s0 + s2) + (s1 + s3) + tail
 }

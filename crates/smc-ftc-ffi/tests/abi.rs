@@ -109,7 +109,7 @@ fn the_abi_gives_the_rust_controllers_bits_and_does_not_allocate_a_step() {
     let AnyModel::Dof3(model) = catalog::build("puma560-akb-explicit", &Adjustments::default()).unwrap() else {
         panic!("a 3-joint model")
     };
-    let mut rust = FonftsmFtc::new(FonftsmConfig::paper_section_6_2(0.1), model, ts).unwrap();
+    let mut rust = FonftsmFtc::<_, 3>::new(FonftsmConfig::paper_section_6_2(0.1), model, ts).unwrap();
     let by_struct = from_config(&paper_config(0.1), PUMA, ts).unwrap();
     let by_toml = from_toml(SECTION_6_2, PUMA, ts).unwrap();
     let scenario = format!("name = \"x\"\n[model]\nname = \"ignored\"\n[controller]\n{SECTION_6_2}");

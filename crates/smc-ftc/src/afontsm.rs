@@ -94,6 +94,7 @@ impl AfontsmConfig {
             method: self.method,
             backend: self.backend,
             continuous: self.continuous,
+            precision: crate::Precision::F64,
         }
     }
 

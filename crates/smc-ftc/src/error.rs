@@ -66,6 +66,16 @@ pub enum ControlError {
         /// Length passed.
         got: usize,
     },
+    /// A configuration's `precision` is not the float type of the law built from it.
+    #[error("the configuration's precision is {configured:?} but this law computes in {built:?} ({hint})")]
+    PrecisionMismatch {
+        /// What the configuration names.
+        configured: crate::Precision,
+        /// The law's float type.
+        built: crate::Precision,
+        /// What to do instead.
+        hint: &'static str,
+    },
     /// A fractional operator failed (a full history at its capacity, or a bad spec).
     #[error("fractional operator: {0}")]
     Fractional(#[from] fracal::FracalError),
@@ -124,9 +134,13 @@ pub(crate) fn positive_entries<const N: usize>(name: &'static str, v: &robodyn::
     v.iter().enumerate().try_for_each(|(i, &x)| positive_at(name, Some(i), x))
 }
 
-pub(crate) fn finite_entries<const N: usize>(what: &'static str, v: &robodyn::Vector<N>, t: f64) -> Result<()> {
+pub(crate) fn finite_entries<T: fracal::Real + nalgebra::Scalar, const N: usize>(
+    what: &'static str,
+    v: &nalgebra::SVector<T, N>,
+    t: f64,
+) -> Result<()> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(ControlError::NonFinite { what, index, value: v[index], t }),
+        Some(index) => Err(ControlError::NonFinite { what, index, value: v[index].widen(), t }),
         None => Ok(()),
     }
 }

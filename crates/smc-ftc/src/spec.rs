@@ -10,6 +10,7 @@ use crate::error::Result;
 use crate::fonftsm::{ContinuousFonftsm, FonftsmConfig, FonftsmFtc};
 use crate::nftsm::{Nftsm, NftsmConfig};
 use crate::reference::ReferenceSample;
+use crate::scalar::Precision;
 use crate::smc::{SmcBoundaryLayer, SmcConfig, SmcLaw};
 
 /// A control law and its whole configuration, as plain data (a scenario's `[controller]`
@@ -72,7 +73,10 @@ impl ControllerSpec {
     /// The law's validation errors (see each law's `new`).
     pub fn build<M: Manipulator<N>, const N: usize>(&self, model: M, ts: f64) -> Result<AnyController<M, N>> {
         Ok(match self {
-            ControllerSpec::FonftsmFtc(c) => AnyController::FonftsmFtc(FonftsmFtc::new(c.clone(), model, ts)?),
+            ControllerSpec::FonftsmFtc(c) => match c.precision {
+                Precision::F64 => AnyController::FonftsmFtc(FonftsmFtc::new(c.clone(), model, ts)?),
+                Precision::F32 => AnyController::FonftsmFtcF32(FonftsmFtc::new(c.clone(), model, ts)?),
+            },
             ControllerSpec::Afontsm(c) => AnyController::Afontsm(Afontsm::new(c, model, ts)?),
             ControllerSpec::NftsmcFtc(c) => AnyController::Nftsm(Nftsm::new(c, model, ts, true)?),
             ControllerSpec::Nftsm(c) => AnyController::Nftsm(Nftsm::new(c, model, ts, false)?),
@@ -170,6 +174,8 @@ impl<M: Manipulator<N>, const N: usize> ContinuousController<N> for AnyContinuou
 pub enum AnyController<M, const N: usize> {
     /// FONFTSM-FTC.
     FonftsmFtc(FonftsmFtc<M, N>),
+    /// FONFTSM-FTC computed in `f32` (`precision = "f32"`).
+    FonftsmFtcF32(FonftsmFtc<M, N, f32>),
     /// AFONTSM (reconstruction).
     Afontsm(Afontsm<M, N>),
     /// NFTSMC-FTC or integer-order NFTSM.
@@ -184,6 +190,7 @@ macro_rules! dispatch {
     ($self:ident, $c:ident => $e:expr) => {
         match $self {
             AnyController::FonftsmFtc($c) => $e,
+            AnyController::FonftsmFtcF32($c) => $e,
             AnyController::Afontsm($c) => $e,
             AnyController::Nftsm($c) => $e,
             AnyController::Smc($c) => $e,

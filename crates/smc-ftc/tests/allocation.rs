@@ -42,6 +42,14 @@ fn control_steps_do_not_allocate_and_repeat_bit_for_bit() {
         assert_eq!(first, second, "same inputs, same bits");
     }
 
+    // The f32 control path, through the spec.
+    let config = FonftsmConfig { precision: smc_ftc::Precision::F32, ..FonftsmConfig::paper_section_6_2(0.1) };
+    let mut single = ControllerSpec::FonftsmFtc(config).build::<_, 3>(Puma560AkbExplicit::new(), 1e-3).unwrap();
+    let (first, allocs) = run(&mut single);
+    assert_eq!(allocs, 0, "FONFTSM-FTC in f32 allocated during control steps");
+    single.reset();
+    assert_eq!(run(&mut single).0, first, "f32: same inputs, same bits");
+
     // Every baseline, through the spec and the static-dispatch enum.
     for spec in [
         ControllerSpec::Afontsm(smc_ftc::afontsm::AfontsmConfig::paper_section_6_3(0.1)),

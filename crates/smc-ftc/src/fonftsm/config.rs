@@ -1,9 +1,11 @@
 //! Parameters and reading options of FONFTSM-FTC, validated when the controller is built.
 
+use nalgebra::SVector;
 use robodyn::Vector;
 
 use crate::error::{Result, invalid, positive, positive_at, positive_entries};
 use crate::gain::Gain;
+use crate::scalar::Precision;
 use crate::sig::sig_vec;
 
 /// Which fractional derivative the surface (14) uses (NOTES.md, "Sliding surface").
@@ -35,7 +37,7 @@ impl ReachingLaw {
     /// The reaching term of eq. (19) for the sliding variable `s`, gain `k` (the diagonal of
     /// `K`) and exponent `mu`: `K (S + sig(S)^μ)`, times `|S|` element-wise for the paper's
     /// reading.
-    pub fn term<const N: usize>(self, k: &Vector<N>, mu: f64, s: &Vector<N>) -> Vector<N> {
+    pub fn term<T: crate::Scalar, const N: usize>(self, k: &SVector<T, N>, mu: T, s: &SVector<T, N>) -> SVector<T, N> {
         let mut reach = k.component_mul(&(s + sig_vec(s, mu)));
         if self == ReachingLaw::Paper {
             reach.component_mul_assign(&s.abs());
@@ -117,6 +119,12 @@ pub struct FonftsmConfig {
     /// `method` and `backend` instead (default: diffusive modes, 1e-9, 1 µs, 10⁶ s).
     #[cfg_attr(feature = "serde", serde(default))]
     pub continuous: fracal::Representation,
+    /// The float type of the control path (default `f64`; `f32` for a single-precision
+    /// FPU): [`ControllerSpec::build`](crate::ControllerSpec::build) builds
+    /// [`FonftsmFtc<M, N, f32>`](super::FonftsmFtc) for `f32`. Left out of a serialised
+    /// configuration when it is the default.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Precision::is_default"))]
+    pub precision: Precision,
 }
 
 /// The gains of [`FonftsmConfig`] resolved for an `N`-joint arm.
@@ -148,6 +156,7 @@ impl FonftsmConfig {
             method: fracal::Method::GrunwaldLetnikov,
             backend: fracal::Backend::default(),
             continuous: fracal::Representation::default(),
+            precision: Precision::F64,
         }
     }
 
@@ -155,6 +164,16 @@ impl FonftsmConfig {
     /// `r = 1.01`.
     pub fn paper_section_6_3(alpha: f64) -> Self {
         Self { phi: 1.05, r: 1.01, ..Self::paper_section_6_2(alpha) }
+    }
+
+    /// Refuses the configuration unless its `precision` is `built`, the float type of the law
+    /// being built (`hint`: what to do instead).
+    pub(crate) fn check_precision(&self, built: Precision, hint: &'static str) -> Result<()> {
+        if self.precision == built {
+            Ok(())
+        } else {
+            Err(crate::ControlError::PrecisionMismatch { configured: self.precision, built, hint })
+        }
     }
 
     /// Checks every parameter against the paper's conditions for an `N`-joint arm and

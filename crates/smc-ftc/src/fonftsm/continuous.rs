@@ -46,6 +46,7 @@ impl<M: Manipulator<N>, const N: usize> ContinuousFonftsm<M, N> {
     /// # Errors
     /// As [`FonftsmFtc::new`](super::FonftsmFtc::new); a representation that cannot be built.
     pub fn new(config: FonftsmConfig, model: M) -> Result<Self> {
+        config.check_precision(crate::Precision::F64, "the continuous-time law is computed in f64 only")?;
         let gains = config.validate::<N>()?;
         let derivative = match config.surface {
             SurfaceDerivative::RiemannLiouville => Operation::Derivative(config.alpha),

@@ -3,15 +3,18 @@
 use alloc::format;
 use alloc::string::String;
 
-use fracal::{Operation, Operator, OperatorSpec, StreamingOperator};
+use fracal::{Operation, OperatorSpec, StreamingOperator};
+use nalgebra::{SMatrix, SVector};
 use robodyn::{Manipulator, Vector};
 
 use super::adaptive::AdaptiveLaws;
-use super::config::{FonftsmConfig, Gains};
+use super::config::FonftsmConfig;
 use super::surface::FractionalSurface;
+use crate::Scalar;
 use crate::controller::{Controller, SampleIndex};
 use crate::error::{Result, finite_entries, positive};
 use crate::reference::ReferenceSample;
+use crate::scalar::{narrow, widen};
 
 /// FONFTSM-FTC with a nominal model `model` of the arm.
 ///
@@ -35,50 +38,65 @@ use crate::reference::ReferenceSample;
 ///
 /// A step is a transaction over the three fractional operators and the estimates: if any
 /// part fails (a non-finite value), the operators already stepped are undone.
-pub struct FonftsmFtc<M, const N: usize> {
+///
+/// `T` is the float type of the control path ([`Scalar`]: `f64` by default, `f32` for a
+/// single-precision FPU): the errors `e`, `ė` are formed in `f64` and rounded to `T`, the
+/// surface, the reaching law, the three fractional operators and the torque are computed in
+/// `T`; the nominal model's `M`, `C q̇ + G` and the adaptive estimates (slow integrators of
+/// small increments) stay in `f64`. The interface ([`Controller`]) is `f64` either way.
+pub struct FonftsmFtc<M, const N: usize, T: Scalar = f64> {
     config: FonftsmConfig,
-    gains: Gains<N>,
+    /// The reaching gain `K` and exponent μ, in `T`.
+    k: SVector<T, N>,
+    mu: T,
     model: M,
     name: String,
     ts: f64,
     index: SampleIndex,
     /// `S` and its `D^α e` of eq. (14).
-    surface: FractionalSurface<N>,
+    surface: FractionalSurface<N, T>,
     /// `D^-α {…}` of eq. (19).
-    nominal_integral: Operator,
+    nominal_integral: T::Operator,
     /// `D^-α {…}` of eq. (20).
-    fault_integral: Operator,
+    fault_integral: T::Operator,
     adaptive: AdaptiveLaws,
-    last_surface: Vector<N>,
+    last_surface: SVector<T, N>,
 }
 
 /// Steps `op` on `input` and returns its output.
-fn step<const N: usize>(op: &mut Operator, input: &Vector<N>) -> Result<Vector<N>> {
-    let mut out = Vector::<N>::zeros();
+fn step<T: Scalar, const N: usize>(op: &mut T::Operator, input: &SVector<T, N>) -> Result<SVector<T, N>> {
+    let mut out = SVector::<T, N>::zeros();
     op.step(input.as_slice(), out.as_mut_slice())?;
     Ok(out)
 }
 
-impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
+impl<M: Manipulator<N>, const N: usize, T: Scalar> FonftsmFtc<M, N, T> {
     /// Builds the controller for control period `ts` (s).
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`](crate::ControlError::InvalidParameter) if the config violates the paper's conditions or
     /// `ts` is not finite and positive; [`ControlError::DimensionMismatch`](crate::ControlError::DimensionMismatch) for a per-joint
     /// gain of the wrong length; [`ControlError::Fractional`](crate::ControlError::Fractional) for a backend that cannot be
-    /// built.
+    /// built (Oustaloup's filter in `f32`); [`ControlError::PrecisionMismatch`](crate::ControlError::PrecisionMismatch) if
+    /// `config.precision` is not `T`.
     pub fn new(config: FonftsmConfig, model: M, ts: f64) -> Result<Self> {
         positive("ts", ts)?;
+        config.check_precision(T::PRECISION, "ControllerSpec::build picks the float type from the configuration")?;
         let gains = config.validate::<N>()?;
         let integral = || {
             OperatorSpec::new(Operation::Integral(config.alpha), ts, N)
                 .with_method(config.method)
                 .with_backend(config.backend)
-                .build()
+                .build_in::<T>()
         };
         let name = format!(
-            "FONFTSM-FTC (surface {:?}, reaching law {:?}, adaptation {:?}, fractional {:?}/{:?})",
-            config.surface, config.reaching_law, config.adaptation, config.method, config.backend
+            "FONFTSM-FTC (surface {:?}, reaching law {:?}, adaptation {:?}, fractional {:?}/{:?}{})",
+            config.surface,
+            config.reaching_law,
+            config.adaptation,
+            config.method,
+            config.backend,
+            if config.precision.is_default() { "" } else { ", f32" }
         );
         Ok(Self {
             surface: FractionalSurface::new(
@@ -94,8 +112,9 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
             fault_integral: integral()?,
             adaptive: AdaptiveLaws::new(config.gamma, config.beta_init, config.adaptation),
             index: SampleIndex::default(),
-            last_surface: Vector::zeros(),
-            gains,
+            last_surface: SVector::zeros(),
+            k: narrow(&gains.k),
+            mu: T::narrow(config.mu),
             name,
             ts,
             config,
@@ -118,8 +137,8 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
 
     /// The bracket of eq. (19) before multiplication by M: the reaching term plus the rate
     /// terms of the surface.
-    fn nominal_bracket(&self, s: &Vector<N>, powers: &[Vector<N>; 2], ed: &Vector<N>) -> Vector<N> {
-        let reach = self.config.reaching_law.term(&self.gains.k, self.config.mu, s);
+    fn nominal_bracket(&self, s: &SVector<T, N>, powers: &[SVector<T, N>; 2], ed: &SVector<T, N>) -> SVector<T, N> {
+        let reach = self.config.reaching_law.term(&self.k, self.mu, s);
         reach + self.surface.rate_terms(powers, ed)
     }
 
@@ -130,25 +149,25 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
         t: f64,
         (q, qd): (&Vector<N>, &Vector<N>),
         r: &ReferenceSample<N>,
-        (s, powers, ed): (&Vector<N>, &[Vector<N>; 2], &Vector<N>),
-    ) -> Result<(Vector<N>, [f64; 3])> {
-        let m = self.model.mass_matrix(q);
+        (s, powers, ed): (&SVector<T, N>, &[SVector<T, N>; 2], &SVector<T, N>),
+    ) -> Result<(SVector<T, N>, [f64; 3])> {
+        let m: SMatrix<T, N, N> = self.model.mass_matrix(q).map(T::narrow);
         let q_norm = q.norm();
         let nominal_input = m * self.nominal_bracket(s, powers, ed);
         finite_entries("reaching-law bracket M[…] of eq. (19)", &nominal_input, t)?;
-        let fault_input = m * s * self.adaptive.compensation_gain(q_norm);
+        let fault_input = m * s * T::narrow(self.adaptive.compensation_gain(q_norm));
         finite_entries("compensation bracket M[…] S of eq. (20)", &fault_input, t)?;
-        let i_nom = step(&mut self.nominal_integral, &nominal_input)?;
-        let i_f = match step(&mut self.fault_integral, &fault_input) {
+        let i_nom = step::<T, N>(&mut self.nominal_integral, &nominal_input)?;
+        let i_f = match step::<T, N>(&mut self.fault_integral, &fault_input) {
             Ok(v) => v,
             Err(err) => {
                 let _ = self.nominal_integral.undo();
                 return Err(err);
             }
         };
-        let tau_nom = self.model.nonlinear_effects(q, qd) + m * r.qdd - i_nom;
+        let tau_nom = narrow::<T, N>(&self.model.nonlinear_effects(q, qd)) + m * narrow(&r.qdd) - i_nom;
         let tau = tau_nom - i_f;
-        let estimates = self.adaptive.advanced(self.ts, s.norm_squared(), q_norm);
+        let estimates = self.adaptive.advanced(self.ts, s.norm_squared().widen(), q_norm);
         let check = finite_entries("tau", &tau, t)
             .and_then(|()| finite_entries("adaptive estimate", &Vector::<3>::from_column_slice(&estimates), t));
         if let Err(err) = check {
@@ -160,7 +179,7 @@ impl<M: Manipulator<N>, const N: usize> FonftsmFtc<M, N> {
     }
 }
 
-impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
+impl<M: Manipulator<N>, const N: usize, T: Scalar> Controller<N> for FonftsmFtc<M, N, T> {
     fn name(&self) -> &str {
         &self.name
     }
@@ -171,8 +190,8 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
 
     fn control(&mut self, k: u64, q: &Vector<N>, qd: &Vector<N>, r: &ReferenceSample<N>) -> Result<Vector<N>> {
         let t = self.index.begin(k, self.ts, (q, qd), r)?;
-        let e = q - r.q;
-        let ed = qd - r.qd;
+        let e = narrow::<T, N>(&(q - r.q));
+        let ed = narrow::<T, N>(&(qd - r.qd));
         let (s, powers) = self.surface.step(&e)?;
         let rest =
             finite_entries("S", &s, t).and_then(|()| self.torque_and_estimates(t, (q, qd), r, (&s, &powers, &ed)));
@@ -181,7 +200,7 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
                 self.adaptive.set(estimates);
                 self.last_surface = s;
                 self.index.advance();
-                Ok(tau)
+                Ok(widen(&tau))
             }
             Err(err) => {
                 let _ = self.surface.undo();
@@ -196,11 +215,11 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         self.nominal_integral.reset();
         self.fault_integral.reset();
         self.adaptive.reset();
-        self.last_surface = Vector::zeros();
+        self.last_surface = SVector::zeros();
     }
 
     fn surface(&self) -> Option<Vector<N>> {
-        Some(self.last_surface)
+        Some(widen(&self.last_surface))
     }
 
     fn adaptive_estimates(&self) -> &[f64] {
@@ -212,33 +231,39 @@ impl<M: Manipulator<N>, const N: usize> Controller<N> for FonftsmFtc<M, N> {
         if self.adaptive.has_fault_bound() { &["beta0", "beta1", "beta_chi"] } else { &["beta0", "beta1"] }
     }
 
-    /// `[surface memory | D^-α (19) state | D^-α (20) state | β̂0, β̂1, β̂χ]`.
+    /// `[surface memory | D^-α (19) state | D^-α (20) state | β̂0, β̂1, β̂χ]`, in `f64` only
+    /// (`None` for `f32`).
     fn memory_len(&self) -> Option<usize> {
-        Some(self.surface.memory_len() + self.nominal_integral.state_len() + self.fault_integral.state_len() + 3)
+        T::memory(&[]).map(|_| {
+            self.surface.memory_len() + self.nominal_integral.state_len() + self.fault_integral.state_len() + 3
+        })
     }
 
     fn read_memory(&self, out: &mut [f64]) {
+        let Some(out) = T::memory_mut(out) else { return };
         let (s, rest) = out.split_at_mut(self.surface.memory_len());
         self.surface.read_memory(s);
         let (a, rest) = rest.split_at_mut(self.nominal_integral.state_len());
         self.nominal_integral.read_state(a);
         let (b, est) = rest.split_at_mut(self.fault_integral.state_len());
         self.fault_integral.read_state(b);
-        est.copy_from_slice(self.adaptive.estimates());
+        for (o, e) in est.iter_mut().zip(self.adaptive.estimates()) {
+            *o = T::narrow(*e);
+        }
     }
 
     fn write_memory(&mut self, k: u64, x: &[f64]) -> Result<()> {
         let expected = self.memory_len().unwrap_or(0);
-        if x.len() != expected {
+        let Some(x) = T::memory(x).filter(|x| x.len() == expected) else {
             return Err(crate::ControlError::StateLength { expected, got: x.len() });
-        }
+        };
         let (s, rest) = x.split_at(self.surface.memory_len());
         let (a, rest) = rest.split_at(self.nominal_integral.state_len());
         let (b, est) = rest.split_at(self.fault_integral.state_len());
         self.surface.write_memory(s)?;
         self.nominal_integral.write_state(a)?;
         self.fault_integral.write_state(b)?;
-        self.adaptive.set([est[0], est[1], est[2]]);
+        self.adaptive.set([est[0].widen(), est[1].widen(), est[2].widen()]);
         self.index.set(k);
         Ok(())
     }
