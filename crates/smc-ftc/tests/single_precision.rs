@@ -42,8 +42,9 @@ fn the_f32_loop_follows_the_f64_loop() {
     assert!(f32_path.name().ends_with(", f32)"), "{}", f32_path.name());
     let (a, b) = (closed_loop(&mut double, 3000), closed_loop(&mut f32_path, 3000));
     let gap = a.iter().zip(&b).map(|(x, y)| (x - y).amax()).fold(0.0, f64::max);
-    // Tracking errors are ~1e-4 rad; f32 rounds the control path at ~6e-8 relative.
-    assert!(gap < 1e-5, "max |Δq| = {gap:e} rad");
+    // 2.8e-10 rad measured over these 3 s (f32 rounds the control path at 6e-8 relative of
+    // quantities whose closed-loop effect is damped by the surface's gains).
+    assert!(gap < 1e-7, "max |Δq| = {gap:e} rad");
     assert!(gap > 0.0, "the f32 path must differ from the f64 one (it computes in f32)");
 }
 
