@@ -5,7 +5,7 @@
 //! ```text
 //! calibration-ticks N          # SysTick ticks of a 2 000 000-instruction loop
 //! cost T NAME                  # mean ticks of one part of a step (costs.rs)
-//! 0.config FONFTSM-FTC …       # per history configuration c (run::BACKENDS):
+//! 0.config FONFTSM-FTC …       # per configuration c (run::CONFIGS: history, float type):
 //! 0.checksum 5c1f…             #   FNV-1a of q, q̇, τ at every sample
 //! 0.q … / 0.qd … / 0.tau …     #   the final values, f64 bits in hex
 //! 0.step-ticks-mean X / 0.step-ticks-max Y
@@ -33,7 +33,8 @@ mod target {
 
     use crate::run::{self, Clock, SAMPLES};
 
-    const HEAP: usize = 512 * 1024;
+    /// The bump heap never frees: it holds every configuration run one after another.
+    const HEAP: usize = 2 * 1024 * 1024;
 
     /// A bump allocator over a static buffer: construction allocates, the step never does
     /// (`heap-run` = `heap-build` shows it).
@@ -137,12 +138,12 @@ mod target {
         let mut clock = SysTick(p.SYST);
         hprintln!("calibration-ticks {}", calibration(&mut clock));
         // The parts of a step, with the history of configuration 1 (fracal's default horizon).
-        for (name, ticks) in crate::costs::parts(&mut clock, run::BACKENDS[1]) {
+        for (name, ticks) in crate::costs::parts(&mut clock, run::CONFIGS[1].0) {
             hprintln!("cost {} {}", ticks, name);
         }
-        for (c, backend) in run::BACKENDS.into_iter().enumerate() {
+        for (c, config) in run::CONFIGS.into_iter().enumerate() {
             let top = paint();
-            let outcome = run::run(backend, &mut clock, || ALLOCATOR.next.load(Ordering::Relaxed));
+            let outcome = run::run(config, &mut clock, || ALLOCATOR.next.load(Ordering::Relaxed));
             let stack = stack_used(top);
             let Some(o) = outcome else {
                 hprintln!("{}.failed", c);
@@ -170,8 +171,8 @@ fn main() -> std::process::ExitCode {
             0
         }
     }
-    for (c, backend) in run::BACKENDS.into_iter().enumerate() {
-        let Some(o) = run::run(backend, &mut NoClock, || 0) else {
+    for (c, config) in run::CONFIGS.into_iter().enumerate() {
+        let Some(o) = run::run(config, &mut NoClock, || 0) else {
             println!("{c}.failed");
             return std::process::ExitCode::FAILURE;
         };

@@ -6,22 +6,26 @@
 use faults::{ActuatorFault, FaultEffect, FaultSet, JointFault, TimeProfile};
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
-use smc_ftc::Controller;
-use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
+use smc_ftc::fonftsm::FonftsmConfig;
+use smc_ftc::{Controller, ControllerSpec, Precision};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
 
 /// Control samples of the run (0.3 s at 1 kHz).
 pub const SAMPLES: u64 = 300;
 
-/// The controller's fractional histories measured: a sum of exponentials at 1e-10 with 16
-/// exact lags, fitted to 2^12 lags (4 s at 1 kHz: more than the run) and to fracal's default
-/// 2^30 lags (12 days: a controller that runs for hours); and the shipped scenarios' history
-/// (1e-12, 64 exact lags, 2^18 lags); and a coarse fit (1e-6) for hours of operation.
-pub const BACKENDS: [fracal::Backend; 4] = [
-    fracal::Backend::Soe { tolerance: 1e-10, window: 16, horizon: 1 << 12 },
-    fracal::Backend::Soe { tolerance: 1e-10, window: 16, horizon: fracal::Backend::SOE_HORIZON },
-    fracal::Backend::Soe { tolerance: 1e-12, window: 64, horizon: 1 << 18 },
-    fracal::Backend::Soe { tolerance: 1e-6, window: 16, horizon: fracal::Backend::SOE_HORIZON },
+/// The configurations measured, a fractional history and the control path's float type:
+/// in `f64`, a sum of exponentials at 1e-10 with 16 exact lags, fitted to 2^12 lags (4 s at
+/// 1 kHz: more than the run) and to fracal's default 2^30 lags (12 days: a controller that
+/// runs for hours); the shipped scenarios' history (1e-12, 64 exact lags, 2^18 lags); a
+/// coarse fit (1e-6) for hours of operation; and the last two again in `f32`, for an FPU
+/// without `f64` (the Cortex-M4F).
+pub const CONFIGS: [(fracal::Backend, Precision); 6] = [
+    (fracal::Backend::Soe { tolerance: 1e-10, window: 16, horizon: 1 << 12 }, Precision::F64),
+    (fracal::Backend::Soe { tolerance: 1e-10, window: 16, horizon: fracal::Backend::SOE_HORIZON }, Precision::F64),
+    (fracal::Backend::Soe { tolerance: 1e-12, window: 64, horizon: 1 << 18 }, Precision::F64),
+    (fracal::Backend::Soe { tolerance: 1e-6, window: 16, horizon: fracal::Backend::SOE_HORIZON }, Precision::F64),
+    (fracal::Backend::Soe { tolerance: 1e-10, window: 16, horizon: fracal::Backend::SOE_HORIZON }, Precision::F32),
+    (fracal::Backend::Soe { tolerance: 1e-6, window: 16, horizon: fracal::Backend::SOE_HORIZON }, Precision::F32),
 ];
 
 /// A cycle counter read around each controller step (the host build's counts nothing).
@@ -61,13 +65,18 @@ fn fold(h: &mut u64, v: &Vector<3>) {
 
 /// Runs the loop; `heap` reads the bytes the allocator has handed out. `None` if a part
 /// refused to build or a step failed.
-pub fn run(backend: fracal::Backend, clock: &mut impl Clock, heap: impl Fn() -> usize) -> Option<Outcome> {
+pub fn run(
+    (backend, precision): (fracal::Backend, Precision),
+    clock: &mut impl Clock,
+    heap: impl Fn() -> usize,
+) -> Option<Outcome> {
     let ts = 1e-3;
     let arm = Puma560AkbExplicit::new();
     let heap_before = heap();
     let mut config = FonftsmConfig::paper_section_6_2(0.1);
     config.backend = backend;
-    let mut ctrl = FonftsmFtc::<_, 3>::new(config, arm, ts).ok()?;
+    config.precision = precision;
+    let mut ctrl = ControllerSpec::FonftsmFtc(config).build::<_, 3>(arm, ts).ok()?;
     let trajectory = PaperTrajectory3::default();
     let fault =
         JointFault { joint: 1, profile: TimeProfile::Abrupt { onset: 0.1 }, effect: FaultEffect::Bias { bias: 5.0 } };
@@ -112,8 +121,8 @@ pub fn run(backend: fracal::Backend, clock: &mut impl Clock, heap: impl Fn() -> 
 /// The lines both builds print (bits in hex, so that equal lines mean equal numbers).
 /// Configuration `c`'s lines (`c.config`, `c.checksum`, …).
 pub fn report(c: usize, o: &Outcome, mut line: impl FnMut(core::fmt::Arguments<'_>)) {
-    let b = BACKENDS[c];
-    line(format_args!("{c}.config FONFTSM-FTC §6.2 gains, 3 joints, {b:?}, {SAMPLES} samples at 1 kHz"));
+    let (b, p) = CONFIGS[c];
+    line(format_args!("{c}.config FONFTSM-FTC §6.2 gains, 3 joints, {b:?}, {p:?}, {SAMPLES} samples at 1 kHz"));
     line(format_args!("{c}.checksum {:016x}", o.checksum));
     for (name, v) in [("q", &o.q), ("qd", &o.qd), ("tau", &o.tau)] {
         line(format_args!("{c}.{name} {:016x} {:016x} {:016x}", v[0].to_bits(), v[1].to_bits(), v[2].to_bits()));
