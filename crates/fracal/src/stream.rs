@@ -408,7 +408,7 @@ impl<T: Real> FractionalStream<T> {
             acc += m.output(c) + m.constant * m.sum[c];
         }
         for (j, &cj) in corr.iter().enumerate().take(n.min(2) + 1) {
-            acc = acc + cj * self.first[j * self.channels + c];
+            acc += cj * self.first[j * self.channels + c];
         }
         acc
     }
@@ -460,20 +460,20 @@ impl<T: Real> FractionalStream<T> {
                 let pos = self.pos(n1 - 1);
                 // Lags 1 … at the next time are lags 0 … now.
                 let count = n1.min(self.window - 1);
-                acc = acc + dot(&self.weights[1..=count], &ring[pos..pos + count]);
+                acc += dot(&self.weights[1..=count], &ring[pos..pos + count]);
                 if let Some(m) = &self.modes {
                     let entering = if n1 >= self.window { ring[pos + self.window - 1] } else { T::zero() };
                     let (values, comps) = m.channel(c);
                     for (((&y, &comp), &d), &coef) in values.iter().zip(comps).zip(&m.decay).zip(&m.coef) {
                         let y = y + comp;
-                        acc = acc + coef * (y + entering - d * y);
+                        acc += coef * (y + entering - d * y);
                     }
-                    acc = acc + m.constant * (m.sum[c] + entering);
+                    acc += m.constant * (m.sum[c] + entering);
                 }
             }
             for (j, &cj) in corr.iter().enumerate().take(n1.min(2) + 1) {
                 if j < n1 {
-                    acc = acc + cj * self.first[j * self.channels + c];
+                    acc += cj * self.first[j * self.channels + c];
                 }
             }
             *out = self.scale * acc;
@@ -659,10 +659,10 @@ pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     let full = n - n % 4;
     let (mut s0, mut s1, mut s2, mut s3) = (T::zero(), T::zero(), T::zero(), T::zero());
     for (x, y) in a[..full].chunks_exact(4).zip(b[..full].chunks_exact(4)) {
-        s0 = s0 + x[0] * y[0];
-        s1 = s1 + x[1] * y[1];
-        s2 = s2 + x[2] * y[2];
-        s3 = s3 + x[3] * y[3];
+        s0 += x[0] * y[0];
+        s1 += x[1] * y[1];
+        s2 += x[2] * y[2];
+        s3 += x[3] * y[3];
     }
     let tail: T = a[full..].iter().zip(&b[full..]).map(|(&x, &y)| x * y).sum();
     (s0 + s2) + (s1 + s3) + tail

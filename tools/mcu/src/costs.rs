@@ -51,7 +51,8 @@ pub fn parts(clock: &mut impl Clock, backend: fracal::Backend) -> [(&'static str
         }
         Err(_) => f64::NAN,
     };
-    let operator32 = match OperatorSpec::new(Operation::Integral(0.9), 1e-3, 3).with_backend(backend).build_in::<f32>() {
+    let operator32 = match OperatorSpec::new(Operation::Integral(0.9), 1e-3, 3).with_backend(backend).build_in::<f32>()
+    {
         Ok(mut op) => {
             let mut y = [0.0f32; 3];
             mean(clock, |i| {

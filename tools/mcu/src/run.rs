@@ -7,8 +7,8 @@ use faults::{ActuatorFault, FaultEffect, FaultSet, JointFault, TimeProfile};
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
 use smc_ftc::fonftsm::FonftsmConfig;
-use smc_ftc::{Controller, ControllerSpec, Precision};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
+use smc_ftc::{Controller, ControllerSpec, Precision};
 
 /// Control samples of the run (0.3 s at 1 kHz).
 pub const SAMPLES: u64 = 300;
