@@ -6,9 +6,9 @@
 use faults::{ActuatorFault, FaultEffect, FaultSet, JointFault, TimeProfile};
 use robodyn::models::Puma560AkbExplicit;
 use robodyn::{Manipulator, Vector};
-use smc_ftc::fonftsm::FonftsmConfig;
+use smc_ftc::fonftsm::{FonftsmConfig, FonftsmFtc};
 use smc_ftc::reference::{PaperTrajectory3, Trajectory};
-use smc_ftc::{Controller, ControllerSpec, Precision};
+use smc_ftc::{Controller, Precision};
 
 /// Control samples of the run (0.3 s at 1 kHz).
 pub const SAMPLES: u64 = 300;
@@ -63,20 +63,38 @@ fn fold(h: &mut u64, v: &Vector<3>) {
     }
 }
 
+/// The control period (s).
+const TS: f64 = 1e-3;
+
 /// Runs the loop; `heap` reads the bytes the allocator has handed out. `None` if a part
-/// refused to build or a step failed.
+/// refused to build or a step failed. The controller is the concrete `FonftsmFtc<_, 3, T>` a
+/// firmware would hold (no enum of every law).
 pub fn run(
     (backend, precision): (fracal::Backend, Precision),
     clock: &mut impl Clock,
     heap: impl Fn() -> usize,
 ) -> Option<Outcome> {
-    let ts = 1e-3;
     let arm = Puma560AkbExplicit::new();
     let heap_before = heap();
     let mut config = FonftsmConfig::paper_section_6_2(0.1);
     config.backend = backend;
     config.precision = precision;
-    let mut ctrl = ControllerSpec::FonftsmFtc(config).build::<_, 3>(arm, ts).ok()?;
+    match precision {
+        Precision::F64 => close_loop(FonftsmFtc::<_, 3>::new(config, arm, TS).ok()?, clock, heap, heap_before),
+        Precision::F32 => close_loop(FonftsmFtc::<_, 3, f32>::new(config, arm, TS).ok()?, clock, heap, heap_before),
+    }
+}
+
+/// The loop of [`run`] around the built controller `ctrl` (`heap_before`: the allocator's
+/// count before it was built).
+fn close_loop(
+    mut ctrl: impl Controller<3>,
+    clock: &mut impl Clock,
+    heap: impl Fn() -> usize,
+    heap_before: usize,
+) -> Option<Outcome> {
+    let ts = TS;
+    let arm = Puma560AkbExplicit::new();
     let trajectory = PaperTrajectory3::default();
     let fault =
         JointFault { joint: 1, profile: TimeProfile::Abrupt { onset: 0.1 }, effect: FaultEffect::Bias { bias: 5.0 } };
