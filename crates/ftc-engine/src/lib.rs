@@ -43,6 +43,7 @@
 //! ```
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+pub mod chattering;
 pub mod continuous;
 mod error;
 pub mod inloop;

@@ -4,6 +4,7 @@
 use robodyn::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::chattering::{CHATTERING_CUTOFF, ChatteringFilter, FilterState};
 use crate::observer::{Observer, Outcome, Sample};
 
 /// Start (s) of the "after the transient" window.
@@ -55,6 +56,12 @@ pub struct Metrics {
     pub peak_torque: Vec<f64>,
     /// Control total variation `Σ |τ_k − τ_{k−1}|` (N·m).
     pub control_tv: Vec<f64>,
+    /// Chattering (N·m): the RMS over `t ≥ 2 s` of τ high-passed at
+    /// [`CHATTERING_CUTOFF`](crate::chattering::CHATTERING_CUTOFF) (see
+    /// [`chattering`](crate::chattering)); `None` for a run that did not reach 2 s or whose
+    /// control period is too long for the cutoff.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chattering: Option<Vec<f64>>,
     /// Adaptive estimates at the last sample (β̂0, β̂1, β̂χ for FONFTSM-FTC).
     pub final_estimates: Vec<f64>,
     /// `|e|` at the last sample (rad): the error a run reached.
@@ -100,6 +107,9 @@ pub enum MetricId {
     /// Control total variation.
     #[serde(rename = "control_tv")]
     ControlTv,
+    /// RMS of the high-passed torque after the transient.
+    #[serde(rename = "chattering")]
+    Chattering,
     /// `|e|` at the last sample.
     #[serde(rename = "final_abs_error")]
     FinalAbsError,
@@ -110,7 +120,7 @@ pub enum MetricId {
 
 impl MetricId {
     /// Every metric, in the order of [`Metrics`]' fields.
-    pub const ALL: [MetricId; 11] = [
+    pub const ALL: [MetricId; 12] = [
         MetricId::Rmse,
         MetricId::RmseAfter2s,
         MetricId::MaxAbsErrorAfter2s,
@@ -120,14 +130,15 @@ impl MetricId {
         MetricId::Itae,
         MetricId::PeakTorque,
         MetricId::ControlTv,
+        MetricId::Chattering,
         MetricId::FinalAbsError,
         MetricId::FinalEstimates,
     ];
 
     /// The per-joint error and effort metrics that tables and convergence checks compare:
     /// [`ALL`](Self::ALL) but the final values.
-    pub const COMPARED: [MetricId; 9] = {
-        let mut compared = [MetricId::Rmse; 9];
+    pub const COMPARED: [MetricId; 10] = {
+        let mut compared = [MetricId::Rmse; 10];
         let mut i = 0;
         while i < compared.len() {
             compared[i] = Self::ALL[i];
@@ -148,6 +159,7 @@ impl MetricId {
             MetricId::Itae => "itae",
             MetricId::PeakTorque => "peak_torque",
             MetricId::ControlTv => "control_tv",
+            MetricId::Chattering => "chattering",
             MetricId::FinalAbsError => "final_abs_error",
             MetricId::FinalEstimates => "final_estimates",
         }
@@ -163,7 +175,7 @@ impl MetricId {
         match self {
             MetricId::Iae => "rad·s",
             MetricId::Itae => "rad·s²",
-            MetricId::PeakTorque | MetricId::ControlTv => "N·m",
+            MetricId::PeakTorque | MetricId::ControlTv | MetricId::Chattering => "N·m",
             MetricId::FinalEstimates => "(the estimate's)",
             _ => "rad",
         }
@@ -181,6 +193,7 @@ impl MetricId {
             MetricId::Itae => "ITAE",
             MetricId::PeakTorque => "peak |τ|",
             MetricId::ControlTv => "TV(τ)",
+            MetricId::Chattering => "chattering (τ above 150 Hz, RMS t≥2 s)",
             MetricId::FinalAbsError => "|e| at the end",
             MetricId::FinalEstimates => "final estimates",
         }
@@ -267,6 +280,7 @@ impl Metrics {
             MetricId::Itae => &self.itae,
             MetricId::PeakTorque => &self.peak_torque,
             MetricId::ControlTv => &self.control_tv,
+            MetricId::Chattering => self.chattering.as_deref()?,
             MetricId::FinalAbsError => &self.final_abs_error,
             MetricId::FinalEstimates => &self.final_estimates,
         })
@@ -301,6 +315,11 @@ pub struct MetricsAccumulator<const N: usize> {
     itae: Vector<N>,
     peak_torque: Vector<N>,
     control_tv: Vector<N>,
+    /// The chattering measure's high-pass (`None`: the period is too long for its cutoff),
+    /// its state per joint and the sum of its squared output over `t ≥ 2 s`.
+    chatter: Option<ChatteringFilter>,
+    chatter_state: [FilterState; N],
+    chatter_sq: Vector<N>,
     settled_sq: Vector<N>,
     settled_max: Vector<N>,
     settled_count: u64,
@@ -344,6 +363,9 @@ impl<const N: usize> MetricsAccumulator<N> {
             itae: Vector::zeros(),
             peak_torque: Vector::zeros(),
             control_tv: Vector::zeros(),
+            chatter: ChatteringFilter::new(CHATTERING_CUTOFF, ts),
+            chatter_state: [FilterState::default(); N],
+            chatter_sq: Vector::zeros(),
             settled_sq: Vector::zeros(),
             settled_max: Vector::zeros(),
             settled_count: 0,
@@ -401,6 +423,8 @@ impl<const N: usize> MetricsAccumulator<N> {
             itae: to_vec(&self.itae),
             peak_torque: to_vec(&self.peak_torque),
             control_tv: to_vec(&self.control_tv),
+            chattering: (self.settled_count > 0 && self.chatter.is_some())
+                .then(|| self.chatter_sq.iter().map(|v| (v / self.settled_count as f64).sqrt()).collect()),
             final_estimates: self.final_estimates.clone(),
             diverged: outcome.divergence.is_some(),
             diverged_at: outcome.divergence.as_ref().map(|d| d.t),
@@ -434,7 +458,9 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
             if let Some(last) = &self.last_tau {
                 self.control_tv[j] += (s.tau[j] - last[j]).abs();
             }
+            let high = self.chatter.as_ref().map_or(0.0, |f| f.step(&mut self.chatter_state[j], s.tau[j]));
             if settled {
+                self.chatter_sq[j] += high * high;
                 self.settled_sq[j] += a * a;
                 self.settled_max[j] = self.settled_max[j].max(a);
             }
@@ -466,5 +492,74 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
         self.last_qd = s.state.qd;
         self.last_t = s.t;
         self.count += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::State;
+    use core::f64::consts::PI;
+
+    /// The metrics of a run of `seconds` at 1 kHz whose torque on its one joint is `tau(k)`
+    /// (the state and the reference on each other: no error).
+    fn metrics_of(seconds: f64, tau: impl Fn(usize) -> f64) -> Metrics {
+        let ts = 1e-3;
+        let mut acc = MetricsAccumulator::<1>::new(ts, None);
+        let state = State { q: Vector::<1>::zeros(), qd: Vector::<1>::zeros() };
+        let q_ref = Vector::<1>::zeros();
+        let n = (seconds / ts).round() as usize;
+        for k in 0..=n {
+            let tau = Vector::<1>::new(tau(k));
+            let sample = Sample {
+                k: k as u64,
+                t: k as f64 * ts,
+                state: &state,
+                q_ref: &q_ref,
+                tau: &tau,
+                surface: None,
+                estimates: &[],
+            };
+            acc.sample(&sample);
+        }
+        acc.finish(&Outcome { samples: n as u64 + 1, t_end: n as f64 * ts, divergence: None }).0
+    }
+
+    #[test]
+    fn a_smooth_torque_at_the_disturbance_frequency_does_not_chatter_and_a_switching_one_does() {
+        // Cancelling the two-link benchmark's disturbance: 0.5 sin(200 t), TV/T = 200/π ≈ 63.7 N·m/s.
+        let smooth = metrics_of(4.0, |k| 0.5 * (200.0 * k as f64 * 1e-3).sin());
+        // A tenth of its amplitude, switching sign every sample: TV/T = 100 N·m/s.
+        let switching = metrics_of(4.0, |k| if k % 2 == 0 { 0.05 } else { -0.05 });
+        let tv_rate = |m: &Metrics| m.control_tv[0] / m.t_end;
+        assert!((tv_rate(&smooth) - 200.0 / PI).abs() < 1.0, "{}", tv_rate(&smooth));
+        assert!((tv_rate(&switching) - 100.0).abs() < 0.1, "{}", tv_rate(&switching));
+        // TV cannot tell them apart (within a factor 2); the chattering measure can.
+        let (c_smooth, c_switching) = (smooth.chattering.unwrap()[0], switching.chattering.unwrap()[0]);
+        let expected_smooth = 0.5 / 2f64.sqrt() * ChatteringFilter::gain(CHATTERING_CUTOFF, 1e-3, 200.0 / (2.0 * PI));
+        assert!((c_smooth - expected_smooth).abs() < 0.05 * expected_smooth, "{c_smooth} vs {expected_smooth}");
+        assert!(c_smooth < 1e-3, "{c_smooth}");
+        assert!((c_switching - 0.05).abs() < 1e-3, "{c_switching}");
+        assert!(c_switching > 50.0 * c_smooth);
+    }
+
+    #[test]
+    fn chattering_needs_the_settled_window_and_a_fast_enough_sampling() {
+        assert_eq!(metrics_of(1.5, |k| k as f64).chattering, None);
+        let mut slow = MetricsAccumulator::<1>::new(5e-3, None);
+        let (state, q_ref, tau) =
+            (State { q: Vector::<1>::zeros(), qd: Vector::<1>::zeros() }, Vector::<1>::zeros(), Vector::<1>::new(1.0));
+        for k in 0..1000u64 {
+            slow.sample(&Sample {
+                k,
+                t: k as f64 * 5e-3,
+                state: &state,
+                q_ref: &q_ref,
+                tau: &tau,
+                surface: None,
+                estimates: &[],
+            });
+        }
+        assert_eq!(slow.finish(&Outcome { samples: 1000, t_end: 999.0 * 5e-3, divergence: None }).0.chattering, None);
     }
 }

@@ -25,6 +25,7 @@ fn metrics(rmse: Vec<f64>, peak: Vec<f64>, tv: Vec<f64>, diverged_at: Option<f64
         itae: vec![0.0; 2],
         peak_torque: peak,
         control_tv: tv,
+        chattering: None,
         final_estimates: Vec::new(),
         final_abs_error: vec![0.0; 2],
         diverged: diverged_at.is_some(),
