@@ -8,10 +8,22 @@ use ftc_engine::metrics::{MetricId, Metrics};
 /// Limit on the relative change of every metric under step halving.
 pub const HALVING_TOLERANCE: f64 = 0.01;
 
+/// The absolute floor of a metric's change under step halving, in its unit: a change is
+/// relative to the metric's largest joint value or to this floor, whichever is larger, so that
+/// a joint whose error is at rounding level (1e-7 rad beside 1e-3 on another) does not fail
+/// the check: 1e-9 for angles (rad, rad·s, rad·s²) and estimates, 1e-6 N·m for torques.
+pub fn halving_floor(metric: MetricId) -> f64 {
+    match metric {
+        MetricId::PeakTorque | MetricId::ControlTv | MetricId::Chattering => 1e-6,
+        _ => 1e-9,
+    }
+}
+
 /// The step-halving check of one run: `Ts` and `h` both halved.
 #[derive(Debug, Clone)]
 pub struct HalvingCheck {
-    /// Per metric, the largest relative change over the joints, `|m½ − m| / |m|`.
+    /// Per metric, the largest change over the joints relative to the largest joint's value
+    /// (or [`halving_floor`]), `max_j |m½_j − m_j| / max(max_j |m_j|, floor)`.
     pub changes: Vec<(MetricId, f64)>,
     /// Divergence time of the refined run, if it diverged.
     pub refined_diverged_at: Option<f64>,
@@ -69,15 +81,16 @@ impl HalvingCheck {
 }
 
 impl HalvingCheck {
-    /// Compares the metrics of a run with those of its refinement.
+    /// Compares the metrics of a run with those of its refinement (relative to each metric's
+    /// largest joint, or its [`halving_floor`]).
     pub fn compare(base: &Metrics, refined: &Metrics) -> Self {
         let changes = base
             .compared()
             .into_iter()
             .filter_map(|(name, a)| {
                 let b = refined.get(name)?;
-                let worst =
-                    a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs() / x.abs().max(1e-300)).fold(0.0, f64::max);
+                let scale = a.iter().map(|x| x.abs()).fold(halving_floor(name), f64::max);
+                let worst = a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale;
                 Some((name, worst))
             })
             .collect();
@@ -92,5 +105,51 @@ impl HalvingCheck {
     /// `true` if the refined run did not diverge and every metric changed by less than 1 %.
     pub fn passed(&self) -> bool {
         self.refined_diverged_at.is_none() && self.changes.iter().all(|(_, c)| *c < HALVING_TOLERANCE)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metrics(rmse: Vec<f64>) -> Metrics {
+        let n = rmse.len();
+        Metrics {
+            rmse,
+            rmse_after_2s: None,
+            max_abs_error_after_2s: None,
+            rmse_after_fault: None,
+            max_abs_error_after_fault: None,
+            settling_time: vec![None; n],
+            recovery_time: None,
+            iae: vec![1.0; n],
+            itae: vec![1.0; n],
+            peak_torque: vec![1.0; n],
+            control_tv: vec![1.0; n],
+            chattering: None,
+            final_estimates: Vec::new(),
+            final_abs_error: vec![0.0; n],
+            diverged: false,
+            diverged_at: None,
+            t_end: 1.0,
+        }
+    }
+
+    fn rmse_change(a: Vec<f64>, b: Vec<f64>) -> f64 {
+        let check = HalvingCheck::compare(&metrics(a), &metrics(b));
+        check.changes.iter().find(|(m, _)| *m == MetricId::Rmse).map(|(_, c)| *c).unwrap()
+    }
+
+    #[test]
+    fn changes_are_relative_to_the_largest_joint_or_the_floor() {
+        // A loaded joint moving by 0.1 % and a joint at rounding level moving by 50 % of itself:
+        // 0.1 % of the largest joint, the check passes.
+        let c = rmse_change(vec![1e-3, 1e-7], vec![1e-3 + 1e-6, 1.5e-7]);
+        assert!((c - 1e-3).abs() < 1e-9, "{c}");
+        // Every joint below the floor: the change is measured against 1e-9 rad.
+        let c = rmse_change(vec![1e-12, 2e-12], vec![2e-12, 2e-12]);
+        assert!((c - 1e-3).abs() < 1e-9, "{c}");
+        // A real change of the largest joint still fails.
+        assert!(rmse_change(vec![1e-3, 1e-4], vec![1.1e-3, 1e-4]) > HALVING_TOLERANCE);
     }
 }

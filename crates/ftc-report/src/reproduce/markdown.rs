@@ -337,9 +337,11 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
     let _ = writeln!(
         out,
         "## Step-halving check\n\nEvery run that did not diverge was run again with the control period and the \
-         integration step both halved (Ts/2, h/2). Each entry is the largest relative change of that metric \
-         over the joints, in percent; a run passes when every metric changed by less than {:.0} % and the \
-         refined run did not diverge.\n",
+         integration step both halved (Ts/2, h/2). Each entry is the largest change of that metric over the \
+         joints, relative to its largest joint's value (or a floor of 1e-9 in its unit for angles and estimates, \
+         1e-6 N·m for torques, so that a joint at rounding level beside a loaded one does not fail the check), \
+         in percent; a run passes when every metric changed by less than {:.0} % and the refined run did not \
+         diverge.\n",
         HALVING_TOLERANCE * 100.0
     );
     let names = [
@@ -350,6 +352,7 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
         MetricId::Itae,
         MetricId::PeakTorque,
         MetricId::ControlTv,
+        MetricId::Chattering,
     ];
     let header: Vec<&str> = names.iter().map(|m| m.name()).collect();
     let _ = writeln!(out, "| experiment | run | {} | passed |", header.join(" | "));
