@@ -6,6 +6,8 @@ use crate::table::{header, heading, row};
 use std::fmt::Write;
 
 use super::markdown::{cell, e3, mean, of_kind};
+use super::verdict::{Side, Verdict, judge};
+use ftc_engine::metrics::Metrics;
 use ftc_studies::experiment::{ExperimentKind, GainsOrigin};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
 
@@ -81,7 +83,7 @@ fn settling(r: &RunRecord) -> String {
 fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
     let _ = writeln!(
         out,
-        "| controller | setting | gains | tuned values | diverged at (s) | RMSE mean (rad) | max\\|e\\| t≥2 s | max\\|e\\| after fault | settling, 1 mrad (s) | peak \\|τ\\| (N·m) | TV(τ)/T (N·m/s) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "| controller | setting | gains | tuned values | diverged at (s) | RMSE mean (rad) | max\\|e\\| t≥2 s | max\\|e\\| after fault | settling, 1 mrad (s) | peak \\|τ\\| (N·m) | TV(τ)/T (N·m/s) | chattering (N·m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in &rec.runs {
         let m = r.metrics();
@@ -100,6 +102,7 @@ fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
                 &if m.diverged { "—".into() } else { settling(r) },
                 &e3(max_of(&m.peak_torque)),
                 &e3(max_of(&m.control_tv) / horizon),
+                &m.chattering.as_ref().map_or("—".into(), |v| e3(max_of(v))),
             ],
         );
     }
@@ -174,37 +177,27 @@ fn tuned_pairs<'a>(
     pairs
 }
 
-/// `a` better than `b` by a metric (lower), with both values; a diverged run is worse than
-/// any bounded one.
-fn lower(a: &RunRecord, b: &RunRecord, f: impl Fn(&RunRecord) -> Option<f64>) -> (Option<bool>, String) {
-    match (a.metrics().diverged, b.metrics().diverged) {
-        (false, true) => return (Some(true), format!("{} bounded, {} diverges", name(a), name(b))),
-        (true, false) => return (Some(false), format!("{} diverges, {} bounded", name(a), name(b))),
-        (true, true) => return (None, "both diverge".into()),
-        _ => {}
-    }
-    let show = |x: f64| if x.is_finite() { e3(x) } else { "not settled".into() };
-    match (f(a), f(b)) {
-        (Some(x), Some(y)) if x == y => (Some(false), format!("{} vs {} (a tie)", show(x), show(y))),
-        (Some(x), Some(y)) => (Some(x < y), format!("{} vs {}", show(x), show(y))),
-        _ => (None, "not measured".into()),
-    }
+/// A run as one side of a claim: its metrics and its step-halved metrics (the noise floor).
+fn side(r: &RunRecord) -> Side<'_> {
+    let halved = r.halving.as_ref().and_then(|h| match h.refined_diverged_at {
+        Some(t) => Some(Err(t)),
+        None => h.refinements.get(1).map(|(_, m)| Ok(m)),
+    });
+    Side { name: name(r), metrics: r.metrics(), halved }
 }
 
-fn verdict(v: Option<bool>) -> &'static str {
-    match v {
-        Some(true) => "reproduced",
-        Some(false) => "**not reproduced**",
-        None => "cannot be judged",
-    }
-}
-
-/// The claims of the paper, each reproduced or not, in which setting, with the numbers.
+/// The claims of the paper, each reproduced, not reproduced or not judgeable, in which
+/// setting, with the numbers.
 pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<(String, Option<bool>, String)>) {
     out.push_str(
         "## The paper's claims\n\nEach claim in each setting where it can be checked; FONFTSM-FTC against the \
-         comparator with both tuned by the same search (the fair comparison). A diverged run is worse than any \
-         bounded one.\n\n| claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
+         comparator with both tuned by the same search for Σ RMSE (the fair comparison), each claim judged on the \
+         metric it names. A diverged run is worse than any bounded one. A claim **cannot be judged** when the two \
+         runs tie (neither settles), when both diverge, or when their gap is no larger than the noise floor: the \
+         larger change of that metric under step halving (Ts/2) of the two runs (infinite if a refined run \
+         diverged). Chattering is the RMS of τ above 150 Hz after 2 s (ftc_engine::chattering), shown with the \
+         control total variation, which also counts the smooth torque that cancels a fast disturbance.\n\n\
+         | claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
     );
     for (setting, holds, evidence) in alpha {
         row(
@@ -214,61 +207,70 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
                 &"α sweeps, 1 kHz",
                 &cell(&setting),
                 &cell(&evidence),
-                &verdict(holds),
+                &Verdict::of(holds).label(),
             ],
         );
     }
-    let worst_settling = |r: &RunRecord| {
-        let s = &r.metrics().settling_time;
+    let worst_settling = |m: &Metrics| {
+        let s = &m.settling_time;
         if s.iter().any(Option::is_none) {
             Some(f64::INFINITY)
         } else {
             Some(s.iter().flatten().copied().fold(0.0, f64::max))
         }
     };
-    let late_error = |r: &RunRecord| r.metrics().max_abs_error_after_2s.as_ref().map(|v| max_of(v));
-    let fault_error = |r: &RunRecord| r.metrics().max_abs_error_after_fault.as_ref().map(|v| max_of(v));
-    let chatter = |r: &RunRecord| Some(max_of(&r.metrics().control_tv));
+    let late_error = |m: &Metrics| m.max_abs_error_after_2s.as_ref().map(|v| max_of(v));
+    let fault_error = |m: &Metrics| m.max_abs_error_after_fault.as_ref().map(|v| max_of(v));
+    let tracking = |m: &Metrics| Some(mean(&m.rmse));
+    let chatter = |m: &Metrics| m.chattering.as_ref().map(|v| max_of(v));
+    let tv = |m: &Metrics| Some(max_of(&m.control_tv) / m.t_end.max(f64::MIN_POSITIVE));
     // One row: the claim, the experiment, the setting, the evidence, the verdict.
-    let claim = |out: &mut String, text: &str, rec: &ExperimentRecord, setting: &str, evidence: String, v| {
-        row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &verdict(v)]);
+    let claim = |out: &mut String, text: &str, rec: &ExperimentRecord, setting: &str, evidence: String, v: Verdict| {
+        row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &v.label()]);
     };
-    let chattering = |out: &mut String, rec, a, b| {
-        let (v, e) = lower(a, b, chatter);
+    let chattering = |out: &mut String, rec, setting: &str, a: &RunRecord, b: &RunRecord| {
+        let (v, e) = judge(&side(a), &side(b), chatter);
+        let (_, e_tv) = judge(&side(a), &side(b), tv);
         claim(
             out,
-            "reduces chattering (control total variation)",
+            "reduces chattering",
             rec,
-            &cell(setting(a)),
-            format!("TV(τ), worst joint (N·m): {e}"),
+            setting,
+            format!("chattering, worst joint (N·m): {e}; TV(τ)/T, worst joint (N·m/s): {e_tv}"),
             v,
         );
     };
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "AFONTSM") {
-        let (v1, e1) = lower(a, b, worst_settling);
-        let (v2, e2) = lower(a, b, late_error);
-        let both = match (v1, v2) {
-            (Some(x), Some(y)) => Some(x && y),
-            _ => None,
-        };
-        let evidence = format!("settling (1 mrad, s): {e1}; max\\|e\\| t≥2 s: {e2}");
+        let (v1, e1) = judge(&side(a), &side(b), worst_settling);
+        let (v2, e2) = judge(&side(a), &side(b), late_error);
+        let evidence = format!("settling (1 mrad, s): {e1}; max\\|e\\| t≥2 s (rad): {e2}");
         claim(
             out,
-            "converges faster and with smaller error than AFONTSM (§6.3)",
+            "converges faster and with smaller error than AFONTSM (§6.3; AFONTSM reconstructed as FONFTSM-FTC with \
+             the standard reaching law and no β̂χ: a verdict on the reaching law)",
             rec,
             &cell(setting(a)),
             evidence,
-            both,
+            Verdict::all(&[v1, v2]),
         );
-        chattering(out, rec, a, b);
+        chattering(out, rec, &cell(setting(a)), a, b);
     }
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "NFTSMC-FTC") {
-        let (v, e) = lower(a, b, fault_error);
         let incipient = a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }));
         let setting = format!("{}{}", cell(setting(a)), if incipient { ", incipient fault" } else { "" });
+        let (v, e) = judge(&side(a), &side(b), tracking);
+        claim(
+            out,
+            "smaller tracking error than NFTSMC-FTC (§6.4)",
+            rec,
+            &setting,
+            format!("RMSE, mean over joints (rad): {e}"),
+            v,
+        );
+        let (v, e) = judge(&side(a), &side(b), fault_error);
         let evidence = format!("max\\|e\\| after the first fault (rad): {e}");
         claim(out, "compensates the faults better than NFTSMC-FTC (§6.4)", rec, &setting, evidence, v);
-        chattering(out, rec, a, b);
+        chattering(out, rec, &setting, a, b);
     }
     out.push('\n');
 }

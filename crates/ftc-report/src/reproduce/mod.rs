@@ -9,6 +9,7 @@ mod figures;
 mod json;
 mod markdown;
 mod stability;
+mod verdict;
 
 use std::path::Path;
 

@@ -1,0 +1,179 @@
+//! The verdict of a claim: reproduced, not reproduced, or cannot be judged. A claim compares
+//! one metric (lower is better) of FONFTSM-FTC with a comparator's; a gap no larger than the
+//! noise floor — the larger of the two runs' changes of that metric under step halving — is
+//! no evidence either way, and neither is a tie (two runs that never settle) or a metric one
+//! of the runs does not have.
+
+use ftc_engine::metrics::Metrics;
+
+/// What a claim's evidence says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    /// The paper's method is better by more than the noise floor.
+    Reproduced,
+    /// The comparator is better by more than the noise floor.
+    NotReproduced,
+    /// A tie, a gap within the noise floor, both runs diverged, or a metric not measured.
+    CannotBeJudged,
+}
+
+impl Verdict {
+    /// As the claims table shows it.
+    pub(crate) fn label(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "**not reproduced**",
+            Verdict::CannotBeJudged => "cannot be judged",
+        }
+    }
+
+    /// A verdict from a yes/no/unknown answer.
+    pub(crate) fn of(holds: Option<bool>) -> Self {
+        match holds {
+            Some(true) => Verdict::Reproduced,
+            Some(false) => Verdict::NotReproduced,
+            None => Verdict::CannotBeJudged,
+        }
+    }
+
+    /// The verdict of a claim made of parts (all must hold): not reproduced if a part is not,
+    /// else cannot be judged if a part cannot, else reproduced.
+    pub(crate) fn all(parts: &[Verdict]) -> Self {
+        if parts.contains(&Verdict::NotReproduced) {
+            Verdict::NotReproduced
+        } else if parts.contains(&Verdict::CannotBeJudged) {
+            Verdict::CannotBeJudged
+        } else {
+            Verdict::Reproduced
+        }
+    }
+}
+
+/// One side of a comparison: the run's metrics and, if it was checked, its metrics at half the
+/// control period (`Err(t)`: the refined run diverged at `t`).
+pub(crate) struct Side<'a> {
+    /// Display name.
+    pub name: &'a str,
+    /// The run's metrics.
+    pub metrics: &'a Metrics,
+    /// The step-halved run's metrics, if the run was checked.
+    pub halved: Option<Result<&'a Metrics, f64>>,
+}
+
+impl Side<'_> {
+    /// How much the metric `f` moved under step halving (infinite if the refined run
+    /// diverged, `None` if the run was not checked or the metric is missing).
+    fn noise(&self, f: &impl Fn(&Metrics) -> Option<f64>) -> Option<f64> {
+        match self.halved? {
+            Ok(h) => Some((f(h)? - f(self.metrics)?).abs()),
+            Err(_) => Some(f64::INFINITY),
+        }
+    }
+}
+
+/// `a` against `b` on the metric `f` (lower is better): the verdict and its evidence.
+pub(crate) fn judge(a: &Side<'_>, b: &Side<'_>, f: impl Fn(&Metrics) -> Option<f64>) -> (Verdict, String) {
+    match (a.metrics.diverged, b.metrics.diverged) {
+        (false, true) => return (Verdict::Reproduced, format!("{} bounded, {} diverges", a.name, b.name)),
+        (true, false) => return (Verdict::NotReproduced, format!("{} diverges, {} bounded", a.name, b.name)),
+        (true, true) => return (Verdict::CannotBeJudged, "both diverge".into()),
+        _ => {}
+    }
+    let show = |x: f64| if x.is_finite() { format!("{x:.3e}") } else { "not settled".into() };
+    let (Some(x), Some(y)) = (f(a.metrics), f(b.metrics)) else {
+        return (Verdict::CannotBeJudged, "not measured".into());
+    };
+    if !x.is_finite() && !y.is_finite() {
+        return (Verdict::CannotBeJudged, format!("{} vs {} (a tie)", show(x), show(y)));
+    }
+    let floor = match (a.noise(&f), b.noise(&f)) {
+        (Some(p), Some(q)) => Some(p.max(q)),
+        (p, q) => p.or(q),
+    };
+    let gap = (x - y).abs();
+    let floor_text = floor.map_or("no noise floor measured".into(), |n| format!("noise floor {}", show(n)));
+    let evidence = format!("{} vs {} ({floor_text})", show(x), show(y));
+    // A gap at the level of rounding is a tie whatever the floor.
+    if gap <= floor.unwrap_or(0.0) || gap <= 1e-12 * x.abs().max(y.abs()) {
+        return (Verdict::CannotBeJudged, evidence);
+    }
+    (if x < y { Verdict::Reproduced } else { Verdict::NotReproduced }, evidence)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metrics(rmse: f64, diverged: bool) -> Metrics {
+        Metrics {
+            rmse: vec![rmse],
+            rmse_after_2s: None,
+            max_abs_error_after_2s: None,
+            rmse_after_fault: None,
+            max_abs_error_after_fault: None,
+            settling_time: vec![None],
+            recovery_time: None,
+            iae: vec![0.0],
+            itae: vec![0.0],
+            peak_torque: vec![0.0],
+            control_tv: vec![0.0],
+            chattering: None,
+            final_estimates: Vec::new(),
+            final_abs_error: vec![0.0],
+            diverged,
+            diverged_at: diverged.then_some(1.0),
+            t_end: 1.0,
+        }
+    }
+
+    fn rmse(m: &Metrics) -> Option<f64> {
+        Some(m.rmse[0])
+    }
+
+    fn never_settles(_: &Metrics) -> Option<f64> {
+        Some(f64::INFINITY)
+    }
+
+    #[test]
+    fn a_clear_gap_decides_and_a_tie_or_a_gap_within_the_noise_cannot() {
+        let (a, b) = (metrics(1.0e-3, false), metrics(2.0e-3, false));
+        let (a_half, b_half) = (metrics(1.01e-3, false), metrics(2.02e-3, false));
+        let side = |name, m, h| Side { name, metrics: m, halved: Some(Ok(h)) };
+        // A gap of 1e-3 against a floor of 2e-5: decided, both ways.
+        assert_eq!(judge(&side("A", &a, &a_half), &side("B", &b, &b_half), rmse).0, Verdict::Reproduced);
+        assert_eq!(judge(&side("B", &b, &b_half), &side("A", &a, &a_half), rmse).0, Verdict::NotReproduced);
+        // The same gap when halving moves the comparator by more than it: cannot be judged.
+        let b_noisy = metrics(3.5e-3, false);
+        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), rmse);
+        assert_eq!(v, Verdict::CannotBeJudged, "{evidence}");
+        assert!(evidence.contains("noise floor 1.500e-3"), "{evidence}");
+        // A refined run that diverged: no floor can be trusted.
+        let diverged = Side { name: "B", metrics: &b, halved: Some(Err(0.5)) };
+        assert_eq!(judge(&side("A", &a, &a_half), &diverged, rmse).0, Verdict::CannotBeJudged);
+        // Two runs that never settle tie.
+        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_half), never_settles);
+        assert_eq!(v, Verdict::CannotBeJudged);
+        assert!(evidence.contains("a tie"), "{evidence}");
+        // Equal values without a floor: a tie too.
+        let unchecked = |m| Side { name: "X", metrics: m, halved: None };
+        assert_eq!(judge(&unchecked(&a), &unchecked(&a), rmse).0, Verdict::CannotBeJudged);
+        assert_eq!(judge(&unchecked(&a), &unchecked(&b), rmse).0, Verdict::Reproduced);
+    }
+
+    #[test]
+    fn divergence_decides_unless_both_diverge() {
+        let (ok, bad) = (metrics(1.0, false), metrics(1.0, true));
+        let side = |m| Side { name: "X", metrics: m, halved: None };
+        assert_eq!(judge(&side(&ok), &side(&bad), rmse).0, Verdict::Reproduced);
+        assert_eq!(judge(&side(&bad), &side(&ok), rmse).0, Verdict::NotReproduced);
+        assert_eq!(judge(&side(&bad), &side(&bad), rmse).0, Verdict::CannotBeJudged);
+    }
+
+    #[test]
+    fn a_claim_of_parts_holds_only_if_every_part_does() {
+        use Verdict::*;
+        assert_eq!(Verdict::all(&[Reproduced, Reproduced]), Reproduced);
+        assert_eq!(Verdict::all(&[Reproduced, CannotBeJudged]), CannotBeJudged);
+        assert_eq!(Verdict::all(&[CannotBeJudged, NotReproduced]), NotReproduced);
+    }
+}
