@@ -82,11 +82,14 @@ impl HalvingCheck {
 
 impl HalvingCheck {
     /// Compares the metrics of a run with those of its refinement (relative to each metric's
-    /// largest joint, or its [`halving_floor`]).
+    /// largest joint, or its [`halving_floor`]). The chattering measure is left out: its band
+    /// (150 Hz to the Nyquist frequency) widens as Ts shrinks, so it has no `Ts → 0` limit to
+    /// converge to.
     pub fn compare(base: &Metrics, refined: &Metrics) -> Self {
         let changes = base
             .compared()
             .into_iter()
+            .filter(|(name, _)| *name != MetricId::Chattering)
             .filter_map(|(name, a)| {
                 let b = refined.get(name)?;
                 let scale = a.iter().map(|x| x.abs()).fold(halving_floor(name), f64::max);

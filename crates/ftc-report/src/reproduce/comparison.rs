@@ -6,7 +6,7 @@ use crate::table::{header, heading, row};
 use std::fmt::Write;
 
 use super::markdown::{cell, e3, mean, of_kind};
-use super::verdict::{Side, Verdict, judge};
+use super::verdict::{Floor, Side, Verdict, judge};
 use ftc_engine::metrics::Metrics;
 use ftc_studies::experiment::{ExperimentKind, GainsOrigin};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
@@ -195,7 +195,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
          metric it names. A diverged run is worse than any bounded one. A claim **cannot be judged** when the two \
          runs tie (neither settles), when both diverge, or when their gap is no larger than the noise floor: the \
          larger change of that metric under step halving (Ts/2) of the two runs (infinite if a refined run \
-         diverged). Chattering is the RMS of τ above 150 Hz after 2 s (ftc_engine::chattering), shown with the \
+         diverged); the chattering measure, whose band grows as Ts shrinks, is judged without it. Chattering is the RMS of τ above 150 Hz after 2 s (ftc_engine::chattering), shown with the \
          control total variation, which also counts the smooth torque that cancels a fast disturbance.\n\n\
          | claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
     );
@@ -229,8 +229,8 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
         row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &v.label()]);
     };
     let chattering = |out: &mut String, rec, setting: &str, a: &RunRecord, b: &RunRecord| {
-        let (v, e) = judge(&side(a), &side(b), chatter);
-        let (_, e_tv) = judge(&side(a), &side(b), tv);
+        let (v, e) = judge(&side(a), &side(b), Floor::None, chatter);
+        let (_, e_tv) = judge(&side(a), &side(b), Floor::StepHalving, tv);
         claim(
             out,
             "reduces chattering",
@@ -241,8 +241,8 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
         );
     };
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "AFONTSM") {
-        let (v1, e1) = judge(&side(a), &side(b), worst_settling);
-        let (v2, e2) = judge(&side(a), &side(b), late_error);
+        let (v1, e1) = judge(&side(a), &side(b), Floor::StepHalving, worst_settling);
+        let (v2, e2) = judge(&side(a), &side(b), Floor::StepHalving, late_error);
         let evidence = format!("settling (1 mrad, s): {e1}; max\\|e\\| t≥2 s (rad): {e2}");
         claim(
             out,
@@ -258,7 +258,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "NFTSMC-FTC") {
         let incipient = a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }));
         let setting = format!("{}{}", cell(setting(a)), if incipient { ", incipient fault" } else { "" });
-        let (v, e) = judge(&side(a), &side(b), tracking);
+        let (v, e) = judge(&side(a), &side(b), Floor::StepHalving, tracking);
         claim(
             out,
             "smaller tracking error than NFTSMC-FTC (§6.4)",
@@ -267,7 +267,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
             format!("RMSE, mean over joints (rad): {e}"),
             v,
         );
-        let (v, e) = judge(&side(a), &side(b), fault_error);
+        let (v, e) = judge(&side(a), &side(b), Floor::StepHalving, fault_error);
         let evidence = format!("max\\|e\\| after the first fault (rad): {e}");
         claim(out, "compensates the faults better than NFTSMC-FTC (§6.4)", rec, &setting, evidence, v);
         chattering(out, rec, &setting, a, b);

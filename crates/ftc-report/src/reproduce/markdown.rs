@@ -352,7 +352,6 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
         MetricId::Itae,
         MetricId::PeakTorque,
         MetricId::ControlTv,
-        MetricId::Chattering,
     ];
     let header: Vec<&str> = names.iter().map(|m| m.name()).collect();
     let _ = writeln!(out, "| experiment | run | {} | passed |", header.join(" | "));

@@ -2,7 +2,8 @@
 //! one metric (lower is better) of FONFTSM-FTC with a comparator's; a gap no larger than the
 //! noise floor — the larger of the two runs' changes of that metric under step halving — is
 //! no evidence either way, and neither is a tie (two runs that never settle) or a metric one
-//! of the runs does not have.
+//! of the runs does not have. A metric that depends on Ts by design (the chattering measure)
+//! is judged without the step-halving floor ([`Floor::None`]).
 
 use ftc_engine::metrics::Metrics;
 
@@ -71,8 +72,23 @@ impl Side<'_> {
     }
 }
 
-/// `a` against `b` on the metric `f` (lower is better): the verdict and its evidence.
-pub(crate) fn judge(a: &Side<'_>, b: &Side<'_>, f: impl Fn(&Metrics) -> Option<f64>) -> (Verdict, String) {
+/// Which noise floor a comparison uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Floor {
+    /// The larger change of the metric under step halving of the two runs.
+    StepHalving,
+    /// None but rounding: for a metric that changes with Ts by design.
+    None,
+}
+
+/// `a` against `b` on the metric `f` (lower is better) with the noise floor `floor`: the
+/// verdict and its evidence.
+pub(crate) fn judge(
+    a: &Side<'_>,
+    b: &Side<'_>,
+    floor: Floor,
+    f: impl Fn(&Metrics) -> Option<f64>,
+) -> (Verdict, String) {
     match (a.metrics.diverged, b.metrics.diverged) {
         (false, true) => return (Verdict::Reproduced, format!("{} bounded, {} diverges", a.name, b.name)),
         (true, false) => return (Verdict::NotReproduced, format!("{} diverges, {} bounded", a.name, b.name)),
@@ -86,12 +102,13 @@ pub(crate) fn judge(a: &Side<'_>, b: &Side<'_>, f: impl Fn(&Metrics) -> Option<f
     if !x.is_finite() && !y.is_finite() {
         return (Verdict::CannotBeJudged, format!("{} vs {} (a tie)", show(x), show(y)));
     }
-    let floor = match (a.noise(&f), b.noise(&f)) {
-        (Some(p), Some(q)) => Some(p.max(q)),
-        (p, q) => p.or(q),
+    let floor = match (floor, a.noise(&f), b.noise(&f)) {
+        (Floor::None, _, _) => None,
+        (Floor::StepHalving, Some(p), Some(q)) => Some(p.max(q)),
+        (Floor::StepHalving, p, q) => p.or(q),
     };
     let gap = (x - y).abs();
-    let floor_text = floor.map_or("no noise floor measured".into(), |n| format!("noise floor {}", show(n)));
+    let floor_text = floor.map_or("no noise floor".into(), |n| format!("noise floor {}", show(n)));
     let evidence = format!("{} vs {} ({floor_text})", show(x), show(y));
     // A gap at the level of rounding is a tie whatever the floor.
     if gap <= floor.unwrap_or(0.0) || gap <= 1e-12 * x.abs().max(y.abs()) {
@@ -140,33 +157,42 @@ mod tests {
         let (a_half, b_half) = (metrics(1.01e-3, false), metrics(2.02e-3, false));
         let side = |name, m, h| Side { name, metrics: m, halved: Some(Ok(h)) };
         // A gap of 1e-3 against a floor of 2e-5: decided, both ways.
-        assert_eq!(judge(&side("A", &a, &a_half), &side("B", &b, &b_half), rmse).0, Verdict::Reproduced);
-        assert_eq!(judge(&side("B", &b, &b_half), &side("A", &a, &a_half), rmse).0, Verdict::NotReproduced);
+        assert_eq!(
+            judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalving, rmse).0,
+            Verdict::Reproduced
+        );
+        assert_eq!(
+            judge(&side("B", &b, &b_half), &side("A", &a, &a_half), Floor::StepHalving, rmse).0,
+            Verdict::NotReproduced
+        );
         // The same gap when halving moves the comparator by more than it: cannot be judged.
         let b_noisy = metrics(3.5e-3, false);
-        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), rmse);
+        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::StepHalving, rmse);
         assert_eq!(v, Verdict::CannotBeJudged, "{evidence}");
         assert!(evidence.contains("noise floor 1.500e-3"), "{evidence}");
         // A refined run that diverged: no floor can be trusted.
         let diverged = Side { name: "B", metrics: &b, halved: Some(Err(0.5)) };
-        assert_eq!(judge(&side("A", &a, &a_half), &diverged, rmse).0, Verdict::CannotBeJudged);
+        assert_eq!(judge(&side("A", &a, &a_half), &diverged, Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
         // Two runs that never settle tie.
-        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_half), never_settles);
+        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalving, never_settles);
         assert_eq!(v, Verdict::CannotBeJudged);
         assert!(evidence.contains("a tie"), "{evidence}");
+        // Without the step-halving floor the noisy comparator's gap decides.
+        let (v, _) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::None, rmse);
+        assert_eq!(v, Verdict::Reproduced);
         // Equal values without a floor: a tie too.
         let unchecked = |m| Side { name: "X", metrics: m, halved: None };
-        assert_eq!(judge(&unchecked(&a), &unchecked(&a), rmse).0, Verdict::CannotBeJudged);
-        assert_eq!(judge(&unchecked(&a), &unchecked(&b), rmse).0, Verdict::Reproduced);
+        assert_eq!(judge(&unchecked(&a), &unchecked(&a), Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
+        assert_eq!(judge(&unchecked(&a), &unchecked(&b), Floor::StepHalving, rmse).0, Verdict::Reproduced);
     }
 
     #[test]
     fn divergence_decides_unless_both_diverge() {
         let (ok, bad) = (metrics(1.0, false), metrics(1.0, true));
         let side = |m| Side { name: "X", metrics: m, halved: None };
-        assert_eq!(judge(&side(&ok), &side(&bad), rmse).0, Verdict::Reproduced);
-        assert_eq!(judge(&side(&bad), &side(&ok), rmse).0, Verdict::NotReproduced);
-        assert_eq!(judge(&side(&bad), &side(&bad), rmse).0, Verdict::CannotBeJudged);
+        assert_eq!(judge(&side(&ok), &side(&bad), Floor::StepHalving, rmse).0, Verdict::Reproduced);
+        assert_eq!(judge(&side(&bad), &side(&ok), Floor::StepHalving, rmse).0, Verdict::NotReproduced);
+        assert_eq!(judge(&side(&bad), &side(&bad), Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
     }
 
     #[test]
