@@ -439,22 +439,26 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
         ));
         let _ = writeln!(out, "In the paper's setting (experiment `{}`): {}.\n", p.experiment.id(), times.join("; "));
     }
-    let Some(zero) = of_kind(records, ExperimentKind::ZeroInitialError).next() else {
-        return verdicts;
-    };
+    for zero in of_kind(records, ExperimentKind::ZeroInitialError) {
+        if let Some(v) = alpha_finding_on_reference(out, zero) {
+            verdicts.push(v);
+        }
+    }
+    verdicts
+}
+
+/// The α runs of one experiment started on the reference compared metric by metric: the
+/// claims-table row, if any run stayed bounded.
+fn alpha_finding_on_reference(out: &mut String, zero: &ExperimentRecord) -> Option<(String, Option<bool>, String)> {
+    let _ = writeln!(out, "{} (experiment `{}`):\n", zero.experiment.spec.title, zero.experiment.id());
     let sweep: Vec<&RunRecord> =
         zero.runs.iter().filter(|r| r.scenario().faults.is_empty() && alpha(r).is_some()).collect();
     let stable: Vec<&RunRecord> = sweep.iter().copied().filter(|r| !r.metrics().diverged).collect();
     for r in sweep.iter().filter(|r| r.metrics().diverged) {
-        let _ = writeln!(
-            out,
-            "Started on the reference (e(0) = 0), {} diverges at {:.4} s.",
-            r.label,
-            r.metrics().diverged_at.unwrap_or(f64::NAN)
-        );
+        let _ = writeln!(out, "- {} diverges at {:.4} s.", r.label, r.metrics().diverged_at.unwrap_or(f64::NAN));
     }
     if stable.is_empty() {
-        return verdicts;
+        return None;
     }
     out.push_str("\nAmong the runs started on the reference that do not diverge, the mean over the joints of each metric:\n\n| metric |");
     for r in &stable {
@@ -468,12 +472,16 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
     for name in names {
         let values: Vec<f64> = stable.iter().map(|r| metric_mean(r.metrics(), name)).collect();
         let best = values.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |(i, _)| i);
-        wins[best] += 1;
+        // A lowest value another run equals (to 1e-9 relative) is a tie: no run wins it.
+        let tied = values.iter().enumerate().any(|(i, v)| i != best && (v - values[best]).abs() <= 1e-9 * v.abs());
+        if !tied {
+            wins[best] += 1;
+        }
         let _ = write!(out, "| {name} |");
         for v in &values {
             let _ = write!(out, " {} |", e3(*v));
         }
-        let _ = writeln!(out, " {} |", stable[best].label);
+        let _ = writeln!(out, " {} |", if tied { "a tie" } else { stable[best].label.as_str() });
     }
     let verdict: Vec<String> = stable.iter().zip(&wins).map(|(r, w)| format!("{} lowest in {w}", r.label)).collect();
     let is_tenth = |r: &RunRecord| alpha(r).is_some_and(|a| (a - 0.1).abs() < 1e-12);
@@ -491,16 +499,15 @@ fn alpha_finding(out: &mut String, records: &[ExperimentRecord]) -> Vec<(String,
     );
     let diverged: Vec<String> =
         sweep.iter().filter(|r| r.metrics().diverged).map(|r| format!("{} diverges", r.label)).collect();
-    verdicts.push((
-        format!("started on the reference (`{}`)", zero.experiment.id()),
+    Some((
+        format!("{} (`{}`)", zero.experiment.spec.title, zero.experiment.id()),
         Some(holds),
         format!(
             "lowest of the mean-over-joints metrics: {}{}",
             verdict.join(", "),
             if diverged.is_empty() { String::new() } else { format!("; {}", diverged.join(", ")) }
         ),
-    ));
-    verdicts
+    ))
 }
 
 fn max_wins(w: &[usize]) -> usize {
