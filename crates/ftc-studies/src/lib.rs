@@ -11,7 +11,8 @@
 //!   same cost under the same limits, its evaluations run by the executor; the gains written
 //!   to committed files ([`tuned`]) that reproduce reads;
 //! * [`linearize`]: the sampled loop's one-sample map, its Jacobian and spectrum (faer);
-//! * [`regression`]: a run's key numbers against committed reference values.
+//! * [`regression`]: a run's key numbers against committed reference values;
+//! * [`sliding`]: the loop linearised on the sliding variable, its critical gain by Matignon's test.
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod error;
@@ -20,6 +21,7 @@ pub mod halving;
 pub mod linearize;
 pub mod regression;
 pub mod reproduce;
+pub mod sliding;
 pub mod tuned;
 pub mod tuning;
 

@@ -621,6 +621,7 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
     sampling_finding(&mut out, records);
     super::stability::continuous_section(&mut out, records);
     super::stability::stability_section(&mut out, records);
+    super::sliding::sliding_section(&mut out, records);
     super::stability::linearization_section(&mut out, records);
     super::stability::sensitivity_section(&mut out, records);
     out.push_str("## Experiments\n\n");

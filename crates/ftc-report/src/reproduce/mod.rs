@@ -8,6 +8,7 @@ mod comparison;
 mod figures;
 mod json;
 mod markdown;
+mod sliding;
 mod stability;
 mod verdict;
 
