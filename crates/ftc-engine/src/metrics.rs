@@ -57,7 +57,7 @@ pub struct Metrics {
     /// Control total variation `Σ |τ_k − τ_{k−1}|` (N·m).
     pub control_tv: Vec<f64>,
     /// Chattering (N·m): the RMS over `t ≥ 2 s` of τ high-passed at
-    /// [`CHATTERING_CUTOFF`](crate::chattering::CHATTERING_CUTOFF) (see
+    /// [`CHATTERING_CUTOFF`] (see
     /// [`chattering`](crate::chattering)); `None` for a run that did not reach 2 s or whose
     /// control period is too long for the cutoff.
     #[serde(default, skip_serializing_if = "Option::is_none")]
