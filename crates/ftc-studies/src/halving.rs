@@ -115,30 +115,15 @@ impl HalvingCheck {
 mod tests {
     use super::*;
 
-    fn metrics(rmse: Vec<f64>) -> Metrics {
-        let n = rmse.len();
-        Metrics {
-            rmse,
-            rmse_after_2s: None,
-            max_abs_error_after_2s: None,
-            rmse_after_fault: None,
-            max_abs_error_after_fault: None,
-            settling_time: vec![None; n],
-            recovery_time: None,
-            iae: vec![1.0; n],
-            itae: vec![1.0; n],
-            peak_torque: vec![1.0; n],
-            control_tv: vec![1.0; n],
-            chattering: None,
-            final_estimates: Vec::new(),
-            final_abs_error: vec![0.0; n],
-            diverged: false,
-            diverged_at: None,
-            t_end: 1.0,
-        }
+    /// The metrics of an empty two-joint run with `rmse`.
+    fn metrics(rmse: [f64; 2]) -> Metrics {
+        let empty = ftc_engine::metrics::MetricsAccumulator::<2>::new(1.0, None)
+            .finish(&ftc_engine::observer::Outcome { samples: 0, t_end: 0.0, divergence: None })
+            .0;
+        Metrics { rmse: rmse.to_vec(), ..empty }
     }
 
-    fn rmse_change(a: Vec<f64>, b: Vec<f64>) -> f64 {
+    fn rmse_change(a: [f64; 2], b: [f64; 2]) -> f64 {
         let check = HalvingCheck::compare(&metrics(a), &metrics(b));
         check.changes.iter().find(|(m, _)| *m == MetricId::Rmse).map(|(_, c)| *c).unwrap()
     }
@@ -147,12 +132,12 @@ mod tests {
     fn changes_are_relative_to_the_largest_joint_or_the_floor() {
         // A loaded joint moving by 0.1 % and a joint at rounding level moving by 50 % of itself:
         // 0.1 % of the largest joint, the check passes.
-        let c = rmse_change(vec![1e-3, 1e-7], vec![1e-3 + 1e-6, 1.5e-7]);
+        let c = rmse_change([1e-3, 1e-7], [1e-3 + 1e-6, 1.5e-7]);
         assert!((c - 1e-3).abs() < 1e-9, "{c}");
         // Every joint below the floor: the change is measured against 1e-9 rad.
-        let c = rmse_change(vec![1e-12, 2e-12], vec![2e-12, 2e-12]);
+        let c = rmse_change([1e-12, 2e-12], [2e-12, 2e-12]);
         assert!((c - 1e-3).abs() < 1e-9, "{c}");
         // A real change of the largest joint still fails.
-        assert!(rmse_change(vec![1e-3, 1e-4], vec![1.1e-3, 1e-4]) > HALVING_TOLERANCE);
+        assert!(rmse_change([1e-3, 1e-4], [1.1e-3, 1e-4]) > HALVING_TOLERANCE);
     }
 }

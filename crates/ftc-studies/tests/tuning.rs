@@ -13,25 +13,10 @@ use ftc_studies::tuning::{Limits, Parameter, Search, TuningSpec, cost, tune};
 use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
 fn metrics(rmse: Vec<f64>, peak: Vec<f64>, tv: Vec<f64>, diverged_at: Option<f64>) -> Metrics {
-    Metrics {
-        rmse,
-        rmse_after_2s: None,
-        max_abs_error_after_2s: None,
-        rmse_after_fault: None,
-        max_abs_error_after_fault: None,
-        settling_time: vec![None; 2],
-        recovery_time: None,
-        iae: vec![0.0; 2],
-        itae: vec![0.0; 2],
-        peak_torque: peak,
-        control_tv: tv,
-        chattering: None,
-        final_estimates: Vec::new(),
-        final_abs_error: vec![0.0; 2],
-        diverged: diverged_at.is_some(),
-        diverged_at,
-        t_end: 0.0,
-    }
+    let empty = ftc_engine::metrics::MetricsAccumulator::<2>::new(1.0, None)
+        .finish(&ftc_engine::observer::Outcome { samples: 0, t_end: 0.0, divergence: None })
+        .0;
+    Metrics { rmse, peak_torque: peak, control_tv: tv, diverged: diverged_at.is_some(), diverged_at, ..empty }
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::fmt::Write;
 
 use super::markdown::{cell, e3, mean, of_kind};
 use super::verdict::{Floor, Side, Verdict, judge};
-use ftc_engine::metrics::Metrics;
+use ftc_engine::metrics::{MetricId, Metrics, Reduction, Scalar};
 use ftc_studies::experiment::{ExperimentKind, GainsOrigin};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
 
@@ -219,11 +219,12 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
             Some(s.iter().flatten().copied().fold(0.0, f64::max))
         }
     };
-    let late_error = |m: &Metrics| m.max_abs_error_after_2s.as_ref().map(|v| max_of(v));
-    let fault_error = |m: &Metrics| m.max_abs_error_after_fault.as_ref().map(|v| max_of(v));
-    let tracking = |m: &Metrics| Some(mean(&m.rmse));
-    let chatter = |m: &Metrics| m.chattering.as_ref().map(|v| max_of(v));
-    let tv = |m: &Metrics| Some(max_of(&m.control_tv) / m.t_end.max(f64::MIN_POSITIVE));
+    let of = |metric, reduction| move |m: &Metrics| Scalar::new(metric, reduction).of(m);
+    let late_error = of(MetricId::MaxAbsErrorAfter2s, Reduction::Max);
+    let fault_error = of(MetricId::MaxAbsErrorAfterFault, Reduction::Max);
+    let tracking = of(MetricId::Rmse, Reduction::Mean);
+    let chatter = of(MetricId::Chattering, Reduction::Max);
+    let tv = of(MetricId::ControlTv, Reduction::MaxPerSecond);
     // One row: the claim, the experiment, the setting, the evidence, the verdict.
     let claim = |out: &mut String, text: &str, rec: &ExperimentRecord, setting: &str, evidence: String, v: Verdict| {
         row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &v.label()]);

@@ -7,6 +7,8 @@
 
 use ftc_engine::metrics::Metrics;
 
+use super::markdown::e3;
+
 /// What a claim's evidence says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Verdict {
@@ -95,7 +97,7 @@ pub(crate) fn judge(
         (true, true) => return (Verdict::CannotBeJudged, "both diverge".into()),
         _ => {}
     }
-    let show = |x: f64| if x.is_finite() { format!("{x:.3e}") } else { "not settled".into() };
+    let show = |x: f64| if x.is_finite() { e3(x) } else { "not settled".into() };
     let (Some(x), Some(y)) = (f(a.metrics), f(b.metrics)) else {
         return (Verdict::CannotBeJudged, "not measured".into());
     };
@@ -121,26 +123,12 @@ pub(crate) fn judge(
 mod tests {
     use super::*;
 
+    /// The metrics of an empty one-joint run with `rmse`, diverged at 1 s or not.
     fn metrics(rmse: f64, diverged: bool) -> Metrics {
-        Metrics {
-            rmse: vec![rmse],
-            rmse_after_2s: None,
-            max_abs_error_after_2s: None,
-            rmse_after_fault: None,
-            max_abs_error_after_fault: None,
-            settling_time: vec![None],
-            recovery_time: None,
-            iae: vec![0.0],
-            itae: vec![0.0],
-            peak_torque: vec![0.0],
-            control_tv: vec![0.0],
-            chattering: None,
-            final_estimates: Vec::new(),
-            final_abs_error: vec![0.0],
-            diverged,
-            diverged_at: diverged.then_some(1.0),
-            t_end: 1.0,
-        }
+        let empty = ftc_engine::metrics::MetricsAccumulator::<1>::new(1.0, None)
+            .finish(&ftc_engine::observer::Outcome { samples: 0, t_end: 0.0, divergence: None })
+            .0;
+        Metrics { rmse: vec![rmse], diverged, diverged_at: diverged.then_some(1.0), t_end: 1.0, ..empty }
     }
 
     fn rmse(m: &Metrics) -> Option<f64> {

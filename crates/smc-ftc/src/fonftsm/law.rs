@@ -234,7 +234,7 @@ impl<M: Manipulator<N>, const N: usize, T: Scalar> Controller<N> for FonftsmFtc<
     /// `[surface memory | D^-α (19) state | D^-α (20) state | β̂0, β̂1, β̂χ]`, in `f64` only
     /// (`None` for `f32`).
     fn memory_len(&self) -> Option<usize> {
-        T::memory(&[]).map(|_| {
+        (T::PRECISION == crate::Precision::F64).then(|| {
             self.surface.memory_len() + self.nominal_integral.state_len() + self.fault_integral.state_len() + 3
         })
     }
