@@ -66,13 +66,30 @@ pub fn run(args: &Args) -> Outcome {
         g.write(&path).map_err(|e| e.to_string())?;
         writeln!(
             out,
-            "{}: cost {:.3e} (as given {:.3e}), {} evaluations",
+            "{}: cost {:.3e} (as given {:.3e}), {} evaluations, seeds' best {}",
             path.display(),
             g.cost,
-            g.initial_cost,
-            g.evaluations
+            g.given_cost,
+            g.evaluations,
+            g.seed_spread().map_or("—".into(), |(lo, hi)| format!("{lo:.3e} – {hi:.3e}"))
         )?;
     }
+    // The tuning table and the convergence figures of every tuned run of the manifest (those
+    // not tuned by this invocation from their committed files).
+    let committed = experiment::load(&args.manifest, &[], Gains::Committed).map_err(|e| e.to_string())?;
+    let all: Vec<TunedGains> = committed
+        .iter()
+        .flat_map(|e| &e.runs)
+        .filter(|r| matches!(r.tuning, experiment::Tuning::Tune { .. }))
+        .filter_map(|r| r.tuning.gains().cloned())
+        .collect();
+    ftc_report::tuning::write(&dir, &all).map_err(|e| e.to_string())?;
+    writeln!(
+        out,
+        "{}: the tuning table of {} tuned runs, with their convergence figures",
+        dir.join("TUNING.md").display(),
+        all.len()
+    )?;
     out.flush()?;
     Ok(())
 }

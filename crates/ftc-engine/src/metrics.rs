@@ -19,6 +19,14 @@ pub const SETTLING_BAND: f64 = 1e-3;
 /// The band of the recovery time after a fault (rad): `|e| ≤ 1 mrad`, the settling band.
 pub const RECOVERY_BAND: f64 = SETTLING_BAND;
 
+/// Length (s) of the windows before and after a fault's onset that
+/// [`Metrics::fault_response`] compares.
+pub const FAULT_WINDOW: f64 = 5.0;
+
+/// The pre-fault error (rad) below which a fault response is taken relative to this floor
+/// instead (a run exactly on the reference before the fault).
+pub const FAULT_RESPONSE_FLOOR: f64 = 1e-9;
+
 /// Metrics of one run, one entry per joint where a vector (SI units: rad, s, N·m).
 ///
 /// Sums are rectangle rules over the control samples `t_k = k Ts`: `IAE = Σ |e_k| Ts`,
@@ -38,6 +46,13 @@ pub struct Metrics {
     /// `max |e|` from the first fault onset on (rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_abs_error_after_fault: Option<Vec<f64>>,
+    /// Fault response, one entry per fault (in the scenario's order, not per joint): on the
+    /// faulted joint `j`, `max |e_j|` over `[T_f, T_f + W]` divided by `max |e_j|` over
+    /// `[T_f − W, T_f)` (at least [`FAULT_RESPONSE_FLOOR`]), `W =` [`FAULT_WINDOW`]: how much
+    /// each fault raises the error of its own joint. `None` without faults or for a run that
+    /// did not reach every onset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fault_response: Option<Vec<f64>>,
     /// Settling time (s): from when on `|e_j| ≤` [`SETTLING_BAND`] to the end of the run;
     /// `None` for a joint outside the band at its last sample.
     #[serde(default)]
@@ -95,6 +110,9 @@ pub enum MetricId {
     /// `max |e|` from the first fault onset on.
     #[serde(rename = "max_abs_error_after_fault")]
     MaxAbsErrorAfterFault,
+    /// Per fault: the error of its joint after its onset relative to before.
+    #[serde(rename = "fault_response")]
+    FaultResponse,
     /// Integral of absolute error.
     #[serde(rename = "iae")]
     Iae,
@@ -120,12 +138,13 @@ pub enum MetricId {
 
 impl MetricId {
     /// Every metric, in the order of [`Metrics`]' fields.
-    pub const ALL: [MetricId; 12] = [
+    pub const ALL: [MetricId; 13] = [
         MetricId::Rmse,
         MetricId::RmseAfter2s,
         MetricId::MaxAbsErrorAfter2s,
         MetricId::RmseAfterFault,
         MetricId::MaxAbsErrorAfterFault,
+        MetricId::FaultResponse,
         MetricId::Iae,
         MetricId::Itae,
         MetricId::PeakTorque,
@@ -137,8 +156,8 @@ impl MetricId {
 
     /// The per-joint error and effort metrics that tables and convergence checks compare:
     /// [`ALL`](Self::ALL) but the final values.
-    pub const COMPARED: [MetricId; 10] = {
-        let mut compared = [MetricId::Rmse; 10];
+    pub const COMPARED: [MetricId; 11] = {
+        let mut compared = [MetricId::Rmse; 11];
         let mut i = 0;
         while i < compared.len() {
             compared[i] = Self::ALL[i];
@@ -155,6 +174,7 @@ impl MetricId {
             MetricId::MaxAbsErrorAfter2s => "max_abs_error_after_2s",
             MetricId::RmseAfterFault => "rmse_after_fault",
             MetricId::MaxAbsErrorAfterFault => "max_abs_error_after_fault",
+            MetricId::FaultResponse => "fault_response",
             MetricId::Iae => "iae",
             MetricId::Itae => "itae",
             MetricId::PeakTorque => "peak_torque",
@@ -177,6 +197,7 @@ impl MetricId {
             MetricId::Itae => "rad·s²",
             MetricId::PeakTorque | MetricId::ControlTv | MetricId::Chattering => "N·m",
             MetricId::FinalEstimates => "(the estimate's)",
+            MetricId::FaultResponse => "1",
             _ => "rad",
         }
     }
@@ -189,6 +210,7 @@ impl MetricId {
             MetricId::MaxAbsErrorAfter2s => "max|e| t≥2 s",
             MetricId::RmseAfterFault => "RMSE after fault",
             MetricId::MaxAbsErrorAfterFault => "max|e| after fault",
+            MetricId::FaultResponse => "fault response (faulted joint's max|e| 5 s after / 5 s before its onset)",
             MetricId::Iae => "IAE",
             MetricId::Itae => "ITAE",
             MetricId::PeakTorque => "peak |τ|",
@@ -276,6 +298,7 @@ impl Metrics {
             MetricId::MaxAbsErrorAfter2s => self.max_abs_error_after_2s.as_deref()?,
             MetricId::RmseAfterFault => self.rmse_after_fault.as_deref()?,
             MetricId::MaxAbsErrorAfterFault => self.max_abs_error_after_fault.as_deref()?,
+            MetricId::FaultResponse => self.fault_response.as_deref()?,
             MetricId::Iae => &self.iae,
             MetricId::Itae => &self.itae,
             MetricId::PeakTorque => &self.peak_torque,
@@ -306,6 +329,16 @@ pub struct Diagnostics {
     pub samples: u64,
 }
 
+/// The error of a fault's joint in the windows before and after its onset.
+#[derive(Debug, Clone, Copy)]
+struct FaultWindow {
+    joint: usize,
+    onset: f64,
+    before: f64,
+    after: f64,
+    reached: bool,
+}
+
 /// Accumulates [`Metrics`] and [`Diagnostics`] from the samples of a run.
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator<const N: usize> {
@@ -324,6 +357,8 @@ pub struct MetricsAccumulator<const N: usize> {
     settled_max: Vector<N>,
     settled_count: u64,
     fault_onset: Option<f64>,
+    /// Per fault, its joint's windows around its onset ([`Metrics::fault_response`]).
+    fault_windows: Vec<FaultWindow>,
     fault_sq: Vector<N>,
     fault_max: Vector<N>,
     fault_count: u64,
@@ -351,6 +386,7 @@ impl<const N: usize> MetricsAccumulator<N> {
         Self {
             ts,
             fault_onset,
+            fault_windows: Vec::new(),
             fault_sq: Vector::zeros(),
             fault_max: Vector::zeros(),
             fault_count: 0,
@@ -381,6 +417,17 @@ impl<const N: usize> MetricsAccumulator<N> {
         }
     }
 
+    /// The same accumulator measuring the response to each fault `(joint, onset)` (s) of the
+    /// run, in the scenario's order ([`Metrics::fault_response`]); a joint `≥ N` is ignored.
+    pub fn with_fault_windows(mut self, faults: impl IntoIterator<Item = (usize, f64)>) -> Self {
+        self.fault_windows = faults
+            .into_iter()
+            .filter(|&(joint, _)| joint < N)
+            .map(|(joint, onset)| FaultWindow { joint, onset, before: 0.0, after: 0.0, reached: false })
+            .collect();
+        self
+    }
+
     /// The metrics and diagnostics of the run that ended with `outcome`.
     pub fn finish(&self, outcome: &Outcome) -> (Metrics, Diagnostics) {
         let to_vec = |v: &Vector<N>| v.iter().copied().collect::<Vec<f64>>();
@@ -401,6 +448,8 @@ impl<const N: usize> MetricsAccumulator<N> {
             max_abs_error_after_2s,
             rmse_after_fault: faulted.then(|| self.fault_sq.iter().map(|v| (v / c).sqrt()).collect()),
             max_abs_error_after_fault: faulted.then(|| to_vec(&self.fault_max)),
+            fault_response: (!self.fault_windows.is_empty() && self.fault_windows.iter().all(|w| w.reached))
+                .then(|| self.fault_windows.iter().map(|w| w.after / w.before.max(FAULT_RESPONSE_FLOOR)).collect()),
             settling_time: (0..N)
                 .map(|j| match (self.count, self.last_inside[j]) {
                     (0, _) | (_, false) => None,
@@ -449,6 +498,18 @@ impl<const N: usize> Observer<N> for MetricsAccumulator<N> {
         self.settled_count += u64::from(settled);
         let faulted = self.fault_onset.is_some_and(|t0| s.t >= t0 - 1e-9 * ts);
         self.fault_count += u64::from(faulted);
+        for w in &mut self.fault_windows {
+            let a = e[w.joint].abs();
+            let from_onset = s.t - (w.onset - 1e-9 * ts);
+            if from_onset < 0.0 {
+                if from_onset >= -FAULT_WINDOW {
+                    w.before = w.before.max(a);
+                }
+            } else if from_onset <= FAULT_WINDOW {
+                w.after = w.after.max(a);
+                w.reached = true;
+            }
+        }
         for j in 0..N {
             let a = e[j].abs();
             self.sum_sq[j] += a * a;
@@ -523,6 +584,64 @@ mod tests {
             acc.sample(&sample);
         }
         acc.finish(&Outcome { samples: n as u64 + 1, t_end: n as f64 * ts, divergence: None }).0
+    }
+
+    /// The fault response of a two-joint run at 1 kHz whose error is `e(t)` (per joint), with
+    /// faults `(joint, onset)`, over `seconds`.
+    fn response_of(seconds: f64, faults: &[(usize, f64)], e: impl Fn(f64) -> [f64; 2]) -> Option<Vec<f64>> {
+        let ts = 1e-3;
+        let mut acc = MetricsAccumulator::<2>::new(ts, faults.first().map(|f| f.1)).with_fault_windows(faults.to_vec());
+        let q_ref = Vector::<2>::zeros();
+        let n = (seconds / ts).round() as usize;
+        for k in 0..=n {
+            let t = k as f64 * ts;
+            let state = State { q: Vector::<2>::from(e(t)), qd: Vector::<2>::zeros() };
+            let tau = Vector::<2>::zeros();
+            acc.sample(&Sample {
+                k: k as u64,
+                t,
+                state: &state,
+                q_ref: &q_ref,
+                tau: &tau,
+                surface: None,
+                estimates: &[],
+            });
+        }
+        acc.finish(&Outcome { samples: n as u64 + 1, t_end: n as f64 * ts, divergence: None }).0.fault_response
+    }
+
+    #[test]
+    fn the_fault_response_compares_the_faulted_joint_after_and_before_its_onset() {
+        // Joint 0: 1 mrad before 10 s, 4 mrad in [10, 12), 1 mrad after, and a 1 rad spike at 16 s
+        // (outside the 5 s window). Joint 1: 2 mrad until 20 s, then 3 mrad; a 0.5 rad spike at 3 s
+        // (before the window [15, 20)).
+        let e = |t: f64| {
+            let e0 = if (15.999..16.0005).contains(&t) {
+                1.0
+            } else if (10.0..12.0).contains(&t) {
+                4e-3
+            } else {
+                1e-3
+            };
+            let e1 = if (2.9995..3.0005).contains(&t) {
+                0.5
+            } else if t >= 20.0 {
+                3e-3
+            } else {
+                2e-3
+            };
+            [e0, e1]
+        };
+        let r = response_of(30.0, &[(0, 10.0), (1, 20.0)], e).unwrap();
+        assert_eq!(r.len(), 2, "one entry per fault");
+        assert!((r[0] - 4.0).abs() < 1e-12, "{r:?}");
+        assert!((r[1] - 1.5).abs() < 1e-12, "{r:?}");
+        // A run on the reference until the fault: relative to the floor.
+        let r = response_of(12.0, &[(1, 10.0)], |t| [0.0, if t >= 10.0 { 1e-6 } else { 0.0 }]).unwrap();
+        assert!((r[0] - 1e-6 / FAULT_RESPONSE_FLOOR).abs() < 1e-6, "{r:?}");
+        // A run that ends before an onset has no response; without faults, none either.
+        assert!(response_of(8.0, &[(0, 10.0)], |_| [1e-3, 1e-3]).is_none());
+        assert!(response_of(8.0, &[], |_| [1e-3, 1e-3]).is_none());
     }
 
     #[test]

@@ -9,6 +9,7 @@
 //!   the distribution of each statistic ([`campaign::STATISTICS`]) — as CSV, Markdown and
 //!   distribution figures, and the survival table of a fault campaign;
 //! * [`run`]: the figures of one run (`ftc run --out`);
+//! * [`tuning`]: the tuning table and the searches' convergence figures (`ftc tune`);
 //! * [`plot`] and [`heatmap`]: SVG line figures and heat maps (plotters).
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
@@ -19,5 +20,6 @@ pub mod plot;
 pub mod reproduce;
 pub mod run;
 mod table;
+pub mod tuning;
 
 pub use error::{ReportError, Result};

@@ -50,7 +50,7 @@ fn comparison() -> Experiment {
         vec![Parameter { paths: vec!["controller.kp".into()], min: 1.0, max: 1e4 }],
     );
     let spec = TuningSpec {
-        search: Search { particles: 3, iterations: 1, seed: 1 },
+        search: Search { particles: 3, iterations: 1, seeds: vec![1, 2] },
         limits: Limits { peak_torque: vec![1e3; 2], control_tv_rate: vec![1e4; 2] },
         parameters,
     };
@@ -124,8 +124,12 @@ fn reproduce_outputs_have_the_documented_shape() {
     // The tuned run and the one that took its gains ran with the tuned kp.
     let cmp = &records[2].runs;
     let tuned = cmp[1].tuning.as_ref().expect("tuned");
-    assert_eq!(tuned.evaluations, 6);
+    assert_eq!(tuned.evaluations, 13, "the gains as given and 2 seeds × 3 particles × 2 batches");
     assert_eq!(cmp[2].tuning.as_ref(), Some(tuned));
+    // Both runs were run again with each seed's best point (the spread over seeds).
+    assert_eq!(cmp[1].seeds.iter().map(|(s, _)| *s).collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(cmp[2].seeds.len(), 2);
+    assert!(cmp[0].seeds.is_empty(), "an untuned run has no seeds");
     let kp = |r: &ftc_studies::reproduce::RunRecord| match &r.scenario().controller {
         ControllerSpec::ComputedTorque(c) => c.kp.clone(),
         _ => unreachable!(),
@@ -184,7 +188,11 @@ fn reproduce_outputs_have_the_documented_shape() {
     assert!(report.contains("## Step-halving check"));
     assert!(report.contains("## Is α = 0.1 the best order?"));
     assert!(report.contains("## The paper's claims"));
-    assert!(report.contains("## Comparison `cmp`") && report.contains("cost with the gains as given"));
+    assert!(report.contains("## Comparison `cmp`") && report.contains("cost as given"));
+    assert!(report.contains("figures/tuning/cmp/CTC_tuned.svg"), "the tuning table links its convergence figure");
+    let svg = std::fs::read_to_string(out.join("figures/tuning/cmp/CTC_tuned.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("seed 1") && svg.contains("gains as given"));
+    assert!(report.contains("Setup: the settings the runs of `cmp` differ in"), "each experiment's setup table");
     assert!(report.contains("those of `cmp/CTC,tuned`"), "the taken gains say whose they are");
     assert!(report.contains("figures/fig1_alpha_sweep.svg"));
     for fig in ["fig1_alpha_sweep", "fig7_zero_initial_error", "fig9_zero_initial_error"] {

@@ -480,7 +480,8 @@ fn execute<const N: usize>(scenario: &Scenario, p: Built<N>, recording: Recordin
         ),
     };
     let first_fault = scenario.faults.iter().map(|f| f.profile.onset()).min_by(f64::total_cmp);
-    let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault);
+    let mut metrics = MetricsAccumulator::<N>::new(settings.ts, first_fault)
+        .with_fault_windows(scenario.faults.iter().map(|f| (f.joint, f.profile.onset())));
     let mut envelope = recording.envelope.then(|| Envelope::new(samples, N));
     let mut trace = recording
         .trace

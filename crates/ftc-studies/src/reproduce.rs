@@ -38,6 +38,10 @@ pub struct RunRecord {
     pub envelope: Option<Envelope>,
     /// The step-halving check (for runs that did not diverge).
     pub halving: Option<HalvingCheck>,
+    /// For a tuned run of a comparison (or one that took a tuned run's gains): the run again
+    /// with each seed's best point, `(seed, metrics)`: how much its metrics depend on the
+    /// search's luck.
+    pub seeds: Vec<(u64, Metrics)>,
     /// The manifest run it was expanded from (its label without the axes).
     pub base: String,
     /// Its position on the experiment's axes, `(axis, value label)`.
@@ -142,6 +146,31 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
         }
     }
 
+    // Comparisons' tuned runs again with each seed's best point: the spread over seeds.
+    let mut seed_jobs = Vec::new();
+    let mut seed_of = Vec::new();
+    for (i, p) in flat.iter().enumerate() {
+        let r = p.run();
+        let Some(g) = r.tuning.gains() else { continue };
+        if p.experiment.spec.kind != ExperimentKind::Comparison {
+            continue;
+        }
+        for s in &g.seeds {
+            let overrides: Vec<_> =
+                s.set.iter().map(|(k, v)| ftc_scenario::keypath::Override::set(k.clone(), *v)).collect();
+            let doc = r.source.parse_with(&overrides).map_err(|e| StudyError::Stale {
+                run: p.label(),
+                why: format!("seed {}'s best point does not fit the run: {e}", s.seed),
+            })?;
+            seed_jobs.push(Job::new(format!("{} seed {}", p.label(), s.seed), doc.scenario));
+            seed_of.push((i, s.seed));
+        }
+    }
+    let mut seeds: Vec<Vec<(u64, Metrics)>> = vec![Vec::new(); flat.len()];
+    for ((i, seed), entry) in seed_of.into_iter().zip(runner.run("seeds", seed_jobs)?) {
+        seeds[i].push((seed, entry.result.metrics.clone()));
+    }
+
     // Linearisations of the runs of `linearization` experiments (cached like runs).
     let lin_items: Vec<usize> =
         (0..flat.len()).filter(|&i| flat[i].experiment.spec.kind == ExperimentKind::Linearization).collect();
@@ -194,6 +223,7 @@ pub fn run_all(experiments: Vec<Experiment>, runner: &Runner<'_>) -> Result<Vec<
             },
             result,
             halving: checks[i].take(),
+            seeds: std::mem::take(&mut seeds[i]),
             base: r.base.clone(),
             coordinates: r.coordinates.clone(),
             linearization: linearizations[i].take(),

@@ -1,12 +1,14 @@
 //! Committed tuned gains: one TOML file per tuned run of the manifest, written by
 //! `cargo xtask tune` (`ftc tune`) and read by `cargo xtask reproduce`, with what it takes to
-//! judge them — the search, its seed and budget, the box, the cost found and the cost of the
-//! gains as given, the best point's metrics, and the build that found them. A file whose
+//! judge them — the search, its seeds and budget, the box, the cost found and the cost of the
+//! gains as given, each seed's best point and convergence trace, the best point's metrics,
+//! and the build that found them. A file whose
 //! tuning or scenario no longer matches the manifest is stale: reproduce refuses it.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use ftc_engine::metrics::Metrics;
 use ftc_scenario::keypath::Override;
 use ftc_scenario::result::RunId;
 use serde::{Deserialize, Serialize};
@@ -33,6 +35,43 @@ pub struct BestPoint {
     pub diverged_at: Option<f64>,
 }
 
+impl BestPoint {
+    /// The best point's numbers from its run's metrics (`horizon`: the run's length, s).
+    pub fn of(metrics: &Metrics, horizon: f64) -> Self {
+        Self {
+            rmse: metrics.rmse.clone(),
+            max_abs_error_after_2s: metrics.max_abs_error_after_2s.clone(),
+            peak_torque: metrics.peak_torque.clone(),
+            control_tv_rate: metrics.control_tv.iter().map(|tv| tv / horizon).collect(),
+            diverged_at: metrics.diverged_at,
+        }
+    }
+}
+
+/// One seed's search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedRun {
+    /// The seed.
+    pub seed: u64,
+    /// The best cost it found.
+    pub cost: f64,
+    /// The best cost after the initial swarm and after each iteration (its convergence: entry
+    /// `i` after `(i + 1) × particles` evaluations).
+    pub trace: Vec<f64>,
+    /// Its best point: key path → value.
+    pub set: BTreeMap<String, f64>,
+}
+
+/// Which bound of its box a tuned value sits on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// Within 1 % (of the box's decades) of the lower bound.
+    Lower,
+    /// Within 1 % of the upper bound.
+    Upper,
+}
+
 /// The tuned gains of one run and how they were found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,27 +86,60 @@ pub struct TunedGains {
     pub law: String,
     /// The [`RunId`] of the scenario tuned (the run without its gains).
     pub scenario_id: String,
-    /// The search (seed, particles, iterations; the budget is their product).
+    /// The search (seeds, particles, iterations).
     pub search: Search,
     /// The limits of the cost.
     pub limits: Limits,
     /// The box searched: the law's parameters.
     pub parameters: Vec<Parameter>,
-    /// Cost evaluations made.
+    /// Cost evaluations made: the gains as given, then every seed's budget.
     pub evaluations: usize,
-    /// The cost of the scenario's own gains.
-    pub initial_cost: f64,
-    /// The cost of the best point.
+    /// The cost of the scenario's own gains (the gains as given).
+    pub given_cost: f64,
+    /// The cost of the best point (≤ `given_cost`).
     pub cost: f64,
+    /// The seed whose search found the best point; none if no search beat the gains as
+    /// given (the best point is then those gains).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chosen_seed: Option<u64>,
     /// The best point's metrics.
     pub best: BestPoint,
     /// The identity of the build that tuned (`ftc-runner`'s build hash).
     pub build: String,
     /// The best point: key path → value.
     pub set: BTreeMap<String, f64>,
+    /// Each seed's search, in the order of the search's seeds.
+    pub seeds: Vec<SeedRun>,
 }
 
 impl TunedGains {
+    /// The parameters whose best value lies on a bound of its box (within 1 % of the box's
+    /// decades): `(the parameter's first key path, the bound)`.
+    pub fn at_bounds(&self) -> Vec<(&str, Bound)> {
+        self.parameters
+            .iter()
+            .filter_map(|p| {
+                let path = p.paths.first()?;
+                let x = self.set.get(path)?.log10();
+                let (lo, hi) = (p.min.log10(), p.max.log10());
+                let tol = 0.01 * (hi - lo);
+                if x <= lo + tol {
+                    Some((path.as_str(), Bound::Lower))
+                } else if x >= hi - tol {
+                    Some((path.as_str(), Bound::Upper))
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+
+    /// The seeds' best costs: `(lowest, highest)`.
+    pub fn seed_spread(&self) -> Option<(f64, f64)> {
+        let costs = self.seeds.iter().map(|s| s.cost);
+        Some((costs.clone().reduce(f64::min)?, costs.reduce(f64::max)?))
+    }
+
     /// The gains as overrides of the scenario.
     pub fn overrides(&self) -> Vec<Override> {
         self.set.iter().map(|(k, v)| Override::set(k.clone(), *v)).collect()

@@ -1,41 +1,45 @@
 //! Fair tuning: every controller of a comparison searched by the same derivative-free
 //! method (argmin's particle swarm, in log-gain space), for the same cost under the same
-//! limits, with a fixed seed and evaluation budget (NOTES.md, "Fair comparisons"). A
+//! limits, with the same seeds and evaluation budget (NOTES.md, "Fair comparisons"). Each
+//! seed is an independent search whose initial swarm holds the gains as given, so the
+//! result is never worse than them; the spread of the seeds' best costs says how far the
+//! search has converged. A
 //! swarm's evaluations of one iteration are one batch of jobs on the executor, so the
 //! particles run in parallel and a point evaluated before (in this invocation or, through
 //! the cache, an earlier one) is not run again.
 
 use std::collections::BTreeMap;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
-use argmin::solver::particleswarm::ParticleSwarm;
+use argmin::solver::particleswarm::{Particle, ParticleSwarm};
 use ftc_engine::metrics::Metrics;
 use ftc_runner::{Job, Runner};
 use ftc_scenario::document::Source;
 use ftc_scenario::keypath::Override;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError};
 use crate::experiment::{Experiment, Tuning};
-use crate::tuned::{BestPoint, TunedGains};
+use crate::tuned::{BestPoint, SeedRun, TunedGains};
 
-/// The search: a particle swarm of `particles` for `iterations` iterations, seeded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// The search: for each seed, a particle swarm of `particles` for `iterations` iterations.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Search {
     /// Particles (≥ 2).
     pub particles: usize,
     /// Iterations after the initial swarm (≥ 1).
     pub iterations: u64,
-    /// Seed of the swarm's random numbers.
-    pub seed: u64,
+    /// The seeds of the swarms' random numbers: one independent search each (≥ 1).
+    pub seeds: Vec<u64>,
 }
 
 impl Search {
-    /// Cost evaluations the search makes: the initial swarm and one per particle and
-    /// iteration.
+    /// Cost evaluations one seed's search makes: the initial swarm (the gains as given among
+    /// it) and one per particle and iteration.
     pub fn budget(&self) -> usize {
         self.particles * (self.iterations as usize + 1)
     }
@@ -112,6 +116,8 @@ struct Problem<'a, 'p> {
     horizon: f64,
     runner: &'a Runner<'p>,
     evaluations: AtomicUsize,
+    /// The best cost after each batch (the initial swarm, then one per iteration).
+    trace: Mutex<Vec<f64>>,
 }
 
 impl Problem<'_, '_> {
@@ -171,18 +177,77 @@ impl CostFunction for Problem<'_, '_> {
         Self: argmin::core::SyncAlias,
     {
         let points: Vec<BTreeMap<String, f64>> = params.iter().map(|p| self.values(p.borrow())).collect();
-        let costs = self.evaluate(&points).map_err(|e| ArgminError::msg(e.to_string()))?;
-        Ok(costs.into_iter().map(|(c, _)| c).collect())
+        let costs: Vec<f64> =
+            self.evaluate(&points).map_err(|e| ArgminError::msg(e.to_string()))?.into_iter().map(|(c, _)| c).collect();
+        if let Ok(mut trace) = self.trace.lock() {
+            let before = trace.last().copied().unwrap_or(f64::INFINITY);
+            trace.push(costs.iter().copied().fold(before, f64::min));
+        }
+        Ok(costs)
     }
 }
 
-/// Tunes the controller of a run read from `source` by `spec`: the parameters of its law are
-/// searched and the best values returned with their provenance.
+/// The gains as given: each parameter's value in the scenario, per key path.
+fn given_values(base: &ftc_scenario::Scenario, parameters: &[Parameter], name: &str) -> Result<BTreeMap<String, f64>> {
+    let tree = ftc_scenario::document::to_tree(base)?;
+    let mut set = BTreeMap::new();
+    for path in parameters.iter().flat_map(|p| &p.paths) {
+        let value = ftc_scenario::keypath::get(&tree, path)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}`: the scenario has no number at `{path}`")))?;
+        set.insert(path.clone(), value);
+    }
+    Ok(set)
+}
+
+/// One seed's search: the initial swarm holds the gains as given (moved into the box) and
+/// `particles − 1` random points; the best point, its cost and the running best after each
+/// batch.
+fn search_one(problem: Problem<'_, '_>, spec: &Search, seed: u64, given: &[f64]) -> Result<SeedRun> {
+    let lower: Vec<f64> = problem.parameters.iter().map(|p| p.min.log10()).collect();
+    let upper: Vec<f64> = problem.parameters.iter().map(|p| p.max.log10()).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut positions = vec![given.iter().zip(lower.iter().zip(&upper)).map(|(&x, (&l, &u))| x.clamp(l, u)).collect()];
+    let mut velocities = Vec::with_capacity(spec.particles);
+    for i in 0..spec.particles {
+        if i > 0 {
+            positions.push(lower.iter().zip(&upper).map(|(&l, &u)| rng.random_range(l..=u)).collect::<Vec<f64>>());
+        }
+        velocities
+            .push(lower.iter().zip(&upper).map(|(&l, &u)| rng.random_range(-(u - l)..=(u - l))).collect::<Vec<f64>>());
+    }
+    let costs = problem.bulk_cost(&positions).map_err(|e| StudyError::Invalid(e.to_string()))?;
+    let swarm: Vec<Particle<Vec<f64>, f64>> =
+        positions.into_iter().zip(velocities).zip(costs).map(|((p, v), c)| Particle::new(p, c, v)).collect();
+    let solver = ParticleSwarm::new((lower, upper), spec.particles).with_rng_generator(rng);
+    let result = Executor::new(problem, solver)
+        .configure(|state| state.population(swarm).max_iters(spec.iterations))
+        .run()
+        .map_err(|e| StudyError::Invalid(format!("seed {seed}: {e}")))?;
+    let best = result
+        .state()
+        .get_best_param()
+        .map(|p| p.position.clone())
+        .ok_or_else(|| StudyError::Invalid(format!("seed {seed}: the search found nothing")))?;
+    let cost = result.state().get_best_cost();
+    let problem = result
+        .problem
+        .problem
+        .as_ref()
+        .ok_or_else(|| StudyError::Invalid(format!("seed {seed}: the search lost its problem")))?;
+    let trace = problem.trace.lock().map(|t| t.clone()).unwrap_or_default();
+    Ok(SeedRun { seed, cost, set: problem.values(&best), trace })
+}
+
+/// Tunes the controller of a run read from `source` by `spec`: for each seed of the search an
+/// independent swarm whose initial points include the gains as given; the result is the best
+/// point over the seeds, or the gains as given if no search found better (so tuning is never
+/// worse than them).
 ///
 /// # Errors
 /// [`StudyError::Invalid`] if the spec has no parameters for the law, a bound is not
-/// `0 < min < max`, the search is smaller than 2 particles × 1 iteration, or the search
-/// fails.
+/// `0 < min < max`, the search is smaller than 2 particles × 1 iteration or has no seed, the
+/// scenario has no number at a tuned path, or a search fails.
 pub fn tune(
     runner: &Runner<'_>,
     (experiment, run): (&str, &str),
@@ -204,11 +269,11 @@ pub fn tune(
             )));
         }
     }
-    if spec.search.particles < 2 || spec.search.iterations < 1 {
-        return Err(StudyError::Invalid(format!("tuning `{name}`: at least 2 particles and 1 iteration")));
+    if spec.search.particles < 2 || spec.search.iterations < 1 || spec.search.seeds.is_empty() {
+        return Err(StudyError::Invalid(format!("tuning `{name}`: at least 2 particles, 1 iteration and one seed")));
     }
     let label = format!("{experiment}/{run}");
-    let problem = Problem {
+    let problem = || Problem {
         source,
         label: &label,
         parameters,
@@ -216,29 +281,33 @@ pub fn tune(
         horizon: base.simulation.horizon,
         runner,
         evaluations: AtomicUsize::new(0),
+        trace: Mutex::new(Vec::new()),
     };
-    let initial_cost = problem.evaluate(&[BTreeMap::new()])?[0].0;
-    let lower: Vec<f64> = parameters.iter().map(|p| p.min.log10()).collect();
-    let upper: Vec<f64> = parameters.iter().map(|p| p.max.log10()).collect();
-    let solver = ParticleSwarm::new((lower, upper), spec.search.particles)
-        .with_rng_generator(rand::rngs::StdRng::seed_from_u64(spec.search.seed));
-    let result = Executor::new(problem, solver)
-        .configure(|state| state.max_iters(spec.search.iterations))
-        .run()
+    let given_set = given_values(&base, parameters, name)?;
+    // The swarm's copy of the gains as given: log10 of each parameter's first path (a
+    // non-positive value sits on the lower bound).
+    let given: Vec<f64> = parameters
+        .iter()
+        .map(|p| given_set.get(&p.paths[0]).copied().filter(|v| *v > 0.0).map_or(p.min.log10(), f64::log10))
+        .collect();
+    let given_cost = problem().evaluate(&[BTreeMap::new()])?[0].0;
+    let seeds = runner.map(
+        "tuning seeds",
+        &spec.search.seeds,
+        |seed| format!("{label} seed {seed}"),
+        |&seed| search_one(problem(), &spec.search, seed, &given),
+    );
+    let seeds = seeds
+        .into_iter()
+        .collect::<Result<Vec<SeedRun>>>()
         .map_err(|e| StudyError::Invalid(format!("tuning `{name}` of {label}: {e}")))?;
-    let best = result
-        .state()
-        .get_best_param()
-        .map(|p| p.position.clone())
-        .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the search found nothing")))?;
-    let cost = result.state().get_best_cost();
-    let problem = result
-        .problem
-        .problem
-        .as_ref()
-        .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the search lost its problem")))?;
-    let set = problem.values(&best);
-    let (_, metrics) = problem.evaluate(std::slice::from_ref(&set))?.remove(0);
+    // The best seed (the first of equals), unless the gains as given are better still.
+    let chosen = seeds.iter().min_by(|a, b| a.cost.total_cmp(&b.cost)).filter(|s| s.cost <= given_cost);
+    let (cost, chosen_seed, set) = match chosen {
+        Some(s) => (s.cost, Some(s.seed), s.set.clone()),
+        None => (given_cost, None, given_set),
+    };
+    let (_, metrics) = problem().evaluate(std::slice::from_ref(&set))?.remove(0);
     let metrics = metrics
         .ok_or_else(|| StudyError::Invalid(format!("tuning `{name}` of {label}: the best point does not build")))?;
     Ok(TunedGains {
@@ -247,21 +316,17 @@ pub fn tune(
         tuning: name.to_owned(),
         law: law.to_owned(),
         scenario_id: base.run_id().to_string(),
-        search: spec.search,
+        search: spec.search.clone(),
         limits: spec.limits.clone(),
         parameters: parameters.clone(),
-        evaluations: problem.evaluations.load(Ordering::Relaxed) - 2,
-        initial_cost,
+        evaluations: 1 + spec.search.budget() * seeds.len(),
+        given_cost,
         cost,
-        best: BestPoint {
-            rmse: metrics.rmse.clone(),
-            max_abs_error_after_2s: metrics.max_abs_error_after_2s.clone(),
-            peak_torque: metrics.peak_torque.clone(),
-            control_tv_rate: metrics.control_tv.iter().map(|tv| tv / base.simulation.horizon).collect(),
-            diverged_at: metrics.diverged_at,
-        },
+        chosen_seed,
+        best: BestPoint::of(&metrics, base.simulation.horizon),
         build: ftc_runner::cache::current_build().unwrap_or_else(|_| "unknown".into()),
         set,
+        seeds,
     })
 }
 

@@ -1,5 +1,5 @@
-//! Tuning: the cost on a hand-computed case, the budget, determinism for a seed, and that the
-//! search improves on a poor gain.
+//! Tuning: the cost on a hand-computed case, the budget, determinism for a seed, that the
+//! search improves on a poor gain, and that it is never worse than the gains as given.
 
 use std::collections::BTreeMap;
 
@@ -43,16 +43,21 @@ fn two_link_ctc(omega: f64) -> Scenario {
 }
 
 fn spec(seed: u64) -> TuningSpec {
+    boxed(seed, (1.0, 1e5), (1.0, 1e3))
+}
+
+/// A search of seeds `seed` and `seed + 1` over the box `kp ∈ kp`, `kd ∈ kd`.
+fn boxed(seed: u64, kp: (f64, f64), kd: (f64, f64)) -> TuningSpec {
     let mut parameters = BTreeMap::new();
     parameters.insert(
         "computed_torque".to_owned(),
         vec![
-            Parameter { paths: vec!["controller.kp".into()], min: 1.0, max: 1e5 },
-            Parameter { paths: vec!["controller.kd".into()], min: 1.0, max: 1e3 },
+            Parameter { paths: vec!["controller.kp".into()], min: kp.0, max: kp.1 },
+            Parameter { paths: vec!["controller.kd".into()], min: kd.0, max: kd.1 },
         ],
     );
     TuningSpec {
-        search: Search { particles: 4, iterations: 3, seed },
+        search: Search { particles: 4, iterations: 3, seeds: vec![seed, seed + 1] },
         limits: Limits { peak_torque: vec![500.0, 500.0], control_tv_rate: vec![2000.0, 2000.0] },
         parameters,
     }
@@ -68,9 +73,22 @@ fn tuning_respects_its_budget_and_is_deterministic() {
     let base = source(&two_link_ctc(2.0));
     let runner = Runner::new(2).unwrap();
     let a = tune(&runner, ("test", "ctc"), ("t", &spec(7)), &base).unwrap();
-    assert_eq!(a.evaluations, spec(7).search.budget(), "particles × (iterations + 1)");
-    assert!(a.cost < a.initial_cost, "the search improves on ω = 2: {} vs {}", a.cost, a.initial_cost);
+    assert_eq!(
+        a.evaluations,
+        1 + 2 * spec(7).search.budget(),
+        "the gains as given, then particles × (iterations + 1) per seed"
+    );
+    assert!(a.cost < a.given_cost, "the search improves on ω = 2: {} vs {}", a.cost, a.given_cost);
     assert_eq!(a.set.len(), 2);
+    assert_eq!(a.seeds.len(), 2);
+    for s in &a.seeds {
+        assert_eq!(s.trace.len(), 4, "the initial swarm and 3 iterations");
+        assert!(s.trace.windows(2).all(|w| w[1] <= w[0]), "a running best: {:?}", s.trace);
+        assert_eq!(s.trace.last().map(|c| c.to_bits()), Some(s.cost.to_bits()));
+    }
+    let best_seed = a.seeds.iter().find(|s| Some(s.seed) == a.chosen_seed).unwrap();
+    assert_eq!(best_seed.set, a.set);
+    assert!(a.seeds.iter().all(|s| s.cost >= a.cost));
     // Same seed, same result, on a fresh executor (nothing remembered) and on one thread.
     let b = tune(&Runner::new(1).unwrap(), ("test", "ctc"), ("t", &spec(7)), &base).unwrap();
     assert_eq!(a, b, "same seed, same result");
@@ -91,4 +109,35 @@ fn tuning_respects_its_budget_and_is_deterministic() {
     let mut fonftsm = two_link_ctc(2.0);
     fonftsm.controller = ControllerSpec::FonftsmFtc(smc_ftc::fonftsm::FonftsmConfig::paper_section_6_3(0.1));
     assert!(tune(&runner, ("test", "f"), ("t", &spec(7)), &source(&fonftsm)).is_err());
+}
+
+#[test]
+fn tuning_is_never_worse_than_the_gains_as_given() {
+    let runner = Runner::new(2).unwrap();
+    // ω = 10 as given, inside the box: the gains are a point of every seed's initial swarm, so
+    // every seed starts at or below their cost.
+    let good = source(&two_link_ctc(10.0));
+    let g = tune(&runner, ("test", "ctc10"), ("t", &spec(3)), &good).unwrap();
+    assert!(g.cost <= g.given_cost, "{} vs {}", g.cost, g.given_cost);
+    for s in &g.seeds {
+        assert!(s.trace[0] <= g.given_cost, "seed {}: {} vs {}", s.seed, s.trace[0], g.given_cost);
+    }
+    // A box far from them (kp, kd ∈ [1, 2]: ω ≈ 1): no search can beat the gains as given, and
+    // the result is those gains, at their cost.
+    let poor = boxed(3, (1.0, 2.0), (1.0, 2.0));
+    let g = tune(&runner, ("test", "ctc10"), ("t", &poor), &good).unwrap();
+    assert_eq!(g.chosen_seed, None, "no seed beat the gains as given");
+    assert_eq!(g.cost.to_bits(), g.given_cost.to_bits());
+    assert!(g.seeds.iter().all(|s| s.cost > g.given_cost));
+    assert!(
+        (g.set["controller.kp"] - 100.0).abs() < 1e-9 && (g.set["controller.kd"] - 20.0).abs() < 1e-9,
+        "{:?}",
+        g.set
+    );
+    let again = good.parse_with(&g.overrides()).unwrap().scenario.run(Recording::default()).unwrap();
+    assert_eq!(cost(&again.result.metrics, 1.0, &poor.limits).to_bits(), g.cost.to_bits());
+    // Both gains sit far outside this box: its best points are flagged on a bound.
+    let best = &g.seeds[0].set;
+    let flagged = ftc_studies::tuned::TunedGains { set: best.clone(), ..g.clone() };
+    assert!(!flagged.at_bounds().is_empty(), "{best:?}");
 }

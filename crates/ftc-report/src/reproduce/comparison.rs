@@ -10,6 +10,7 @@ use super::verdict::{Floor, Side, Verdict, judge};
 use ftc_engine::metrics::{MetricId, Metrics, Reduction, Scalar};
 use ftc_studies::experiment::{ExperimentKind, GainsOrigin};
 use ftc_studies::reproduce::{ExperimentRecord, RunRecord};
+use ftc_studies::tuned::TunedGains;
 
 /// What is known of a law's source, next to every baseline (REFERENCES.md).
 pub(crate) fn law_note(law: &str) -> &'static str {
@@ -110,22 +111,26 @@ fn comparison_table(out: &mut String, rec: &ExperimentRecord) {
 }
 
 fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
-    let tuned: Vec<&RunRecord> = rec.runs.iter().filter(|r| r.tuning.is_some() && r.gains_from.is_none()).collect();
-    let Some(first) = tuned.first().and_then(|r| r.tuning.as_ref()) else {
+    let tuned: Vec<&TunedGains> =
+        rec.runs.iter().filter(|r| r.gains_from.is_none()).filter_map(|r| r.tuning.as_ref()).collect();
+    let Some(first) = tuned.first() else {
         return;
     };
     let _ = writeln!(
         out,
-        "Tuning: every controller by the same particle swarm (argmin) in log-gain space, {} cost evaluations \
-         each, minimising Σ_j RMSE_j plus 1 rad per 100 % over the limits on peak torque and control total \
-         variation (diverged runs cost 100–200), with the same seed; the tuned gains are the rows' `tuned \
-         values`.\n\n| controller | setting | cost with the gains as given | cost tuned | evaluations |\n|---|---|---|---|---|",
-        first.evaluations
+        "Tuning (`cargo xtask tune`, committed in `scenarios/paper/tuned/`): every controller by the same particle \
+         swarm (argmin) in log-gain space, {} seeds × {} cost evaluations each ({} particles × {} iterations and \
+         the initial swarm, whose first point is the gains as given), minimising Σ_j RMSE_j plus 1 rad per 100 % \
+         over the limits on peak torque and control total variation (diverged runs cost 100–200); the result \
+         is the best point over the seeds, or the gains as given if no seed beat them. The tuned gains are the \
+         rows' `tuned values` below; each row's convergence figure shows the best cost of every seed against \
+         its evaluations.\n",
+        first.seeds.len(),
+        first.search.budget(),
+        first.search.particles,
+        first.search.iterations,
     );
-    for r in tuned {
-        let Some(t) = &r.tuning else { continue };
-        row(out, &[&cell(name(r)), &cell(setting(r)), &e3(t.initial_cost), &e3(t.cost), &t.evaluations]);
-    }
+    out.push_str(&crate::tuning::table(&tuned, "figures/tuning/"));
     out.push('\n');
 }
 
@@ -183,7 +188,7 @@ fn side(r: &RunRecord) -> Side<'_> {
         Some(t) => Some(Err(t)),
         None => h.refinements.get(1).map(|(_, m)| Ok(m)),
     });
-    Side { name: name(r), metrics: r.metrics(), halved }
+    Side { name: name(r), metrics: r.metrics(), halved, seeds: &r.seeds }
 }
 
 /// The claims of the paper, each reproduced, not reproduced or not judgeable, in which
@@ -194,8 +199,11 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
          comparator with both tuned by the same search for Σ RMSE (the fair comparison), each claim judged on the \
          metric it names. A diverged run is worse than any bounded one. A claim **cannot be judged** when the two \
          runs tie (neither settles), when both diverge, or when their gap is no larger than the noise floor: the \
-         larger change of that metric under step halving (Ts/2) of the two runs (infinite if a refined run \
-         diverged); the chattering measure, whose band grows as Ts shrinks, is judged without it. Chattering is the RMS of τ above 150 Hz after 2 s (ftc_engine::chattering), shown with the \
+         largest of the two runs' changes of that metric under step halving (Ts/2; infinite if a refined run \
+         diverged) and of their spreads over the tuning's seeds (the metric of each seed's best point, highest − \
+         lowest; infinite if a seed's best point diverged); the chattering measure, whose band grows as Ts \
+         shrinks, is judged without the step-halving part. Chattering is the RMS of τ above 150 Hz after 2 s \
+         (ftc_engine::chattering), shown with the \
          control total variation, which also counts the smooth torque that cancels a fast disturbance.\n\n\
          | claim | experiment | setting | evidence (FONFTSM-FTC vs comparator) | verdict |\n|---|---|---|---|---|\n",
     );
@@ -222,6 +230,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
     let of = |metric, reduction| move |m: &Metrics| Scalar::new(metric, reduction).of(m);
     let late_error = of(MetricId::MaxAbsErrorAfter2s, Reduction::Max);
     let fault_error = of(MetricId::MaxAbsErrorAfterFault, Reduction::Max);
+    let fault_response = of(MetricId::FaultResponse, Reduction::Max);
     let tracking = of(MetricId::Rmse, Reduction::Mean);
     let chatter = of(MetricId::Chattering, Reduction::Max);
     let tv = of(MetricId::ControlTv, Reduction::MaxPerSecond);
@@ -230,8 +239,8 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
         row(out, &[&text, &format!("`{}`", rec.experiment.id()), &setting, &evidence, &v.label()]);
     };
     let chattering = |out: &mut String, rec, setting: &str, a: &RunRecord, b: &RunRecord| {
-        let (v, e) = judge(&side(a), &side(b), Floor::None, chatter);
-        let (_, e_tv) = judge(&side(a), &side(b), Floor::StepHalving, tv);
+        let (v, e) = judge(&side(a), &side(b), Floor::SeedsOnly, chatter);
+        let (_, e_tv) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, tv);
         claim(
             out,
             "reduces chattering",
@@ -242,8 +251,8 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
         );
     };
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "AFONTSM") {
-        let (v1, e1) = judge(&side(a), &side(b), Floor::StepHalving, worst_settling);
-        let (v2, e2) = judge(&side(a), &side(b), Floor::StepHalving, late_error);
+        let (v1, e1) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, worst_settling);
+        let (v2, e2) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, late_error);
         let evidence = format!("settling (1 mrad, s): {e1}; max\\|e\\| t≥2 s (rad): {e2}");
         claim(
             out,
@@ -259,7 +268,7 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
     for (rec, a, b) in tuned_pairs(records, "FONFTSM-FTC", "NFTSMC-FTC") {
         let incipient = a.scenario().faults.iter().any(|f| matches!(f.profile, faults::TimeProfile::Incipient { .. }));
         let setting = format!("{}{}", cell(setting(a)), if incipient { ", incipient fault" } else { "" });
-        let (v, e) = judge(&side(a), &side(b), Floor::StepHalving, tracking);
+        let (v, e) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, tracking);
         claim(
             out,
             "smaller tracking error than NFTSMC-FTC (§6.4)",
@@ -268,9 +277,29 @@ pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<
             format!("RMSE, mean over joints (rad): {e}"),
             v,
         );
-        let (v, e) = judge(&side(a), &side(b), Floor::StepHalving, fault_error);
+        let (v, e) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, fault_error);
         let evidence = format!("max\\|e\\| after the first fault (rad): {e}");
-        claim(out, "compensates the faults better than NFTSMC-FTC (§6.4)", rec, &setting, evidence, v);
+        claim(
+            out,
+            "compensates the faults better than NFTSMC-FTC (§6.4): the error after the faults",
+            rec,
+            &setting,
+            evidence,
+            v,
+        );
+        let (v, e) = judge(&side(a), &side(b), Floor::StepHalvingAndSeeds, fault_response);
+        let evidence = format!(
+            "fault response, worst fault (faulted joint's max\\|e\\| over {w} s after its onset / over {w} s before): {e}",
+            w = ftc_engine::metrics::FAULT_WINDOW
+        );
+        claim(
+            out,
+            "compensates the faults better than NFTSMC-FTC (§6.4): each fault's effect on its joint",
+            rec,
+            &setting,
+            evidence,
+            v,
+        );
         chattering(out, rec, &setting, a, b);
     }
     out.push('\n');

@@ -627,6 +627,7 @@ pub fn report_markdown(records: &[ExperimentRecord], figures: &[(String, Vec<Fig
     out.push_str("## Experiments\n\n");
     for rec in records {
         heading(&mut out, "### ", &rec.experiment);
+        super::setup::setup_table(&mut out, rec);
         if let Some((_, files)) = figures.iter().find(|(id, _)| id == rec.experiment.id()) {
             for f in files {
                 let _ = writeln!(out, "![{}]({})\n\n*{}*\n", f.caption, f.file, f.caption);

@@ -1,9 +1,10 @@
 //! The verdict of a claim: reproduced, not reproduced, or cannot be judged. A claim compares
 //! one metric (lower is better) of FONFTSM-FTC with a comparator's; a gap no larger than the
-//! noise floor — the larger of the two runs' changes of that metric under step halving — is
-//! no evidence either way, and neither is a tie (two runs that never settle) or a metric one
-//! of the runs does not have. A metric that depends on Ts by design (the chattering measure)
-//! is judged without the step-halving floor ([`Floor::None`]).
+//! noise floor — the largest of the two runs' changes of that metric under step halving and
+//! of their spreads over the tuning's seeds (the metric of each seed's best point) — is no
+//! evidence either way, and neither is a tie (two runs that never settle) or a metric one of
+//! the runs does not have. A metric that depends on Ts by design (the chattering measure) is
+//! judged without the step-halving part ([`Floor::SeedsOnly`]).
 
 use ftc_engine::metrics::Metrics;
 
@@ -61,6 +62,8 @@ pub(crate) struct Side<'a> {
     pub metrics: &'a Metrics,
     /// The step-halved run's metrics, if the run was checked.
     pub halved: Option<Result<&'a Metrics, f64>>,
+    /// The run with each tuning seed's best point, if it was tuned: `(seed, metrics)`.
+    pub seeds: &'a [(u64, Metrics)],
 }
 
 impl Side<'_> {
@@ -72,15 +75,40 @@ impl Side<'_> {
             Err(_) => Some(f64::INFINITY),
         }
     }
+
+    /// The spread (highest − lowest) of the metric `f` over the seeds' best points: infinite
+    /// if a seed's point diverged, lacks the metric, or never settles while another does;
+    /// `None` for an untuned run.
+    fn seed_spread(&self, f: &impl Fn(&Metrics) -> Option<f64>) -> Option<f64> {
+        let values: Vec<Option<f64>> = self.seeds.iter().map(|(_, m)| if m.diverged { None } else { f(m) }).collect();
+        if values.is_empty() {
+            return None;
+        }
+        let Some(values) = values.into_iter().collect::<Option<Vec<f64>>>() else {
+            return Some(f64::INFINITY);
+        };
+        if values.iter().all(|v| !v.is_finite()) {
+            return Some(0.0);
+        }
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some(hi - lo)
+    }
 }
 
 /// Which noise floor a comparison uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Floor {
-    /// The larger change of the metric under step halving of the two runs.
-    StepHalving,
-    /// None but rounding: for a metric that changes with Ts by design.
-    None,
+    /// The largest of the two runs' changes of the metric under step halving and of their
+    /// spreads over the seeds.
+    StepHalvingAndSeeds,
+    /// The spreads over the seeds only: for a metric that changes with Ts by design.
+    SeedsOnly,
+}
+
+/// A floor as the table shows it: infinite floors as `∞`.
+fn infinite_as_such(x: f64) -> String {
+    if x.is_finite() { e3(x) } else { "∞".into() }
 }
 
 /// `a` against `b` on the metric `f` (lower is better) with the noise floor `floor`: the
@@ -104,13 +132,19 @@ pub(crate) fn judge(
     if !x.is_finite() && !y.is_finite() {
         return (Verdict::CannotBeJudged, format!("{} vs {} (a tie)", show(x), show(y)));
     }
-    let floor = match (floor, a.noise(&f), b.noise(&f)) {
-        (Floor::None, _, _) => None,
-        (Floor::StepHalving, Some(p), Some(q)) => Some(p.max(q)),
-        (Floor::StepHalving, p, q) => p.or(q),
+    let halving = match floor {
+        Floor::StepHalvingAndSeeds => [a.noise(&f), b.noise(&f)].into_iter().flatten().reduce(f64::max),
+        Floor::SeedsOnly => None,
     };
+    let seeds = [a.seed_spread(&f), b.seed_spread(&f)].into_iter().flatten().reduce(f64::max);
+    let floor = [halving, seeds].into_iter().flatten().reduce(f64::max);
     let gap = (x - y).abs();
-    let floor_text = floor.map_or("no noise floor".into(), |n| format!("noise floor {}", show(n)));
+    let parts: Vec<String> = [("step halving", halving), ("seeds", seeds)]
+        .into_iter()
+        .filter_map(|(what, v)| v.map(|v| format!("{what} {}", infinite_as_such(v))))
+        .collect();
+    let floor_text =
+        floor.map_or("no noise floor".into(), |n| format!("noise floor {}: {}", infinite_as_such(n), parts.join(", ")));
     let evidence = format!("{} vs {} ({floor_text})", show(x), show(y));
     // A gap at the level of rounding is a tie whatever the floor.
     if gap <= floor.unwrap_or(0.0) || gap <= 1e-12 * x.abs().max(y.abs()) {
@@ -143,44 +177,68 @@ mod tests {
     fn a_clear_gap_decides_and_a_tie_or_a_gap_within_the_noise_cannot() {
         let (a, b) = (metrics(1.0e-3, false), metrics(2.0e-3, false));
         let (a_half, b_half) = (metrics(1.01e-3, false), metrics(2.02e-3, false));
-        let side = |name, m, h| Side { name, metrics: m, halved: Some(Ok(h)) };
+        let side = |name, m, h| Side { name, metrics: m, halved: Some(Ok(h)), seeds: &[] };
         // A gap of 1e-3 against a floor of 2e-5: decided, both ways.
         assert_eq!(
-            judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalving, rmse).0,
+            judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalvingAndSeeds, rmse).0,
             Verdict::Reproduced
         );
         assert_eq!(
-            judge(&side("B", &b, &b_half), &side("A", &a, &a_half), Floor::StepHalving, rmse).0,
+            judge(&side("B", &b, &b_half), &side("A", &a, &a_half), Floor::StepHalvingAndSeeds, rmse).0,
             Verdict::NotReproduced
         );
         // The same gap when halving moves the comparator by more than it: cannot be judged.
         let b_noisy = metrics(3.5e-3, false);
-        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::StepHalving, rmse);
+        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::StepHalvingAndSeeds, rmse);
         assert_eq!(v, Verdict::CannotBeJudged, "{evidence}");
         assert!(evidence.contains("noise floor 1.500e-3"), "{evidence}");
         // A refined run that diverged: no floor can be trusted.
-        let diverged = Side { name: "B", metrics: &b, halved: Some(Err(0.5)) };
-        assert_eq!(judge(&side("A", &a, &a_half), &diverged, Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
+        let diverged = Side { name: "B", metrics: &b, halved: Some(Err(0.5)), seeds: &[] };
+        assert_eq!(
+            judge(&side("A", &a, &a_half), &diverged, Floor::StepHalvingAndSeeds, rmse).0,
+            Verdict::CannotBeJudged
+        );
         // Two runs that never settle tie.
-        let (v, evidence) = judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalving, never_settles);
+        let (v, evidence) =
+            judge(&side("A", &a, &a_half), &side("B", &b, &b_half), Floor::StepHalvingAndSeeds, never_settles);
         assert_eq!(v, Verdict::CannotBeJudged);
         assert!(evidence.contains("a tie"), "{evidence}");
         // Without the step-halving floor the noisy comparator's gap decides.
-        let (v, _) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::None, rmse);
+        let (v, _) = judge(&side("A", &a, &a_half), &side("B", &b, &b_noisy), Floor::SeedsOnly, rmse);
         assert_eq!(v, Verdict::Reproduced);
         // Equal values without a floor: a tie too.
-        let unchecked = |m| Side { name: "X", metrics: m, halved: None };
-        assert_eq!(judge(&unchecked(&a), &unchecked(&a), Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
-        assert_eq!(judge(&unchecked(&a), &unchecked(&b), Floor::StepHalving, rmse).0, Verdict::Reproduced);
+        let unchecked = |m| Side { name: "X", metrics: m, halved: None, seeds: &[] };
+        assert_eq!(judge(&unchecked(&a), &unchecked(&a), Floor::StepHalvingAndSeeds, rmse).0, Verdict::CannotBeJudged);
+        assert_eq!(judge(&unchecked(&a), &unchecked(&b), Floor::StepHalvingAndSeeds, rmse).0, Verdict::Reproduced);
+    }
+
+    #[test]
+    fn a_gap_within_the_spread_over_seeds_cannot_be_judged() {
+        let (a, b) = (metrics(1.0e-3, false), metrics(2.0e-3, false));
+        // FONFTSM's seeds' best points range over 0.9e-3 … 2.5e-3: the 1e-3 gap is inside.
+        let spread = [(1, metrics(0.9e-3, false)), (2, metrics(2.5e-3, false)), (3, metrics(1.0e-3, false))];
+        let tuned = Side { name: "A", metrics: &a, halved: None, seeds: &spread };
+        let other = Side { name: "B", metrics: &b, halved: None, seeds: &[] };
+        let (v, evidence) = judge(&tuned, &other, Floor::SeedsOnly, rmse);
+        assert_eq!(v, Verdict::CannotBeJudged, "{evidence}");
+        assert!(evidence.contains("seeds 1.600e-3"), "{evidence}");
+        // Seeds that agree to 1e-5 leave the gap decisive.
+        let close = [(1, metrics(1.0e-3, false)), (2, metrics(1.01e-3, false))];
+        let tuned = Side { seeds: &close, ..tuned };
+        assert_eq!(judge(&tuned, &other, Floor::StepHalvingAndSeeds, rmse).0, Verdict::Reproduced);
+        // A seed whose best point diverged: the tuning cannot be trusted to this gap.
+        let lost = [(1, metrics(1.0e-3, false)), (2, metrics(1.0e-3, true))];
+        let tuned = Side { seeds: &lost, ..tuned };
+        assert_eq!(judge(&tuned, &other, Floor::SeedsOnly, rmse).0, Verdict::CannotBeJudged);
     }
 
     #[test]
     fn divergence_decides_unless_both_diverge() {
         let (ok, bad) = (metrics(1.0, false), metrics(1.0, true));
-        let side = |m| Side { name: "X", metrics: m, halved: None };
-        assert_eq!(judge(&side(&ok), &side(&bad), Floor::StepHalving, rmse).0, Verdict::Reproduced);
-        assert_eq!(judge(&side(&bad), &side(&ok), Floor::StepHalving, rmse).0, Verdict::NotReproduced);
-        assert_eq!(judge(&side(&bad), &side(&bad), Floor::StepHalving, rmse).0, Verdict::CannotBeJudged);
+        let side = |m| Side { name: "X", metrics: m, halved: None, seeds: &[] };
+        assert_eq!(judge(&side(&ok), &side(&bad), Floor::StepHalvingAndSeeds, rmse).0, Verdict::Reproduced);
+        assert_eq!(judge(&side(&bad), &side(&ok), Floor::StepHalvingAndSeeds, rmse).0, Verdict::NotReproduced);
+        assert_eq!(judge(&side(&bad), &side(&bad), Floor::StepHalvingAndSeeds, rmse).0, Verdict::CannotBeJudged);
     }
 
     #[test]
