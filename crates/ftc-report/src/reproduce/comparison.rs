@@ -152,6 +152,41 @@ pub(crate) fn comparisons(out: &mut String, records: &[ExperimentRecord]) {
         out.push('\n');
         tuning_table(out, rec);
         comparison_table(out, rec);
+        high_orders(out, rec);
+    }
+}
+
+/// The fractional order from which the law diverges even started on the reference (the
+/// finding of the α sweeps): a tuned run at such an order says whether any gain of the box
+/// keeps it bounded.
+const HIGH_ORDER: f64 = 0.4;
+
+/// For each tuned FONFTSM-FTC run at α ≥ [`HIGH_ORDER`]: bounded or not with the best gains
+/// of the search, and how many seeds' best points are.
+fn high_orders(out: &mut String, rec: &ExperimentRecord) {
+    for r in rec.runs.iter().filter(|r| r.gains_from.is_none()) {
+        let (Some(g), Some(a)) = (&r.tuning, super::markdown::alpha(r)) else { continue };
+        if a < HIGH_ORDER {
+            continue;
+        }
+        let m = r.metrics();
+        let outcome = match m.diverged_at {
+            Some(t) => format!("the best point of the search still diverges, at {t:.4} s"),
+            None => format!(
+                "the best point stays bounded over the {} s run (RMSE, mean over joints, {})",
+                r.scenario().simulation.horizon,
+                e3(mean(&m.rmse))
+            ),
+        };
+        let bounded = r.seeds.iter().filter(|(_, m)| !m.diverged).count();
+        let _ = writeln!(
+            out,
+            "Tuned at α = {a} ({}): {outcome}; {bounded} of the {} seeds' best points stay bounded ({} evaluations \
+             in all).\n",
+            cell(setting(r)),
+            r.seeds.len(),
+            g.evaluations
+        );
     }
 }
 

@@ -410,7 +410,7 @@ fn halving_section(out: &mut String, records: &[ExperimentRecord]) {
 }
 
 /// The fractional order of a run's controller, if it has one.
-fn alpha(r: &RunRecord) -> Option<f64> {
+pub(super) fn alpha(r: &RunRecord) -> Option<f64> {
     match &r.scenario().controller {
         ControllerSpec::FonftsmFtc(c) => Some(c.alpha),
         _ => None,
