@@ -20,6 +20,10 @@ pub struct Args {
     /// Only the tuned runs of these experiments (comma-separated ids).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Only the tuned runs with this label (repeatable; labels hold commas): the other
+    /// committed files are left as they are.
+    #[arg(long = "run")]
+    runs: Vec<String>,
     /// Run each committed best point and compare its cost with the recorded one (one run per
     /// gains file) instead of tuning.
     #[arg(long)]
@@ -38,7 +42,18 @@ const CHECK_TOLERANCE: f64 = 1e-6;
 pub fn run(args: &Args) -> Outcome {
     let gains = if args.check { Gains::Committed } else { Gains::Untuned };
     let experiments = experiment::load(&args.manifest, &[], gains).map_err(|e| e.to_string())?;
-    let experiments = crate::reproduce::selected(experiments, &args.only)?;
+    let mut experiments = crate::reproduce::selected(experiments, &args.only)?;
+    if !args.runs.is_empty() {
+        let known: Vec<&str> = experiments.iter().flat_map(|e| &e.runs).map(|r| r.label.as_str()).collect();
+        if let Some(missing) = args.runs.iter().find(|l| !known.contains(&l.as_str())) {
+            return Err(format!("no run labelled `{missing}` in the selected experiments").into());
+        }
+        for r in experiments.iter_mut().flat_map(|e| &mut e.runs) {
+            if !args.runs.contains(&r.label) && matches!(r.tuning, experiment::Tuning::Tune { .. }) {
+                r.tuning = experiment::Tuning::AsGiven;
+            }
+        }
+    }
     let display = Display::new();
     let show = |p: &ftc_runner::Progress<'_>| display.show(p);
     let runner = args.cache.runner(args.threads, &show)?;

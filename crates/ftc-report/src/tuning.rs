@@ -73,9 +73,9 @@ fn bounds_cell(g: &TunedGains) -> String {
 pub fn table(gains: &[&TunedGains], figures: &str) -> String {
     let mut out = String::new();
     out.push_str(
-        "| tuned run | law | seeds × evaluations | cost as given | cost tuned (seed) | seeds' best costs: lowest – highest \
+        "| tuned run | law | objective | seeds × evaluations | cost as given | cost tuned (seed) | seeds' best costs: lowest – highest \
          (spread) | last half's improvement (worst seed) | on a bound of its box | convergence |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+         |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for g in gains {
         let (lo, hi) = g.seed_spread().unwrap_or((f64::NAN, f64::NAN));
@@ -85,6 +85,7 @@ pub fn table(gains: &[&TunedGains], figures: &str) -> String {
             &[
                 &format!("{}/{}", g.experiment, g.run),
                 &g.law,
+                &g.objective.describe(),
                 &format!("{} × {}", g.seeds.len(), g.search.budget()),
                 &format!("{:.3e}", g.given_cost),
                 &match g.chosen_seed {

@@ -51,6 +51,7 @@ fn comparison() -> Experiment {
     );
     let spec = TuningSpec {
         search: Search { particles: 3, iterations: 1, seeds: vec![1, 2] },
+        objective: Default::default(),
         limits: Limits { peak_torque: vec![1e3; 2], control_tv_rate: vec![1e4; 2] },
         parameters,
     };

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError, io_error};
 use crate::experiment::{Experiment, Tuning};
-use crate::tuning::{Limits, Parameter, Search, TuningSpec};
+use crate::tuning::{Limits, Objective, Parameter, Search, TuningSpec};
 
 /// The best point's metrics, for judging a tuning without running it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,6 +90,9 @@ pub struct TunedGains {
     pub search: Search,
     /// The limits of the cost.
     pub limits: Limits,
+    /// The tracking term of the cost.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub objective: Objective,
     /// The box searched: the law's parameters.
     pub parameters: Vec<Parameter>,
     /// Cost evaluations made: the gains as given, then every seed's budget.
@@ -154,8 +157,8 @@ impl TunedGains {
                 self.scenario_id
             ));
         }
-        if self.search != spec.search || self.limits != spec.limits {
-            return Some("the tuning's search or limits changed since the gains were committed".into());
+        if self.search != spec.search || self.limits != spec.limits || self.objective != spec.objective {
+            return Some("the tuning's search, limits or objective changed since the gains were committed".into());
         }
         if spec.parameters.get(&self.law) != Some(&self.parameters) {
             return Some(format!("the tuned parameters of `{}` changed since the gains were committed", self.law));
@@ -195,6 +198,10 @@ impl TunedGains {
         );
         std::fs::write(path, text).map_err(io_error(path))
     }
+}
+
+fn is_default(o: &Objective) -> bool {
+    *o == Objective::default()
 }
 
 /// File-name form of a label.

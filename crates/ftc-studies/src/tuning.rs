@@ -68,30 +68,71 @@ pub struct Parameter {
     pub max: f64,
 }
 
+/// The tracking term of the cost: what a tuning minimises before the limits' penalties.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// `Σ_j RMSE_j` (rad): the tracking error over the run.
+    #[default]
+    SumRmse,
+    /// `max_j max |e_j|` from the first fault onset on (rad): the metric of the §6.4 claim
+    /// that the faults are compensated better.
+    FaultError,
+}
+
+impl Objective {
+    /// Its value for a bounded run (`None` if the run lacks the metric: no fault reached).
+    pub fn value(self, metrics: &Metrics) -> Option<f64> {
+        match self {
+            Objective::SumRmse => Some(metrics.rmse.iter().sum()),
+            Objective::FaultError => metrics.max_abs_error_after_fault.as_ref()?.iter().copied().reduce(f64::max),
+        }
+    }
+
+    /// What it is, in a few words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Objective::SumRmse => "Σ_j RMSE_j",
+            Objective::FaultError => "max_j max|e_j| after the first fault",
+        }
+    }
+}
+
 /// How the controllers of a comparison are tuned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TuningSpec {
     /// The search, the same for every controller.
     pub search: Search,
+    /// The tracking term minimised (default `Σ_j RMSE_j`).
+    #[serde(default)]
+    pub objective: Objective,
     /// The limits, the same for every controller.
     pub limits: Limits,
     /// The tuned parameters of each law, by its `controller.law` name.
     pub parameters: BTreeMap<String, Vec<Parameter>>,
 }
 
-/// The tracking cost of a run under the limits, the same for every controller (rad):
+/// The tracking cost of a run under the limits, the same for every controller (rad), with
+/// the objective `Σ_j RMSE_j` ([`cost_of`] with [`Objective::SumRmse`]).
+pub fn cost(metrics: &Metrics, horizon: f64, limits: &Limits) -> f64 {
+    cost_of(Objective::SumRmse, metrics, horizon, limits)
+}
+
+/// The cost of a run under the limits for `objective` (rad):
 ///
-/// * bounded: `Σ_j RMSE_j + Σ_j [max(0, peak_j/limit_j − 1) + max(0, TV_j/(T limit_j) − 1)]`
+/// * bounded: `objective + Σ_j [max(0, peak_j/limit_j − 1) + max(0, TV_j/(T limit_j) − 1)]`
 ///   (the penalty counts 1 rad per 100 % over a limit);
 /// * diverged at `t_d`: `100 + 100 (1 − t_d/T)` (above every bounded run; surviving longer
-///   is better).
-pub fn cost(metrics: &Metrics, horizon: f64, limits: &Limits) -> f64 {
+///   is better); a bounded run without the objective's metric costs 100.
+pub fn cost_of(objective: Objective, metrics: &Metrics, horizon: f64, limits: &Limits) -> f64 {
     if let Some(t) = metrics.diverged_at {
         return 100.0 + 100.0 * (1.0 - (t / horizon).clamp(0.0, 1.0));
     }
     let over = |value: f64, limit: f64| (value / limit - 1.0).max(0.0);
-    let mut c: f64 = metrics.rmse.iter().sum();
+    let Some(mut c) = objective.value(metrics) else {
+        return 100.0;
+    };
     for (j, (&peak, &tv)) in metrics.peak_torque.iter().zip(&metrics.control_tv).enumerate() {
         if let Some(&limit) = limits.peak_torque.get(j) {
             c += over(peak, limit);
@@ -113,6 +154,7 @@ struct Problem<'a, 'p> {
     label: &'a str,
     parameters: &'a [Parameter],
     limits: &'a Limits,
+    objective: Objective,
     horizon: f64,
     runner: &'a Runner<'p>,
     evaluations: AtomicUsize,
@@ -154,7 +196,7 @@ impl Problem<'_, '_> {
             .map(|s| match s.map(|j| &entries[j]) {
                 Some(Ok(entry)) => {
                     let m = &entry.result.metrics;
-                    (cost(m, self.horizon, self.limits), Some(m.clone()))
+                    (cost_of(self.objective, m, self.horizon, self.limits), Some(m.clone()))
                 }
                 _ => (REFUSED, None),
             })
@@ -278,6 +320,7 @@ pub fn tune(
         label: &label,
         parameters,
         limits: &spec.limits,
+        objective: spec.objective,
         horizon: base.simulation.horizon,
         runner,
         evaluations: AtomicUsize::new(0),
@@ -318,6 +361,7 @@ pub fn tune(
         scenario_id: base.run_id().to_string(),
         search: spec.search.clone(),
         limits: spec.limits.clone(),
+        objective: spec.objective,
         parameters: parameters.clone(),
         evaluations: 1 + spec.search.budget() * seeds.len(),
         given_cost,
@@ -383,7 +427,7 @@ pub fn check(runner: &Runner<'_>, experiments: &[Experiment], tolerance: f64) ->
                 recorded.push((
                     format!("{}/{}", e.id(), r.label),
                     g.cost,
-                    g.limits.clone(),
+                    (g.objective, g.limits.clone()),
                     r.scenario.simulation.horizon,
                 ));
             }
@@ -393,8 +437,8 @@ pub fn check(runner: &Runner<'_>, experiments: &[Experiment], tolerance: f64) ->
     Ok(entries
         .iter()
         .zip(recorded)
-        .filter_map(|(entry, (label, want, limits, horizon))| {
-            let got = cost(&entry.result.metrics, horizon, &limits);
+        .filter_map(|(entry, (label, want, (objective, limits), horizon))| {
+            let got = cost_of(objective, &entry.result.metrics, horizon, &limits);
             ((got - want).abs() > tolerance * want.abs().max(1e-300)).then_some((label, want, got))
         })
         .collect())

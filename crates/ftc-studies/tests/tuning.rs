@@ -9,7 +9,7 @@ use ftc_scenario::Scenario;
 use ftc_scenario::build::Recording;
 use ftc_scenario::document::{Format, Source, parse};
 use ftc_scenario::spec::{TrajectorySpec, UncertaintySpec};
-use ftc_studies::tuning::{Limits, Parameter, Search, TuningSpec, cost, tune};
+use ftc_studies::tuning::{Limits, Objective, Parameter, Search, TuningSpec, cost, cost_of, tune};
 use smc_ftc::{ComputedTorqueConfig, ControllerSpec};
 
 fn metrics(rmse: Vec<f64>, peak: Vec<f64>, tv: Vec<f64>, diverged_at: Option<f64>) -> Metrics {
@@ -31,6 +31,12 @@ fn cost_by_hand() {
     // A divergence at a quarter of the run costs more than any bounded run.
     let m = metrics(vec![1e-3, 2e-3], vec![1.0, 1.0], vec![1.0, 1.0], Some(2.5));
     assert!((cost(&m, 10.0, &limits) - 175.0).abs() < 1e-12);
+    // The fault objective: the worst joint's max |e| after the first fault, with the same penalties.
+    let mut m = metrics(vec![1e-3, 2e-3], vec![15.0, 19.0], vec![40.0, 10.0], None);
+    assert!((cost_of(Objective::FaultError, &m, 10.0, &limits) - 100.0).abs() < 1e-12, "no fault reached");
+    m.max_abs_error_after_fault = Some(vec![1e-3, 4e-3]);
+    assert!((cost_of(Objective::FaultError, &m, 10.0, &limits) - (4e-3 + 0.5)).abs() < 1e-12);
+    assert!((cost_of(Objective::SumRmse, &m, 10.0, &limits) - cost(&m, 10.0, &limits)).abs() < 1e-15);
 }
 
 fn two_link_ctc(omega: f64) -> Scenario {
@@ -58,6 +64,7 @@ fn boxed(seed: u64, kp: (f64, f64), kd: (f64, f64)) -> TuningSpec {
     );
     TuningSpec {
         search: Search { particles: 4, iterations: 3, seeds: vec![seed, seed + 1] },
+        objective: Default::default(),
         limits: Limits { peak_torque: vec![500.0, 500.0], control_tv_rate: vec![2000.0, 2000.0] },
         parameters,
     }

@@ -120,8 +120,8 @@ fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
         out,
         "Tuning (`cargo xtask tune`, committed in `scenarios/paper/tuned/`): every controller by the same particle \
          swarm (argmin) in log-gain space, {} seeds × {} cost evaluations each ({} particles × {} iterations and \
-         the initial swarm, whose first point is the gains as given), minimising Σ_j RMSE_j plus 1 rad per 100 % \
-         over the limits on peak torque and control total variation (diverged runs cost 100–200); the result \
+         the initial swarm, whose first point is the gains as given), minimising the row's objective plus 1 rad per \
+         100 % over the limits on peak torque and control total variation (diverged runs cost 100–200); the result \
          is the best point over the seeds, or the gains as given if no seed beat them. The tuned gains are the \
          rows' `tuned values` below; each row's convergence figure shows the best cost of every seed against \
          its evaluations.\n",
@@ -231,8 +231,9 @@ fn side(r: &RunRecord) -> Side<'_> {
 pub(crate) fn claims(out: &mut String, records: &[ExperimentRecord], alpha: Vec<(String, Option<bool>, String)>) {
     out.push_str(
         "## The paper's claims\n\nEach claim in each setting where it can be checked; FONFTSM-FTC against the \
-         comparator with both tuned by the same search for Σ RMSE (the fair comparison), each claim judged on the \
-         metric it names. A diverged run is worse than any bounded one. A claim **cannot be judged** when the two \
+         comparator with both tuned by the same search for the same objective (Σ RMSE, unless the setting says it \
+         was tuned for the error after the faults: the fault claim's own metric), each claim judged on the metric it \
+         names. A diverged run is worse than any bounded one. A claim **cannot be judged** when the two \
          runs tie (neither settles), when both diverge, or when their gap is no larger than the noise floor: the \
          largest of the two runs' changes of that metric under step halving (Ts/2; infinite if a refined run \
          diverged) and of their spreads over the tuning's seeds (the metric of each seed's best point, highest − \
