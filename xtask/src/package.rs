@@ -8,7 +8,7 @@
 //!    and keeps the repository's `Cargo.lock`, and `cargo test --workspace` runs there: the
 //!    tests see only what the archives hold (their reference data included);
 //!    With `--quick` (CI), `cargo check --workspace --all-targets` there instead, and the
-//!    tests of the crates that carry reference data (`fracal`, `robodyn`) only;
+//!    tests that read reference data (`tests/reference.rs` of `fracal` and `robodyn`) only;
 //! 3. `cargo publish --dry-run --workspace --no-verify` checks what an upload would check
 //!    (metadata, dependency versions, sizes) without building again.
 
@@ -50,9 +50,11 @@ fn manifest(version: &str) -> String {
     for c in CRATES {
         let _ = writeln!(s, "{c} = {{ path = \"{c}-{version}\" }}");
     }
-    // The same test-profile optimisation as the repository's workspace.
+    // The same test-profile optimisation as the repository's workspace: the crates that
+    // orchestrate and draw at 1, the rest at 3.
     for c in CRATES {
-        let _ = writeln!(s, "\n[profile.test.package.{c}]\nopt-level = 3");
+        let level = if matches!(c, "ftc-studies" | "ftc-report") { 1 } else { 3 };
+        let _ = writeln!(s, "\n[profile.test.package.{c}]\nopt-level = {level}");
     }
     s
 }
@@ -109,16 +111,16 @@ pub fn package(root: &Path, args: &[String]) -> Result<(), String> {
         c
     };
     if quick {
-        // CI: every target of every archive compiles, and the crates that carry reference
-        // data (`tests/data/`) run their tests from the archive; the other tests ran in the
-        // repository already.
+        // CI: every target of every archive compiles, and the tests that read the reference
+        // data the crates carry (`tests/data/`) run from the archive; the other tests ran in
+        // the repository already.
         println!("== cargo check --workspace --all-targets in {} (the unpacked archives)", packaged.display());
         run(in_archives().args(["check", "--workspace", "--all-targets"]))?;
         println!(
-            "== cargo test -p fracal -p robodyn in {} (their reference data from the archive)",
+            "== cargo test -p fracal -p robodyn --test reference in {} (their reference data from the archive)",
             packaged.display()
         );
-        run(in_archives().args(["test", "-p", "fracal", "-p", "robodyn"]))?;
+        run(in_archives().args(["test", "-p", "fracal", "-p", "robodyn", "--test", "reference"]))?;
     } else {
         println!("== cargo test --workspace in {} (the unpacked archives)", packaged.display());
         run(in_archives().args(["test", "--workspace"]))?;
