@@ -13,6 +13,15 @@ use crate::error::{Result, io_error};
 use crate::plot::{Figure, Panel, Series};
 use crate::table::row;
 
+/// What an optimum on a bound of its box means, said under every tuning table.
+pub const BOUNDS_NOTE: &str = "An optimum on a lower bound of a gain that scales a term (the reaching-law gain `k`, the \
+surface gains `k1`, `k2`) means the search drives that term as low as the box allows, towards switching it off; in \
+log space such a bound can move towards 0 without end, so it is reported rather than widened. An optimum on an upper \
+bound (the adaptation rates `gamma`, `k` on the two-link benchmark, NFTSMC-FTC's `k1`) is a gain as high as the box \
+allows. The boxes were widened once from those of the first tuning (lower bounds 10–1000× lower, upper bounds 10× \
+higher, where its optima sat on a bound) and not again: one more full tuning of the manifest takes about 45 minutes \
+on two cores.";
+
 /// The relative improvement of a seed's best cost over the last half of its evaluations:
 /// `(best at half the budget − best at the end) / best at the end`.
 pub fn late_improvement(trace: &[f64]) -> Option<f64> {
@@ -126,6 +135,7 @@ pub fn write(dir: &Path, gains: &[TunedGains]) -> Result<()> {
     );
     let refs: Vec<&TunedGains> = gains.iter().collect();
     text.push_str(&table(&refs, ""));
+    let _ = writeln!(text, "\n{BOUNDS_NOTE}");
     let path = dir.join("TUNING.md");
     std::fs::write(&path, text).map_err(io_error(&path))
 }

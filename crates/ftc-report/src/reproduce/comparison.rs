@@ -131,7 +131,7 @@ fn tuning_table(out: &mut String, rec: &ExperimentRecord) {
         first.search.iterations,
     );
     out.push_str(&crate::tuning::table(&tuned, "figures/tuning/"));
-    out.push('\n');
+    let _ = writeln!(out, "\n{}\n", crate::tuning::BOUNDS_NOTE);
 }
 
 /// Per comparison experiment: the laws and their sources, the tuning table and the metrics.

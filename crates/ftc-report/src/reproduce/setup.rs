@@ -1,7 +1,7 @@
 //! Each experiment's setup table: the settings its runs differ in, read from the scenarios
-//! that ran (every key of the scenario document whose value is not the same in all of the
-//! experiment's runs), one column per section of the document (`controller`,
-//! `initial_state`, `simulation`, …), and the settings they share in one line.
+//! that ran (every key of the scenario document whose value differs between the experiment's
+//! runs that have it), one column per section of the document (`controller`,
+//! `initial_state`, `simulation`, …).
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -53,8 +53,7 @@ fn section(path: &str) -> &str {
 }
 
 /// Appends the setup table of `rec`: one row per run with the settings that differ between
-/// its runs, grouped by section, and a line with what every run shares (beyond the report's
-/// setup).
+/// its runs, grouped by section.
 pub(crate) fn setup_table(out: &mut String, rec: &ExperimentRecord) {
     if rec.runs.len() < 2 || rec.runs.len() > MAX_RUNS {
         return;
@@ -77,8 +76,13 @@ pub(crate) fn setup_table(out: &mut String, rec: &ExperimentRecord) {
         .into_iter()
         .filter(|k| !DESCRIPTIVE.contains(&k.as_str()))
         .filter(|k| {
-            let first = docs[0].get(*k);
-            docs.iter().any(|d| d.get(*k) != first)
+            // A key that differs between the runs that have it, or that only some runs have
+            // (but in `controller`, where a key only some laws have, with one value, is said
+            // by the key that names the law).
+            let mut values = docs.iter().filter_map(|d| d.get(*k));
+            let first = values.next();
+            let partial = section(k) != "controller" && docs.iter().any(|d| !d.contains_key(*k));
+            partial || values.any(|v| Some(v) != first)
         })
         .collect();
     if differ.is_empty() {
