@@ -111,12 +111,12 @@ pub fn table(gains: &[&TunedGains], figures: &str) -> String {
     out
 }
 
-/// Writes every tuning's convergence figure under `dir` (`<experiment>/<run>.svg`) and the
-/// tuning table `dir/TUNING.md`.
+/// Writes the convergence figure of each of `gains` under `dir` (`<experiment>/<run>.svg`,
+/// [`figure_file`]).
 ///
 /// # Errors
 /// An I/O or plotting failure, naming the path.
-pub fn write(dir: &Path, gains: &[TunedGains]) -> Result<()> {
+pub fn write_figures<'a>(dir: &Path, gains: impl IntoIterator<Item = &'a TunedGains>) -> Result<()> {
     for g in gains {
         let path = dir.join(figure_file(g));
         if let Some(d) = path.parent() {
@@ -124,6 +124,16 @@ pub fn write(dir: &Path, gains: &[TunedGains]) -> Result<()> {
         }
         convergence_figure(g).write_svg(&path)?;
     }
+    Ok(())
+}
+
+/// Writes every tuning's convergence figure under `dir` (`<experiment>/<run>.svg`) and the
+/// tuning table `dir/TUNING.md`.
+///
+/// # Errors
+/// An I/O or plotting failure, naming the path.
+pub fn write(dir: &Path, gains: &[TunedGains]) -> Result<()> {
+    write_figures(dir, gains)?;
     let mut text = String::new();
     let _ = writeln!(
         text,

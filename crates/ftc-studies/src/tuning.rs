@@ -10,7 +10,6 @@
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::particleswarm::{Particle, ParticleSwarm};
@@ -157,7 +156,6 @@ struct Problem<'a, 'p> {
     objective: Objective,
     horizon: f64,
     runner: &'a Runner<'p>,
-    evaluations: AtomicUsize,
     /// The best cost after each batch (the initial swarm, then one per iteration).
     trace: Mutex<Vec<f64>>,
 }
@@ -176,7 +174,6 @@ impl Problem<'_, '_> {
 
     /// The costs (and metrics) of points given as key path → value maps.
     fn evaluate(&self, points: &[BTreeMap<String, f64>]) -> Result<Vec<(f64, Option<Metrics>)>> {
-        self.evaluations.fetch_add(points.len(), Ordering::Relaxed);
         let mut jobs = Vec::with_capacity(points.len());
         let mut slots = Vec::with_capacity(points.len());
         for point in points {
@@ -323,7 +320,6 @@ pub fn tune(
         objective: spec.objective,
         horizon: base.simulation.horizon,
         runner,
-        evaluations: AtomicUsize::new(0),
         trace: Mutex::new(Vec::new()),
     };
     let given_set = given_values(&base, parameters, name)?;

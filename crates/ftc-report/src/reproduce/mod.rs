@@ -54,19 +54,8 @@ pub fn check_output_dir(out: &Path) -> Result<()> {
 pub fn write_all(records: &[ExperimentRecord], out: &Path) -> Result<Summary> {
     std::fs::create_dir_all(out).map_err(io_error(out))?;
     let figures = write_figures(records, out)?;
-    let tuned: Vec<_> = records
-        .iter()
-        .flat_map(|r| r.runs.iter())
-        .filter(|r| r.gains_from.is_none())
-        .filter_map(|r| r.tuning.clone())
-        .collect();
-    for g in &tuned {
-        let path = out.join("figures/tuning").join(crate::tuning::figure_file(g));
-        if let Some(d) = path.parent() {
-            std::fs::create_dir_all(d).map_err(io_error(d))?;
-        }
-        crate::tuning::convergence_figure(g).write_svg(&path)?;
-    }
+    let tuned = records.iter().flat_map(|r| r.runs.iter()).filter(|r| r.gains_from.is_none());
+    crate::tuning::write_figures(&out.join("figures/tuning"), tuned.filter_map(|r| r.tuning.as_ref()))?;
     let path = out.join("results.jsonl");
     let mut lines = Vec::new();
     for run in records.iter().flat_map(|r| r.runs.iter()) {

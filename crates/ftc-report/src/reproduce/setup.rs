@@ -41,11 +41,6 @@ fn leaves(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, String>)
     }
 }
 
-/// A value as a table cell: short numbers as written, pipes escaped.
-fn value_cell(v: &str) -> String {
-    cell(v)
-}
-
 /// The section of a key path (`controller` of `controller.k1`, `faults` of `faults[1].joint`).
 fn section(path: &str) -> &str {
     let end = path.find(['.', '[']).unwrap_or(path.len());
@@ -106,7 +101,7 @@ pub(crate) fn setup_table(out: &mut String, rec: &ExperimentRecord) {
                 .filter_map(|k| {
                     let v = doc.get(*k)?;
                     let key = k.strip_prefix(s).unwrap_or(k).trim_start_matches('.');
-                    Some(if key.is_empty() { value_cell(v) } else { format!("{key} = {}", value_cell(v)) })
+                    Some(if key.is_empty() { cell(v) } else { format!("{key} = {}", cell(v)) })
                 })
                 .collect();
             cells.push(if parts.is_empty() { "—".into() } else { parts.join(", ") });
